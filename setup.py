@@ -1,0 +1,32 @@
+# Copyright 2026 The svg_mppi_ros authors
+# SPDX-License-Identifier: Apache-2.0
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = 'svg_mppi_ros'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test', 'test.*']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+        ('share/' + package_name + '/config', glob('config/*.yaml')),
+        ('share/' + package_name + '/config/worlds', glob('config/worlds/*.yaml')),
+    ],
+    install_requires=['setuptools', 'numpy', 'shapely>=2.0', 'networkx', 'pyyaml',
+                      'matplotlib', 'pybullet'],
+    zip_safe=True,
+    maintainer='svg_mppi_ros maintainers',
+    maintainer_email='svg-mppi@example.org',
+    description='SVG-MPPI: pushing through clutter with movability awareness.',
+    license='Apache-2.0',
+    tests_require=['pytest'],
+    entry_points={
+        'console_scripts': [
+            'svg-mppi = svg_mppi_ros.cli:main',
+        ],
+    },
+)

@@ -1,0 +1,151 @@
+# Copyright 2026 The svg_mppi_ros authors
+# SPDX-License-Identifier: Apache-2.0
+"""Pictures of worlds, roadmaps and plans (matplotlib, no display needed)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use('Agg')
+
+from matplotlib import cm, colors  # noqa: E402
+from matplotlib.collections import LineCollection  # noqa: E402
+import matplotlib.patches as mpatches  # noqa: E402
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from svg_mppi_ros.geometry import inflate_box, obstacle_corners  # noqa: E402
+from svg_mppi_ros.planning.roadmap import NodeKind, Plan, PlannerSettings, RoadMap  # noqa: E402
+from svg_mppi_ros.world import World  # noqa: E402
+
+__all__ = ['draw_world', 'plot_plan', 'save_plan_figure', 'save_planner_bench_figure']
+
+_MASS_CMAP = plt.get_cmap('YlOrBr')
+_COST_CMAP = plt.get_cmap('plasma')
+
+
+def draw_world(ax: plt.Axes, world: World, settings: PlannerSettings,
+               show_margins: bool = True, label: bool = True) -> None:
+    """
+    Draw the room, the obstacles shaded by believed mass and their inflated margins.
+
+    Static obstacles are dark grey; obstacles at or above the mass threshold are
+    hatched (the planner will not push them).
+    """
+    b = world.bounds
+    ax.add_patch(mpatches.Rectangle((b.x_min, b.y_min), b.width, b.height, fill=False,
+                                    lw=1.0, ec='0.3', ls='--'))
+    norm = colors.Normalize(vmin=0.0, vmax=max(settings.mass_threshold * 1.2, 1.0))
+    for obstacle in world.obstacles:
+        corners = obstacle_corners(obstacle)
+        if show_margins:
+            ax.add_patch(mpatches.Polygon(inflate_box(corners, settings.safety_margin),
+                                          closed=True, fill=False, lw=0.6, ec='0.55',
+                                          ls=(0, (3, 2))))
+        if obstacle.static or obstacle.mass is None:
+            face, hatch = '0.25', None
+        else:
+            face = _MASS_CMAP(norm(obstacle.mass))
+            hatch = '//' if not obstacle.is_movable(settings.mass_threshold) else None
+        ax.add_patch(mpatches.Polygon(corners, closed=True, fc=face, ec='0.1', lw=0.8,
+                                      hatch=hatch))
+        if label and not obstacle.static and obstacle.mass is not None:
+            ax.text(obstacle.pose.x, obstacle.pose.y, f'{obstacle.mass:.0f}', ha='center',
+                    va='center', fontsize=6, color='k')
+    start = world.robot.start
+    ax.add_patch(mpatches.Rectangle((start.x - world.robot.size[0] / 2,
+                                     start.y - world.robot.size[1] / 2),
+                                    world.robot.size[0], world.robot.size[1],
+                                    angle=np.degrees(start.yaw), rotation_point='center',
+                                    fill=False, ec='tab:blue', lw=1.2))
+    ax.plot(*world.goal, marker='*', ms=14, color='tab:red', mec='k', zorder=6)
+    pad = 0.3
+    ax.set_xlim(b.x_min - pad, b.x_max + pad)
+    ax.set_ylim(b.y_min - pad, b.y_max + pad)
+    ax.set_aspect('equal')
+    ax.set_xlabel('x [m]')
+    ax.set_ylabel('y [m]')
+    sm = cm.ScalarMappable(norm=norm, cmap=_MASS_CMAP)
+    bar = plt.colorbar(sm, ax=ax, fraction=0.025, pad=0.01)
+    bar.set_label('believed mass [kg]', fontsize=7)
+    bar.ax.axhline(settings.mass_threshold, color='k', lw=1.0)
+
+
+def draw_roadmap(ax: plt.Axes, roadmap: RoadMap) -> None:
+    """Draw the roadmap's edges and nodes; passage nodes coloured by their node cost."""
+    if len(roadmap.edges):
+        segs = roadmap.nodes[roadmap.edges]
+        ax.add_collection(LineCollection(segs, colors='tab:gray', lw=0.35, alpha=0.6, zorder=2))
+    free = roadmap.kinds == NodeKind.FREE
+    ax.scatter(roadmap.nodes[free, 0], roadmap.nodes[free, 1], s=4 if free.sum() < 400 else 1, c='tab:gray', zorder=3)
+    passage = roadmap.kinds == NodeKind.PASSAGE
+    if np.any(passage):
+        costs = roadmap.costs[passage]
+        points = ax.scatter(roadmap.nodes[passage, 0], roadmap.nodes[passage, 1], s=22,
+                            c=costs, cmap=_COST_CMAP, vmin=0.0, vmax=max(costs.max(), 1.0),
+                            edgecolors='k', linewidths=0.4, zorder=5, marker='D')
+        bar = plt.colorbar(points, ax=ax, fraction=0.025, pad=0.01)
+        bar.set_label('passage node cost C_z (Eq. 2)', fontsize=7)
+
+
+def plot_plan(world: World, roadmap: RoadMap, plan: Plan | None, settings: PlannerSettings,
+              title: str = '') -> plt.Figure:
+    """Return a figure of the world, the roadmap and the plan's path and waypoints."""
+    aspect = world.bounds.height / max(world.bounds.width, 1e-9)
+    fig, ax = plt.subplots(figsize=(10, max(3.0, 10 * aspect) + 0.8), dpi=110)
+    draw_world(ax, world, settings)
+    draw_roadmap(ax, roadmap)
+    if plan is not None:
+        ax.plot(plan.path[:, 0], plan.path[:, 1], color='tab:green', lw=2.2, zorder=7,
+                label=f'path ({plan.length_m:.2f} m, cost {plan.cost:.2f})')
+        ax.scatter(plan.waypoints[:, 0], plan.waypoints[:, 1], s=14, color='white',
+                   edgecolors='tab:green', zorder=8, label=f'{len(plan.waypoints)} waypoints')
+        ax.legend(loc='upper left', fontsize=7, framealpha=0.85)
+    else:
+        why = roadmap.reason or 'no path in the roadmap'
+        ax.text(0.5, 0.5, f'no path: {why}', transform=ax.transAxes, ha='center',
+                color='tab:red', fontsize=11, bbox={'fc': 'white', 'alpha': 0.8})
+    ax.set_title(title or f'{world.name}: {roadmap.planner}', fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def save_plan_figure(path: str | Path, world: World, roadmap: RoadMap, plan: Plan | None,
+                     settings: PlannerSettings, title: str = '') -> None:
+    """Write :func:`plot_plan` to ``path`` (PNG)."""
+    target = Path(path)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    fig = plot_plan(world, roadmap, plan, settings, title)
+    fig.savefig(target)
+    plt.close(fig)
+
+
+def save_planner_bench_figure(path: str | Path, summary: dict) -> None:
+    """Bar charts of success rate and mean planner time (with standard errors)."""
+    names = list(summary['planners'])
+    rows = [summary['planners'][n] for n in names]
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(9, 3.4), dpi=110)
+    x = np.arange(len(names))
+    ax1.bar(x, [100 * r['success_rate'] for r in rows], color='tab:green')
+    passable = summary.get('worlds', {}).get('passable_without_movables_rate')
+    if passable is not None:
+        ax1.axhline(100 * passable, color='k', ls='--', lw=1,
+                    label='rooms passable without\nimmovable pushes')
+        ax1.legend(fontsize=7, loc='lower right')
+    ax1.set_xticks(x, [n.upper() for n in names])
+    ax1.set_ylabel('path planning success [%]')
+    ax1.set_ylim(0, 105)
+    ax2.bar(x, [1e3 * r['time_mean_s'] for r in rows],
+            yerr=[1e3 * r['time_se_s'] for r in rows], color='tab:blue', capsize=4)
+    ax2.set_xticks(x, [n.upper() for n in names])
+    ax2.set_ylabel('planner time [ms] (mean ± SE)')
+    ax2.set_yscale('log')
+    n = rows[0]['n'] if rows else 0
+    fig.suptitle(f'Planner benchmark over {n} rooms', fontsize=9)
+    fig.tight_layout()
+    target = Path(path)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(target)
+    plt.close(fig)

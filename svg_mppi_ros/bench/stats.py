@@ -1,0 +1,29 @@
+# Copyright 2026 The svg_mppi_ros authors
+# SPDX-License-Identifier: Apache-2.0
+"""Summary statistics for benchmark tables (mean and standard error, as Table I)."""
+
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+__all__ = ['mean_se']
+
+
+def mean_se(values: Sequence[float]) -> tuple[float, float]:
+    """
+    Return the mean and its standard error s / sqrt(n) (sample standard deviation).
+
+    An empty sequence gives (nan, nan); one value gives (value, 0).
+
+    >>> mean_se([1.0, 2.0, 3.0])
+    (2.0, 0.5773502691896258)
+    """
+    n = len(values)
+    if n == 0:
+        return math.nan, math.nan
+    mean = sum(values) / n
+    if n == 1:
+        return mean, 0.0
+    var = sum((v - mean) ** 2 for v in values) / (n - 1)
+    return mean, math.sqrt(var / n)

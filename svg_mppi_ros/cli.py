@@ -1,0 +1,175 @@
+# Copyright 2026 The svg_mppi_ros authors
+# SPDX-License-Identifier: Apache-2.0
+"""The ``svg-mppi`` command line: plan, make rooms, check worlds, run benchmarks."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+from pathlib import Path
+import sys
+import time
+from typing import Sequence
+
+from svg_mppi_ros.planning import make_planner, PLANNER_NAMES, PlannerSettings
+from svg_mppi_ros.planning.visibility import plan_on_roadmap
+from svg_mppi_ros.scenario import random_room
+from svg_mppi_ros.world import load_world, save_world, WorldFileError
+
+__all__ = ['main']
+
+
+def _settings(args: argparse.Namespace) -> PlannerSettings:
+    return PlannerSettings(safety_margin=args.safety_margin, mass_threshold=args.mass_threshold,
+                           waypoint_spacing=args.waypoint_spacing)
+
+
+def _add_settings(parser: argparse.ArgumentParser) -> None:
+    defaults = PlannerSettings()
+    parser.add_argument('--safety-margin', type=float, default=defaults.safety_margin,
+                        help='obstacle inflation r [m] (default %(default)s)')
+    parser.add_argument('--mass-threshold', type=float, default=defaults.mass_threshold,
+                        help='max pushable mass [kg] (default %(default)s)')
+    parser.add_argument('--waypoint-spacing', type=float, default=defaults.waypoint_spacing,
+                        help='waypoint interval [m] (default %(default)s)')
+
+
+def _cmd_plan(args: argparse.Namespace) -> int:
+    world = load_world(args.world)
+    settings = _settings(args)
+    planner = make_planner(args.planner, settings, seed=args.seed)
+    t0 = time.perf_counter()
+    roadmap = planner.build_roadmap(world)
+    plan = plan_on_roadmap(roadmap, settings.waypoint_spacing)
+    elapsed = time.perf_counter() - t0
+    result = {
+        'world': world.name,
+        'planner': args.planner,
+        'path_found': plan is not None,
+        'planner_time_s': elapsed,
+        'path_length_m': plan.length_m if plan else None,
+        'cost': plan.cost if plan else None,
+        'passage_nodes': roadmap.passage_count,
+        'waypoints': plan.waypoints.round(4).tolist() if plan else [],
+        'reason': '' if plan else (roadmap.reason or 'no path in the roadmap'),
+    }
+    if args.png:
+        from svg_mppi_ros.bench.figures import save_plan_figure
+        title = (f'{world.name}: {args.planner.upper()}, {elapsed * 1e3:.1f} ms, '
+                 f'{roadmap.passage_count} passage nodes')
+        save_plan_figure(args.png, world, roadmap, plan, settings, title)
+        print(f'wrote {args.png}', file=sys.stderr)
+    if args.json:
+        print(json.dumps(result))
+    else:
+        if plan:
+            print(f'{world.name}: {args.planner} found a path of {plan.length_m:.2f} m, '
+                  f'cost {plan.cost:.2f}, {len(plan.waypoints)} waypoints, '
+                  f'in {elapsed * 1e3:.1f} ms')
+        else:
+            print(f'{world.name}: {args.planner} found no path ({result["reason"]}), '
+                  f'{elapsed * 1e3:.1f} ms')
+    return 0 if plan else 1
+
+
+def _cmd_scenario(args: argparse.Namespace) -> int:
+    world = random_room(args.seed)
+    save_world(world, args.out)
+    movable = sum(1 for o in world.obstacles if not o.static)
+    print(f'wrote {args.out}: {world.name}, {movable} movable and '
+          f'{len(world.obstacles) - movable} static boxes (walls included)', file=sys.stderr)
+    if args.png:
+        from svg_mppi_ros.bench.figures import save_plan_figure
+        settings = PlannerSettings()
+        roadmap = make_planner('svg', settings).build_roadmap(world)
+        save_plan_figure(args.png, world, roadmap,
+                         plan_on_roadmap(roadmap, settings.waypoint_spacing), settings)
+    return 0
+
+
+def _cmd_check(args: argparse.Namespace) -> int:
+    for path in args.worlds:
+        world = load_world(path)
+        movable = sum(1 for o in world.obstacles if not o.static)
+        print(f'{path}: ok ({world.name}, {movable} movable, '
+              f'{len(world.obstacles) - movable} static obstacles)')
+    return 0
+
+
+def _cmd_bench_planners(args: argparse.Namespace) -> int:
+    from svg_mppi_ros.bench.figures import save_planner_bench_figure
+    from svg_mppi_ros.bench.planners import (benchmark_planners, load_benchmark_worlds,
+                                             markdown_table)
+    names = [n.strip() for n in args.planners.split(',') if n.strip()]
+    for name in names:
+        if name not in PLANNER_NAMES:
+            raise SystemExit(f'svg-mppi bench planners: unknown planner {name!r}; '
+                             f'expected some of {",".join(PLANNER_NAMES)}')
+    worlds = load_benchmark_worlds(args.random, args.seed, args.worlds)
+    summary = benchmark_planners(worlds, names, args.out, _settings(args), seed=args.seed)
+    save_planner_bench_figure(Path(args.out) / 'summary.png', summary)
+    print(markdown_table(summary))
+    w = summary['worlds']
+    print(f'\n{100 * w["passable_without_movables_rate"]:.1f} % of the {w["n"]} rooms are '
+          'passable without pushing an immovable obstacle.')
+    print(f'results in {args.out}/results.csv, summary.json, summary.png', file=sys.stderr)
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Return the argument parser of ``svg-mppi``."""
+    parser = argparse.ArgumentParser(prog='svg-mppi', description=__doc__)
+    parser.add_argument('-v', '--verbose', action='store_true', help='debug logging')
+    sub = parser.add_subparsers(dest='command', required=True)
+
+    plan = sub.add_parser('plan', help='plan a path on a world file')
+    plan.add_argument('world', help='world YAML file')
+    plan.add_argument('--planner', choices=PLANNER_NAMES, default='svg')
+    plan.add_argument('--png', help='write a picture of the graph and path here')
+    plan.add_argument('--json', action='store_true', help='print the result as JSON')
+    plan.add_argument('--seed', type=int, default=0, help='B-RRT sampler seed')
+    _add_settings(plan)
+    plan.set_defaults(func=_cmd_plan)
+
+    scenario = sub.add_parser('scenario', help='write a random paper-protocol room')
+    scenario.add_argument('--seed', type=int, required=True)
+    scenario.add_argument('--out', required=True, help='world YAML file to write')
+    scenario.add_argument('--png', help='also draw it, with the SVG plan')
+    scenario.set_defaults(func=_cmd_scenario)
+
+    check = sub.add_parser('check', help='validate world files')
+    check.add_argument('worlds', nargs='+')
+    check.set_defaults(func=_cmd_check)
+
+    bench = sub.add_parser('bench', help='benchmarks')
+    bench_sub = bench.add_subparsers(dest='bench', required=True)
+    planners = bench_sub.add_parser('planners', help="the paper's planner table")
+    source = planners.add_mutually_exclusive_group(required=True)
+    source.add_argument('--random', type=int, help='number of random rooms')
+    source.add_argument('--worlds', help='folder of world YAML files')
+    planners.add_argument('--seed', type=int, default=0, help='first room seed')
+    planners.add_argument('--planners', default=','.join(PLANNER_NAMES))
+    planners.add_argument('--out', required=True, help='output folder')
+    _add_settings(planners)
+    planners.set_defaults(func=_cmd_bench_planners)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run ``svg-mppi``; world file errors end with exit code 2 and one clear line."""
+    args = build_parser().parse_args(argv)
+    logging.basicConfig(level=logging.DEBUG if args.verbose else logging.INFO,
+                        format='%(levelname)s %(name)s: %(message)s')
+    try:
+        return args.func(args)
+    except WorldFileError as error:
+        print(f'svg-mppi: invalid world file: {error}', file=sys.stderr)
+        return 2
+    except ValueError as error:
+        print(f'svg-mppi: {error}', file=sys.stderr)
+        return 2
+
+
+if __name__ == '__main__':
+    sys.exit(main())

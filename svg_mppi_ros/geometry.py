@@ -1,0 +1,188 @@
+# Copyright 2026 The svg_mppi_ros authors
+# SPDX-License-Identifier: Apache-2.0
+"""Planar geometry: box footprints, inflated margins and vectorised segment tests."""
+
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+from shapely.geometry import Polygon
+
+from svg_mppi_ros.world import BoxObstacle
+
+__all__ = [
+    'ConvexSet', 'FloatArray', 'box_corners', 'footprint', 'inflate_box', 'obstacle_corners',
+]
+
+FloatArray = NDArray[np.float64]
+
+# tan(pi / 8): offset of the octagon's vertices from a box corner along the box edges.
+_TAN_PI_8 = math.tan(math.pi / 8.0)
+
+
+def box_corners(x: float, y: float, yaw: float, length: float, width: float) -> FloatArray:
+    """
+    Return the four corners of an oriented rectangle, counter-clockwise.
+
+    :param length: extent along the box's own x axis [m].
+    :param width: extent along the box's own y axis [m].
+    :return: array of shape (4, 2).
+    """
+    c, s = math.cos(yaw), math.sin(yaw)
+    half = np.array([[1.0, 1.0], [-1.0, 1.0], [-1.0, -1.0], [1.0, -1.0]])
+    half *= (0.5 * length, 0.5 * width)
+    rot = np.array([[c, -s], [s, c]])
+    return half @ rot.T + (x, y)
+
+
+def obstacle_corners(obstacle: BoxObstacle) -> FloatArray:
+    """Return the obstacle's footprint corners, shape (4, 2), counter-clockwise."""
+    p = obstacle.pose
+    return box_corners(p.x, p.y, p.yaw, obstacle.size[0], obstacle.size[1])
+
+
+def footprint(obstacle: BoxObstacle) -> Polygon:
+    """Return the obstacle's footprint as a shapely polygon (yaw applied)."""
+    return Polygon(obstacle_corners(obstacle))
+
+
+def inflate_box(corners: FloatArray, margin: float) -> FloatArray:
+    """
+    Inflate a convex counter-clockwise polygon by ``margin`` as a circumscribed polygon.
+
+    Each corner is replaced by two vertices so that every edge of the result is tangent
+    to the exact (rounded) buffer of radius ``margin``: the result contains every point
+    within ``margin`` of the polygon, and its vertices lie only 8 % further out than the
+    margin (the paper's inflation by the safety margin r, Sec. II-B).
+
+    :param corners: shape (V, 2), counter-clockwise, convex.
+    :return: shape (2V, 2), counter-clockwise. For a rectangle, an octagon.
+    """
+    if margin <= 0.0:
+        return corners.copy()
+    prev_pts = np.roll(corners, 1, axis=0)
+    next_pts = np.roll(corners, -1, axis=0)
+    n_in = _outward_normals(prev_pts, corners)     # normal of the edge arriving at the corner
+    n_out = _outward_normals(corners, next_pts)    # normal of the edge leaving the corner
+    # Tangent offsets along the half-angle; exact for right angles, conservative otherwise.
+    half_angle = 0.5 * np.arccos(np.clip(np.sum(n_in * n_out, axis=1), -1.0, 1.0))
+    k = np.tan(0.5 * half_angle)[:, None]
+    t_in = _unit(corners - prev_pts)
+    first = corners + margin * (n_in + k * t_in)
+    second = corners + margin * (n_out - k * _unit(next_pts - corners))
+    out = np.empty((2 * len(corners), 2))
+    out[0::2] = first
+    out[1::2] = second
+    return out
+
+
+def _unit(v: FloatArray) -> FloatArray:
+    return v / np.linalg.norm(v, axis=-1, keepdims=True)
+
+
+def _outward_normals(a: FloatArray, b: FloatArray) -> FloatArray:
+    d = _unit(b - a)
+    return np.stack([d[..., 1], -d[..., 0]], axis=-1)
+
+
+class ConvexSet:
+    """
+    A stack of convex polygons with the same vertex count, as half-planes.
+
+    Polygon ``p`` is ``{x : n[p, k] . x <= c[p, k] for all k}``. Tests are vectorised over
+    many points or segments at once (no Python loop over edges or polygons).
+    """
+
+    def __init__(self, polygons: Sequence[FloatArray] | FloatArray) -> None:
+        self.vertices = np.asarray(polygons, dtype=float).reshape(-1, _vertex_count(polygons), 2)
+        nxt = np.roll(self.vertices, -1, axis=1)
+        self.normals = _outward_normals(self.vertices, nxt)               # (P, V, 2)
+        self.offsets = np.einsum('pvi,pvi->pv', self.normals, self.vertices)  # (P, V)
+        self.lo = self.vertices.min(axis=1)                               # (P, 2)
+        self.hi = self.vertices.max(axis=1)
+
+    def __len__(self) -> int:
+        return len(self.vertices)
+
+    def contains(self, points: FloatArray, eps: float = 1e-9) -> NDArray[np.bool_]:
+        """
+        Tell which points lie strictly inside which polygon (more than ``eps`` deep).
+
+        :param points: shape (N, 2).
+        :return: bool array of shape (N, P).
+        """
+        if len(self) == 0 or len(points) == 0:
+            return np.zeros((len(points), len(self)), dtype=bool)
+        side = np.einsum('pvi,ni->npv', self.normals, points) - self.offsets[None]
+        return np.all(side < -eps, axis=2)
+
+    def candidate_pairs(self, a: FloatArray, b: FloatArray, eps: float = 1e-7
+                        ) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
+        """
+        Return the (segment, polygon) pairs whose bounding boxes overlap.
+
+        :param a: segment starts, shape (E, 2).
+        :param b: segment ends, shape (E, 2).
+        :return: (segment indices, polygon indices).
+        """
+        empty = np.zeros(0, dtype=np.intp)
+        if len(self) == 0 or len(a) == 0:
+            return empty, empty
+        seg_lo = np.minimum(a, b)
+        seg_hi = np.maximum(a, b)
+        overlap = ((seg_lo[:, None, 0] <= self.hi[None, :, 0] - eps)
+                   & (seg_hi[:, None, 0] >= self.lo[None, :, 0] + eps)
+                   & (seg_lo[:, None, 1] <= self.hi[None, :, 1] - eps)
+                   & (seg_hi[:, None, 1] >= self.lo[None, :, 1] + eps))
+        return np.nonzero(overlap)
+
+    def clip(self, a: FloatArray, b: FloatArray, seg: NDArray[np.intp], poly: NDArray[np.intp],
+             eps: float | FloatArray = 1e-7) -> NDArray[np.bool_]:
+        """
+        Tell whether segment ``seg[m]`` passes through the interior of polygon ``poly[m]``.
+
+        A segment counts as crossing when it enters the polygon with every edge moved
+        inwards by ``eps``, so segments that run along an edge or touch a vertex
+        (visibility-graph edges between the polygon's own vertices) do not. For a
+        polygon from :func:`inflate_box` with margin r, ``eps = r - d`` tests the box
+        inflated by d instead. Cyrus-Beck clipping, vectorised over pairs.
+
+        :param a: segment starts, shape (E, 2); ``b`` the ends.
+        :param eps: inward shift [m], a number or one per pair, shape (M,).
+        :return: shape (M,).
+        """
+        ax, ay = a[seg, 0:1], a[seg, 1:2]
+        dx, dy = b[seg, 0:1] - ax, b[seg, 1:2] - ay
+        nx, ny = self.normals[poly, :, 0], self.normals[poly, :, 1]
+        shift = np.reshape(eps, (-1, 1)) if np.ndim(eps) else eps
+        na = nx * ax + ny * ay - (self.offsets[poly] - shift)  # <= 0: inside at t = 0
+        nd = nx * dx + ny * dy
+        entering = nd < -1e-15
+        leaving = nd > 1e-15
+        outside_parallel = np.any(~entering & ~leaving & (na > 0.0), axis=1)
+        with np.errstate(divide='ignore', invalid='ignore'):
+            t = -na / nd
+        t_enter = np.max(np.where(entering, t, 0.0), axis=1, initial=0.0)
+        t_exit = np.min(np.where(leaving, t, 1.0), axis=1, initial=1.0)
+        return (~outside_parallel) & (t_exit - t_enter > 1e-12)
+
+    def crossed(self, a: FloatArray, b: FloatArray, eps: float = 1e-7) -> NDArray[np.bool_]:
+        """
+        Tell which segments cross which polygon's interior.
+
+        :return: bool array of shape (E, P).
+        """
+        out = np.zeros((len(a), len(self)), dtype=bool)
+        ei, pi = self.candidate_pairs(a, b, eps)
+        hit = self.clip(a, b, ei, pi, eps)
+        out[ei[hit], pi[hit]] = True
+        return out
+
+
+def _vertex_count(polygons: Sequence[FloatArray] | FloatArray) -> int:
+    if len(polygons) == 0:
+        return 4
+    return len(polygons[0])

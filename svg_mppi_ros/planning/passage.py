@@ -1,0 +1,226 @@
+# Copyright 2026 The svg_mppi_ros authors
+# SPDX-License-Identifier: Apache-2.0
+"""Passage nodes between two obstacles: the three-stage construction of paper Sec. III-A."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+
+from svg_mppi_ros.geometry import FloatArray
+from svg_mppi_ros.planning.roadmap import PassageNode
+
+__all__ = ['boundary_gamma', 'node_cost', 'passage_boundaries', 'passage_nodes',
+           'polygons_overlap']
+
+
+def boundary_gamma(mass_i: float, mass_j: float) -> float:
+    """
+    Return gamma = m_j / (m_i + m_j) of paper Eq. 1.
+
+    The node is v_z = v_j + gamma (v_i - v_j) with v_i on obstacle i and v_j on
+    obstacle j: the heavier j is, the closer the node moves to i. This is the reading
+    the paper's text asks for (the node shifts towards the lighter obstacle); Eq. 1
+    read with v_i as the origin would shift it towards the heavier one.
+    An immovable side counts as infinitely heavy.
+
+    >>> boundary_gamma(5.0, 20.0)
+    0.8
+    """
+    if math.isinf(mass_j) and math.isinf(mass_i):
+        return 0.5
+    if math.isinf(mass_j):
+        return 1.0
+    if math.isinf(mass_i):
+        return 0.0
+    total = mass_i + mass_j
+    return 0.5 if total <= 0.0 else mass_j / total
+
+
+def node_cost(d_i: float, d_j: float, cost_mass_i: float, cost_mass_j: float,
+              margin: float) -> float:
+    """
+    Return the passage node cost of paper Eq. 2.
+
+    C_z = max(0, 1 - d_i / r) m_i + max(0, 1 - d_j / r) m_j, where a neighbour that will
+    not be pushed (static, or at or above the mass threshold) enters with mass 0.
+
+    >>> round(node_cost(0.1, 0.25, 5.0, 20.0, 0.3), 6)
+    6.666667
+    """
+    return (max(0.0, 1.0 - d_i / margin) * cost_mass_i
+            + max(0.0, 1.0 - d_j / margin) * cost_mass_j)
+
+
+def _nearest_on_polygons(points: FloatArray, corners: FloatArray
+                         ) -> tuple[FloatArray, FloatArray]:
+    """
+    Nearest boundary points of a batch of polygons.
+
+    :param points: shape (M, K, 2): K query points per polygon.
+    :param corners: shape (M, V, 2).
+    :return: nearest points (M, K, 2) and their distances (M, K).
+    """
+    a = corners[:, None, :, :]                                   # (M, 1, V, 2)
+    d = np.roll(corners, -1, axis=1)[:, None] - a                # (M, 1, V, 2)
+    rel = points[:, :, None, :] - a                              # (M, K, V, 2)
+    t = np.clip(np.sum(rel * d, axis=3) / np.sum(d * d, axis=3), 0.0, 1.0)
+    proj = a + t[..., None] * d                                  # (M, K, V, 2)
+    dist = np.linalg.norm(proj - points[:, :, None, :], axis=3)  # (M, K, V)
+    best = np.argmin(dist, axis=2)[..., None]                    # (M, K, 1)
+    nearest = np.take_along_axis(proj, best[..., None], axis=2)[:, :, 0]
+    return nearest, np.take_along_axis(dist, best, axis=2)[..., 0]
+
+
+def polygons_overlap(a: FloatArray, b: FloatArray, eps: float = 1e-12) -> NDArray[np.bool_]:
+    """
+    Tell which pairs of convex polygons overlap or touch (separating axis theorem).
+
+    :param a: shape (M, V, 2), counter-clockwise.
+    :param b: shape (M, W, 2), counter-clockwise.
+    :return: shape (M,).
+    """
+    def axes(poly: FloatArray) -> FloatArray:
+        d = np.roll(poly, -1, axis=1) - poly
+        return np.stack([d[..., 1], -d[..., 0]], axis=-1)
+
+    normals = np.concatenate([axes(a), axes(b)], axis=1)          # (M, V + W, 2)
+    pa = np.einsum('mki,mvi->mkv', normals, a)
+    pb = np.einsum('mki,mvi->mkv', normals, b)
+    separated = (pa.max(axis=2) < pb.min(axis=2) - eps) | (pb.max(axis=2) < pa.min(axis=2) - eps)
+    return ~np.any(separated, axis=1)
+
+
+def passage_boundaries(corners_i: FloatArray, corners_j: FloatArray, reach: float
+                       ) -> tuple[list[list[FloatArray]], FloatArray]:
+    """
+    Find the entry and exit boundaries of the gaps between pairs of convex obstacles.
+
+    Stage I: from every vertex of one obstacle, the nearest point on the other; the pairs
+    closer than ``reach`` (2r), and always the closest pair, mark the passage area.
+    Stage II: the convex hull of those points; its edges that join a point on obstacle i
+    to a point on obstacle j are the entry and exit boundaries (one if the hull is flat).
+    The hull's bridge edges are found directly: a segment from a point on i to a point on
+    j is a hull edge when every point lies on one side of it.
+
+    :param corners_i: footprints of the pairs' first obstacles, shape (M, V, 2).
+    :param corners_j: footprints of the pairs' second obstacles, shape (M, W, 2).
+    :return: per pair, its boundaries (each of shape (2, 2): point on i, then point on
+        j); and the distance between the obstacles, shape (M,) (0 if they overlap).
+    """
+    m = len(corners_i)
+    if m == 0:
+        return [], np.zeros(0)
+    near_on_j, dist_i = _nearest_on_polygons(corners_i, corners_j)   # i's vertices -> j
+    near_on_i, dist_j = _nearest_on_polygons(corners_j, corners_i)   # j's vertices -> i
+    gap = np.minimum(dist_i.min(axis=1), dist_j.min(axis=1))
+    gap[polygons_overlap(corners_i, corners_j)] = 0.0
+
+    keep_i = dist_i <= reach
+    keep_j = dist_j <= reach
+    closest_from_i = dist_i.min(axis=1) <= dist_j.min(axis=1)
+    rows = np.arange(m)
+    keep_i[rows[closest_from_i], np.argmin(dist_i, axis=1)[closest_from_i]] = True
+    keep_j[rows[~closest_from_i], np.argmin(dist_j, axis=1)[~closest_from_i]] = True
+
+    # Points on i: i's kept vertices and the feet of j's kept vertices; same for j.
+    on_i = np.concatenate([corners_i, near_on_i], axis=1)             # (M, V + W, 2)
+    on_j = np.concatenate([near_on_j, corners_j], axis=1)
+    valid_i = np.concatenate([keep_i, keep_j], axis=1)
+    valid_j = valid_i
+    points = np.concatenate([on_i, on_j], axis=1)                     # (M, 2(V + W), 2)
+    valid = np.concatenate([valid_i, valid_j], axis=1)
+
+    p = on_i[:, :, None, :]                                           # (M, A, 1, 2)
+    q = on_j[:, None, :, :]                                           # (M, 1, B, 2)
+    direction = q - p                                                 # (M, A, B, 2)
+    length = np.linalg.norm(direction, axis=3)
+    rel = points[:, None, None, :, :] - p[:, :, :, None, :]           # (M, A, B, K, 2)
+    cross = direction[..., None, 0] * rel[..., 1] - direction[..., None, 1] * rel[..., 0]
+    tol = 1e-9 * np.maximum(length, 1e-9)[..., None]
+    ignore = ~valid[:, None, None, :]
+    left = np.all((cross >= -tol) | ignore, axis=3)
+    right = np.all((cross <= tol) | ignore, axis=3)
+    candidate = valid_i[:, :, None] & valid_j[:, None, :] & (length > 1e-9)
+
+    out: list[list[FloatArray]] = []
+    for k in range(m):
+        boundaries: list[FloatArray] = []
+        if gap[k] > 0.0:
+            flat = False
+            for side in (left[k], right[k]):
+                options = np.where(candidate[k] & side, length[k], -1.0)
+                a, b = np.unravel_index(int(np.argmax(options)), options.shape)
+                if options[a, b] < 0.0:
+                    continue
+                if left[k][a, b] and right[k][a, b]:
+                    flat = True
+                segment = np.array([on_i[k, a], on_j[k, b]])
+                if not any(np.allclose(segment, s) for s in boundaries):
+                    boundaries.append(segment)
+            if flat:
+                boundaries = boundaries[:1]
+        out.append(boundaries)
+    return out, gap
+
+
+def point_polygons_distance(points: FloatArray, corners: FloatArray) -> FloatArray:
+    """
+    Distance from each point to its polygon (0 inside).
+
+    :param points: shape (M, 2).
+    :param corners: shape (M, V, 2), counter-clockwise, convex.
+    """
+    _, dist = _nearest_on_polygons(points[:, None, :], corners)
+    d = np.roll(corners, -1, axis=1) - corners
+    side = d[..., 0] * (points[:, None, 1] - corners[..., 1]) \
+        - d[..., 1] * (points[:, None, 0] - corners[..., 0])
+    inside = np.all(side > 0.0, axis=1)
+    return np.where(inside, 0.0, dist[:, 0])
+
+
+def passage_nodes(pairs: list[tuple[int, int]], corners_i: FloatArray, corners_j: FloatArray,
+                  shift_masses: FloatArray, cost_masses: FloatArray, margin: float
+                  ) -> list[PassageNode]:
+    """
+    Place the passage nodes of obstacle pairs (Stage III, paper Eq. 1-2).
+
+    One node per entry/exit boundary, at v_z = v_j + gamma (v_i - v_j). Pairs that are
+    2r or more apart, or that touch or overlap, get none.
+
+    :param pairs: obstacle indices (i, j) of each pair.
+    :param corners_i: shape (M, V, 2); ``corners_j`` likewise.
+    :param shift_masses: masses used for gamma, shape (M, 2) (``inf`` for a side that
+        never moves; equal values give the midpoint, as BVG does).
+    :param cost_masses: masses used in Eq. 2, shape (M, 2) (0 for a side that will not
+        be pushed, and for both sides when the policy has no node costs).
+    :param margin: the safety margin r [m].
+    """
+    boundaries, gap = passage_boundaries(corners_i, corners_j, 2.0 * margin)
+    rows, segs, gammas = [], [], []
+    for k, found in enumerate(boundaries):
+        if not 0.0 < gap[k] < 2.0 * margin:
+            continue
+        gamma = boundary_gamma(float(shift_masses[k, 0]), float(shift_masses[k, 1]))
+        for segment in found:
+            rows.append(k)
+            segs.append(segment)
+            gammas.append(gamma)
+    if not rows:
+        return []
+    idx = np.array(rows)
+    seg = np.array(segs)                                          # (Z, 2, 2)
+    gamma_arr = np.array(gammas)
+    positions = seg[:, 1] + gamma_arr[:, None] * (seg[:, 0] - seg[:, 1])
+    d_i = point_polygons_distance(positions, corners_i[idx])
+    d_j = point_polygons_distance(positions, corners_j[idx])
+    nodes = []
+    for z, k in enumerate(rows):
+        cost = node_cost(float(d_i[z]), float(d_j[z]), float(cost_masses[k, 0]),
+                         float(cost_masses[k, 1]), margin)
+        nodes.append(PassageNode(position=positions[z], pair=pairs[k], boundary=seg[z],
+                                 gamma=float(gamma_arr[z]),
+                                 distances=(float(d_i[z]), float(d_j[z])), cost=cost))
+    return nodes

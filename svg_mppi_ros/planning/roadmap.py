@@ -1,0 +1,158 @@
+# Copyright 2026 The svg_mppi_ros authors
+# SPDX-License-Identifier: Apache-2.0
+"""Roadmaps (graphs and trees) and the plans found on them."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+import enum
+
+import networkx as nx
+import numpy as np
+from numpy.typing import NDArray
+
+from svg_mppi_ros.geometry import FloatArray
+
+__all__ = ['NodeKind', 'PassageNode', 'Plan', 'PlannerSettings', 'RoadMap']
+
+
+class NodeKind(enum.IntEnum):
+    """What a roadmap node is."""
+
+    FREE = 0      # vertex of an inflated obstacle (V_free), or an RRT tree node
+    PASSAGE = 1   # passage node (V_passage): reaching it means pushing an obstacle
+    START = 2
+    GOAL = 3
+
+
+@dataclass(frozen=True, slots=True)
+class PlannerSettings:
+    """
+    Numbers shared by every planner (defaults: paper Sec. IV-A and DESIGN.md).
+
+    :param safety_margin: obstacle inflation r [m].
+    :param mass_threshold: max pushable mass [kg]; at or above it an obstacle is fixed.
+    :param waypoint_spacing: linear interpolation interval of the path [m].
+    :param rrt_margin: B-RRT inflation of obstacles below the threshold [m].
+    :param rrt_step: B-RRT extension step [m].
+    :param rrt_goal_bias: probability of sampling the goal in B-RRT.
+    :param rrt_max_iterations: B-RRT sample budget before giving up.
+    """
+
+    safety_margin: float = 0.30
+    mass_threshold: float = 30.0
+    waypoint_spacing: float = 0.50
+    rrt_margin: float = 0.01
+    rrt_step: float = 0.5
+    rrt_goal_bias: float = 0.05
+    rrt_max_iterations: int = 5000
+
+    def __post_init__(self) -> None:
+        for name in ('safety_margin', 'mass_threshold', 'waypoint_spacing', 'rrt_step'):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0.0):
+                raise ValueError(f'PlannerSettings.{name} must be a positive number, '
+                                 f'got {value!r}')
+        if not 0.0 <= self.rrt_margin < self.safety_margin:
+            raise ValueError('PlannerSettings.rrt_margin must be in [0, safety_margin), '
+                             f'got {self.rrt_margin!r}')
+        if not 0.0 <= self.rrt_goal_bias <= 1.0:
+            raise ValueError(f'PlannerSettings.rrt_goal_bias must be in [0, 1], '
+                             f'got {self.rrt_goal_bias!r}')
+        if self.rrt_max_iterations < 1:
+            raise ValueError('PlannerSettings.rrt_max_iterations must be at least 1')
+
+
+@dataclass(frozen=True, slots=True)
+class PassageNode:
+    """
+    A passage node between obstacles ``i`` and ``j`` (paper Eq. 1-2).
+
+    :param position: the node, shape (2,).
+    :param boundary: the entry or exit boundary it lies on, shape (2, 2): the point on
+        obstacle ``i`` first, then the point on obstacle ``j``.
+    :param gamma: fraction of the boundary from obstacle ``j``'s point towards ``i``'s.
+    :param distances: (d_i, d_j), distances [m] from the node to both footprints.
+    :param cost: node cost C_z of Eq. 2.
+    """
+
+    position: FloatArray
+    pair: tuple[int, int]
+    boundary: FloatArray
+    gamma: float
+    distances: tuple[float, float]
+    cost: float
+
+
+@dataclass(frozen=True, slots=True)
+class RoadMap:
+    """
+    A planner's graph (visibility graph) or tree (RRT), arrays only.
+
+    :param nodes: node positions, shape (N, 2).
+    :param kinds: :class:`NodeKind` per node, shape (N,).
+    :param costs: node cost per node (Eq. 2 for passage nodes, else 0), shape (N,).
+    :param edges: undirected edges as node index pairs, shape (E, 2).
+    :param start: index of the start node.
+    :param goal: index of the goal node, or -1 if the roadmap never reached it.
+    :param passages: passage node details, in node order of the PASSAGE nodes.
+    :param reason: why no path can exist, if that is known while building.
+    """
+
+    planner: str
+    nodes: FloatArray
+    kinds: NDArray[np.int8]
+    costs: FloatArray
+    edges: NDArray[np.intp]
+    start: int
+    goal: int
+    passages: tuple[PassageNode, ...] = ()
+    reason: str = ''
+
+    @property
+    def passage_count(self) -> int:
+        return int(np.count_nonzero(self.kinds == NodeKind.PASSAGE))
+
+    def edge_lengths(self) -> FloatArray:
+        """Euclidean length of every edge [m], shape (E,)."""
+        if len(self.edges) == 0:
+            return np.zeros(0)
+        return np.linalg.norm(self.nodes[self.edges[:, 0]] - self.nodes[self.edges[:, 1]],
+                              axis=1)
+
+    def to_networkx(self) -> nx.Graph:
+        """Return the roadmap as a networkx graph (``pos``, ``cost``, ``kind``; ``length``)."""
+        graph = nx.Graph()
+        for k, (pos, kind, cost) in enumerate(zip(self.nodes, self.kinds, self.costs)):
+            graph.add_node(k, pos=(float(pos[0]), float(pos[1])), cost=float(cost),
+                           kind=NodeKind(int(kind)).name.lower())
+        for (u, v), length in zip(self.edges, self.edge_lengths()):
+            graph.add_edge(int(u), int(v), length=float(length))
+        return graph
+
+
+@dataclass(frozen=True, slots=True)
+class Plan:
+    """
+    A path found on a roadmap.
+
+    :param path: the path's vertices from start to goal, shape (n, 2).
+    :param waypoints: the path resampled every ``waypoint_spacing`` metres, shape (m, 2).
+    :param node_ids: roadmap node index of every path vertex.
+    :param length_m: path length [m].
+    :param cost: the search objective: length plus the node costs of the path.
+    """
+
+    planner: str
+    path: FloatArray
+    waypoints: FloatArray
+    node_ids: tuple[int, ...]
+    length_m: float
+    cost: float
+    roadmap: RoadMap = field(repr=False)
+
+    @property
+    def passage_ids(self) -> tuple[int, ...]:
+        """Roadmap indices of the passage nodes the path goes through."""
+        kinds = self.roadmap.kinds
+        return tuple(k for k in self.node_ids if kinds[k] == NodeKind.PASSAGE)

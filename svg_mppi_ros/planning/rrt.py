@@ -1,0 +1,138 @@
+# Copyright 2026 The svg_mppi_ros authors
+# SPDX-License-Identifier: Apache-2.0
+"""B-RRT: an RRT with binary movability (paper Sec. IV-B)."""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from svg_mppi_ros.geometry import ConvexSet, FloatArray, inflate_box
+from svg_mppi_ros.planning.roadmap import NodeKind, Plan, PlannerSettings, RoadMap
+from svg_mppi_ros.planning.visibility import plan_on_roadmap, Scene
+from svg_mppi_ros.world import World
+
+__all__ = ['BinaryRRTPlanner']
+
+
+class BinaryRRTPlanner:
+    """
+    Rapidly-exploring random tree (LaValle 1998) with binary movability.
+
+    Obstacles believed movable (below the mass threshold) are inflated by a small
+    ``rrt_margin`` only, so the tree may grow through their safety margin; the others are
+    inflated by the full safety margin r. There are no node costs: the plan's cost is its
+    length. After each extension the goal is tried directly. Samples come from the
+    generator given (seeded), so a plan is reproducible.
+    """
+
+    def __init__(self, settings: PlannerSettings = PlannerSettings(), seed: int = 0,
+                 name: str = 'rrt') -> None:
+        self.name = name
+        self.settings = settings
+        self.seed = seed
+
+    def plan(self, world: World, start: tuple[float, float] | None = None,
+             goal: tuple[float, float] | None = None,
+             rng: np.random.Generator | None = None) -> Plan | None:
+        """
+        Grow a tree from ``start`` towards ``goal``.
+
+        :return: the plan, or ``None`` if the goal was not reached within the budget.
+        """
+        return plan_on_roadmap(self.build_roadmap(world, start, goal, rng),
+                               self.settings.waypoint_spacing)
+
+    def build_roadmap(self, world: World, start: tuple[float, float] | None = None,
+                      goal: tuple[float, float] | None = None,
+                      rng: np.random.Generator | None = None) -> RoadMap:
+        """Grow the tree; its goal index is -1 if the goal was never connected."""
+        s = self.settings
+        rng = rng if rng is not None else np.random.default_rng(self.seed)
+        start_xy = np.asarray(start if start is not None else world.robot.start.xy, float)
+        goal_xy = np.asarray(goal if goal is not None else world.goal, float)
+        scene = Scene.from_world(world, s.mass_threshold)
+        footprints = ConvexSet(scene.corners)
+        margin = np.where(scene.movable, max(s.rrt_margin, 1e-6), s.safety_margin)
+        cspace = ConvexSet(np.array([inflate_box(c, m) for c, m in zip(scene.corners, margin)])
+                           .reshape(-1, 8, 2))
+
+        special = np.array([start_xy, goal_xy])
+        empty_edges = np.zeros((0, 2), np.intp)
+        if len(cspace) == 0:
+            edges = np.array([[0, 1]], np.intp)
+            return RoadMap(self.name, special, np.array([NodeKind.START, NodeKind.GOAL], np.int8),
+                           np.zeros(2), edges, 0, 1)
+        kinds_start = np.array([NodeKind.START], np.int8)
+        inside = footprints.contains(special).any(axis=1)
+        outside = ~scene.in_bounds(special)
+        for k, label in enumerate(('start', 'goal')):
+            if outside[k] or inside[k]:
+                where = 'outside the room' if outside[k] else 'inside an obstacle'
+                return RoadMap(self.name, start_xy[None], kinds_start, np.zeros(1), empty_edges,
+                               0, -1, (), f'{label} {special[k].tolist()} is {where}')
+        relaxed = cspace.contains(special)         # margins start/goal already lie in
+
+        cap = s.rrt_max_iterations + 2
+        tree = np.empty((cap, 2))
+        parent = np.full(cap, -1, dtype=np.intp)
+        tree[0] = start_xy
+        size = 1
+        goal_index = -1
+        x_min, x_max, y_min, y_max = scene.bounds
+        lows, highs = np.array([x_min, y_min]), np.array([x_max, y_max])
+        samples = rng.uniform(lows, highs, size=(s.rrt_max_iterations, 2))
+        use_goal = rng.random(s.rrt_max_iterations) < s.rrt_goal_bias
+
+        if self._free(cspace, footprints, start_xy, goal_xy, relaxed[0] | relaxed[1]):
+            tree[1], parent[1], size, goal_index = goal_xy, 0, 2, 1
+        for it in range(s.rrt_max_iterations if goal_index < 0 else 0):
+            target = goal_xy if use_goal[it] else samples[it]
+            dists = np.linalg.norm(tree[:size] - target, axis=1)
+            near = int(np.argmin(dists))
+            step = target - tree[near]
+            if dists[near] <= 1e-9:
+                continue
+            if dists[near] > s.rrt_step:
+                step *= s.rrt_step / dists[near]
+            new = tree[near] + step
+            side = cspace.normals[..., 0] * new[0] + cspace.normals[..., 1] * new[1]
+            if np.any(np.all(side < cspace.offsets - 1e-9, axis=1)):
+                continue
+            if not self._free(cspace, footprints, tree[near], new,
+                              relaxed[0] if near == 0 else None):
+                continue
+            tree[size], parent[size] = new, near
+            size += 1
+            if np.linalg.norm(new - goal_xy) <= 1e-9:
+                goal_index = size - 1
+                break
+            if self._free(cspace, footprints, new, goal_xy, relaxed[1]):
+                tree[size], parent[size] = goal_xy, size - 1
+                goal_index = size
+                size += 1
+                break
+
+        kinds = np.full(size, NodeKind.FREE, dtype=np.int8)
+        kinds[0] = NodeKind.START
+        if goal_index >= 0:
+            kinds[goal_index] = NodeKind.GOAL
+        edges = np.stack([parent[1:size], np.arange(1, size)], axis=1).astype(np.intp)
+        reason = '' if goal_index >= 0 else (
+            f'the tree did not reach the goal in {s.rrt_max_iterations} samples')
+        return RoadMap(self.name, tree[:size].copy(), kinds, np.zeros(size), edges, 0,
+                       goal_index, (), reason)
+
+    @staticmethod
+    def _free(cspace: ConvexSet, footprints: ConvexSet, a: FloatArray, b: FloatArray,
+              relaxed: NDArray[np.bool_] | None) -> bool:
+        """Tell whether segment a-b is clear; ``relaxed`` margins only block by footprint."""
+        a, b = a[None], b[None]
+        poly = np.arange(len(cspace))
+        seg = np.zeros(len(cspace), dtype=np.intp)
+        hit = cspace.clip(a, b, seg, poly)
+        if not hit.any():
+            return True
+        if relaxed is None or not relaxed[poly[hit]].all():
+            return False
+        return not footprints.clip(a, b, seg[hit], poly[hit]).any()

@@ -1,0 +1,288 @@
+# Copyright 2026 The svg_mppi_ros authors
+# SPDX-License-Identifier: Apache-2.0
+"""One visibility-graph machinery for SVG, BVG and NVG (paper Algorithm 1, Sec. IV-B)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+import enum
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+
+from svg_mppi_ros.geometry import ConvexSet, FloatArray, inflate_box, obstacle_corners
+from svg_mppi_ros.planning.astar import astar
+from svg_mppi_ros.planning.passage import passage_nodes, point_polygons_distance
+from svg_mppi_ros.planning.roadmap import NodeKind, PassageNode, Plan, PlannerSettings, RoadMap
+from svg_mppi_ros.planning.waypoints import interpolate_waypoints, path_length
+from svg_mppi_ros.world import World
+
+__all__ = ['Movability', 'Scene', 'VisibilityGraphPlanner', 'plan_on_roadmap']
+
+
+class Movability(enum.Enum):
+    """How a planner reads obstacle masses."""
+
+    CONTINUOUS = 'continuous'  # SVG: mass-weighted passage nodes (Eq. 1-2)
+    BINARY = 'binary'          # BVG: movable or not, passage nodes at the midpoint, no cost
+    NONE = 'none'              # NVG: everything is fixed, no passage nodes
+
+
+@dataclass(frozen=True, slots=True)
+class Scene:
+    """
+    A world reduced to arrays for planning.
+
+    :param corners: obstacle footprints, shape (P, 4, 2).
+    :param masses: believed masses, ``inf`` for static obstacles, shape (P,).
+    :param movable: belief that the obstacle can be pushed, shape (P,).
+    :param robot_half_width: half the robot's footprint width [m]; a pushing robot keeps
+        at least this plus 1 cm from immovable obstacles.
+    """
+
+    corners: FloatArray
+    masses: FloatArray
+    movable: NDArray[np.bool_]
+    bounds: tuple[float, float, float, float]
+    robot_half_width: float = 0.2585
+
+    @classmethod
+    def from_world(cls, world: World, mass_threshold: float) -> Scene:
+        corners = np.array([obstacle_corners(o) for o in world.obstacles]).reshape(-1, 4, 2)
+        masses = np.array([math.inf if o.static or o.mass is None else o.mass
+                           for o in world.obstacles], dtype=float)
+        movable = np.array([o.is_movable(mass_threshold) for o in world.obstacles], dtype=bool)
+        b = world.bounds
+        return cls(corners, masses, movable, (b.x_min, b.x_max, b.y_min, b.y_max),
+                   0.5 * min(world.robot.size[0], world.robot.size[1]))
+
+    def in_bounds(self, points: FloatArray, tol: float = 1e-9) -> NDArray[np.bool_]:
+        x_min, x_max, y_min, y_max = self.bounds
+        return ((points[:, 0] >= x_min - tol) & (points[:, 0] <= x_max + tol)
+                & (points[:, 1] >= y_min - tol) & (points[:, 1] <= y_max + tol))
+
+
+class VisibilityGraphPlanner:
+    """
+    Visibility graph over obstacles inflated by r, plus passage nodes (Algorithm 1).
+
+    Free-space nodes are the vertices of the inflated obstacles that lie in free space and
+    in the room; an edge joins two nodes that see each other past every inflated
+    obstacle.
+    Only edges tangent to the obstacle at both vertex ends are kept (the reduced
+    visibility graph): a shortest path never bends at a convex vertex otherwise.
+
+    Passage nodes (policy CONTINUOUS or BINARY) are added for every pair of obstacles
+    closer than 2r of which at least one is believed movable. A passage node lies inside
+    some obstacles' margins. Its edges may cross the margin of any box believed movable
+    (the robot is pushing there), never a footprint; and they keep from immovable
+    obstacles only the room the robot's footprint needs (half its width + 1 cm), so a
+    push path never squeezes between immovable obstacles the robot does not fit
+    between. A start or goal inside a margin may leave it, never go deeper.
+    """
+
+    def __init__(self, name: str, movability: Movability,
+                 settings: PlannerSettings = PlannerSettings()) -> None:
+        self.name = name
+        self.movability = movability
+        self.settings = settings
+
+    # -- public ---------------------------------------------------------------------------
+
+    def plan(self, world: World, start: tuple[float, float] | None = None,
+             goal: tuple[float, float] | None = None) -> Plan | None:
+        """
+        Plan from ``start`` (default: the robot's start) to ``goal`` (default: the world's).
+
+        :return: the plan, or ``None`` if no path exists.
+        """
+        return plan_on_roadmap(self.build_roadmap(world, start, goal),
+                               self.settings.waypoint_spacing)
+
+    def build_roadmap(self, world: World, start: tuple[float, float] | None = None,
+                      goal: tuple[float, float] | None = None) -> RoadMap:
+        """Build the graph with start and goal connected to it."""
+        start_xy = np.asarray(start if start is not None else world.robot.start.xy, float)
+        goal_xy = np.asarray(goal if goal is not None else world.goal, float)
+        scene = Scene.from_world(world, self.settings.mass_threshold)
+        return self.build_scene_roadmap(scene, start_xy, goal_xy)
+
+    def build_scene_roadmap(self, scene: Scene, start: FloatArray, goal: FloatArray) -> RoadMap:
+        r = self.settings.safety_margin
+        footprints = ConvexSet(scene.corners)
+        margins = ConvexSet([inflate_box(c, r) for c in scene.corners]) if len(scene.corners) \
+            else ConvexSet(np.zeros((0, 8, 2)))
+
+        if self.movability == Movability.NONE:
+            scene = replace(scene, movable=np.zeros_like(scene.movable))
+        free, prev_v, next_v, free_relaxed = self._free_nodes(scene, margins, footprints)
+        passages = self._passages(scene, footprints) if self.movability != Movability.NONE \
+            else []
+        special = np.array([start, goal])
+
+        nodes = np.vstack([special, free, np.array([p.position for p in passages]).reshape(-1, 2)])
+        kinds = np.concatenate([[NodeKind.START, NodeKind.GOAL],
+                                np.full(len(free), NodeKind.FREE),
+                                np.full(len(passages), NodeKind.PASSAGE)]).astype(np.int8)
+        costs = np.concatenate([[0.0, 0.0], np.zeros(len(free)),
+                                [p.cost for p in passages]])
+
+        reason = ''
+        inside = footprints.contains(special)
+        outside = ~scene.in_bounds(special)
+        for k, label in enumerate(('start', 'goal')):
+            if outside[k]:
+                reason = f'{label} {special[k].tolist()} is outside the room'
+            elif inside[k].any():
+                reason = f'{label} {special[k].tolist()} is inside obstacle #{int(np.argmax(inside[k]))}'
+        if reason:
+            return RoadMap(self.name, nodes, kinds, costs, np.zeros((0, 2), np.intp), 0, 1,
+                           tuple(passages), reason)
+
+        # Which margins of movable boxes an edge from each node may cross (their
+        # footprints always block): a start or goal leaves the margins it lies in; an edge
+        # of a passage node is a push manoeuvre and may cross any movable box's margin.
+        # Edges between free-space nodes respect every margin.
+        n_free = len(free)
+        relaxed = np.zeros((len(nodes), len(scene.corners)), dtype=bool)
+        relaxed[:2] = margins.contains(special)
+        if passages:
+            relaxed[2 + n_free:] = margins.contains(nodes[2 + n_free:]) | scene.movable
+        relaxed &= scene.movable
+        # How close an edge may come to each immovable obstacle: r between free-space
+        # nodes; from a start or goal already closer, that distance (it may leave, never
+        # squeeze in deeper); from a passage node, where the robot is pushing, just the
+        # room its footprint needs (half-width + 1 cm), or the node's own distance if less.
+        clearance = np.full((len(nodes), len(scene.corners)), r)
+        if len(scene.corners):
+            ends = np.minimum(r, _point_box_distances(special, scene.corners))
+            clearance[:2] = ends
+            if passages:
+                pushing = min(r, scene.robot_half_width + 0.01)
+                clearance[2 + n_free:] = np.minimum(
+                    pushing, _point_box_distances(nodes[2 + n_free:], scene.corners))
+        edges = self._visible_edges(nodes, n_free, prev_v, next_v, relaxed, clearance,
+                                    scene.movable, margins, footprints)
+        return RoadMap(self.name, nodes, kinds, costs, edges, 0, 1, tuple(passages), reason)
+
+    # -- stages ---------------------------------------------------------------------------
+
+    def _free_nodes(self, scene: Scene, margins: ConvexSet, footprints: ConvexSet
+                    ) -> tuple[FloatArray, FloatArray, FloatArray, NDArray[np.bool_]]:
+        """
+        Vertices of the inflated obstacles usable as nodes (Algorithm 1, lines 4-11).
+
+        A vertex in free space (in no margin) and in the room is a node. Returns the
+        positions, each node's neighbouring vertices on its own polygon, and the margins
+        each node lies in (none: the array keeps the shape the caller expects).
+        """
+        empty = np.zeros((0, 2))
+        if len(margins) == 0:
+            return empty, empty, empty, np.zeros((0, 0), dtype=bool)
+        verts = margins.vertices                         # (P, 8, 2)
+        prev_v = np.roll(verts, 1, axis=1).reshape(-1, 2)
+        next_v = np.roll(verts, -1, axis=1).reshape(-1, 2)
+        flat = verts.reshape(-1, 2)
+        inside = margins.contains(flat)
+        keep = scene.in_bounds(flat) & ~inside.any(axis=1)
+        return flat[keep], prev_v[keep], next_v[keep], inside[keep]
+
+    def _passages(self, scene: Scene, footprints: ConvexSet) -> list[PassageNode]:
+        """Passage nodes for every close pair with a movable member (lines 12-19)."""
+        r = self.settings.safety_margin
+        count = len(scene.corners)
+        if count < 2:
+            return []
+        iu, ju = np.triu_indices(count, k=1)
+        lo, hi = footprints.lo, footprints.hi
+        # A pair needs a movable member; bounding boxes 2r apart cannot hold a narrow gap.
+        near = ~np.any((lo[ju] - hi[iu] >= 2 * r) | (lo[iu] - hi[ju] >= 2 * r), axis=1)
+        take = (scene.movable[iu] | scene.movable[ju]) & near
+        iu, ju = iu[take], ju[take]
+        if len(iu) == 0:
+            return []
+        if self.movability == Movability.BINARY:
+            shift = np.ones((len(iu), 2))
+            cost = np.zeros((len(iu), 2))
+        else:
+            shift = np.stack([scene.masses[iu], scene.masses[ju]], axis=1)
+            cost = np.where(np.stack([scene.movable[iu], scene.movable[ju]], axis=1), shift, 0.0)
+        out = passage_nodes(list(zip(iu.tolist(), ju.tolist())), scene.corners[iu],
+                            scene.corners[ju], shift, cost, r)
+        if not out:
+            return out
+        positions = np.array([p.position for p in out])
+        valid = scene.in_bounds(positions) & ~footprints.contains(positions).any(axis=1)
+        return [p for p, ok in zip(out, valid) if ok]
+
+    def _visible_edges(self, nodes: FloatArray, n_free: int, prev_v: FloatArray,
+                       next_v: FloatArray, relaxed: NDArray[np.bool_], clearance: FloatArray,
+                       movable: NDArray[np.bool_], margins: ConvexSet,
+                       footprints: ConvexSet) -> NDArray[np.intp]:
+        n = len(nodes)
+        iu, ju = np.triu_indices(n, k=1)
+        a, b = nodes[iu], nodes[ju]
+        keep = np.linalg.norm(b - a, axis=1) > 1e-9
+        # Tangency at free-space vertex ends (indices 2 .. 2 + n_free - 1).
+        free_lo, free_hi = 2, 2 + n_free
+        for end, other in ((iu, ju), (ju, iu)):
+            is_free = (end >= free_lo) & (end < free_hi)
+            k = np.nonzero(is_free & keep)[0]
+            idx = end[k] - free_lo
+            d = nodes[other[k]] - nodes[end[k]]
+            s1 = _cross(d, prev_v[idx] - nodes[end[k]])
+            s2 = _cross(d, next_v[idx] - nodes[end[k]])
+            keep[k] &= s1 * s2 >= -1e-12
+        iu, ju, a, b = iu[keep], ju[keep], a[keep], b[keep]
+        if len(margins) == 0 or len(iu) == 0:
+            return np.stack([iu, ju], axis=1).astype(np.intp)
+
+        # Movable box: its margin blocks unless relaxed at an end, its footprint always.
+        # Immovable obstacle: the box inflated by the ends' clearance blocks.
+        r = self.settings.safety_margin
+        ei, pi = margins.candidate_pairs(a, b)
+        blocked = np.zeros(len(iu), dtype=bool)
+        is_movable = movable[pi]
+        free_pass = is_movable & (relaxed[iu[ei], pi] | relaxed[ju[ei], pi])
+        strict = is_movable & ~free_pass
+        blocked[ei[strict][margins.clip(a, b, ei[strict], pi[strict])]] = True
+        fixed = ~is_movable
+        shrink = r - np.minimum(clearance[iu[ei[fixed]], pi[fixed]],
+                                clearance[ju[ei[fixed]], pi[fixed]]) + 1e-7
+        blocked[ei[fixed][margins.clip(a, b, ei[fixed], pi[fixed], shrink)]] = True
+        loose = free_pass & ~blocked[ei]
+        if np.any(loose):
+            blocked[ei[loose][footprints.clip(a, b, ei[loose], pi[loose])]] = True
+        ok = ~blocked
+        return np.stack([iu[ok], ju[ok]], axis=1).astype(np.intp)
+
+
+def _point_box_distances(points: FloatArray, corners: FloatArray) -> FloatArray:
+    """Distance from every point to every footprint, shape (N, P) (0 inside)."""
+    n, p = len(points), len(corners)
+    flat_points = np.repeat(points, p, axis=0)
+    flat_corners = np.tile(corners, (n, 1, 1))
+    return point_polygons_distance(flat_points, flat_corners).reshape(n, p)
+
+
+def _cross(u: FloatArray, v: FloatArray) -> FloatArray:
+    return u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]
+
+
+def plan_on_roadmap(roadmap: RoadMap, spacing: float) -> Plan | None:
+    """
+    Search a roadmap with A* and resample the path into waypoints.
+
+    :return: the plan, or ``None`` if the goal cannot be reached.
+    """
+    if roadmap.reason:
+        return None
+    ids = astar(roadmap)
+    if ids is None:
+        return None
+    path = roadmap.nodes[ids]
+    length = path_length(path)
+    cost = length + float(np.sum(roadmap.costs[ids]))
+    return Plan(planner=roadmap.planner, path=path, waypoints=interpolate_waypoints(path, spacing),
+                node_ids=tuple(ids), length_m=length, cost=cost, roadmap=roadmap)
