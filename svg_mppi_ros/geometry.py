@@ -19,10 +19,6 @@ __all__ = [
 
 FloatArray = NDArray[np.float64]
 
-# tan(pi / 8): offset of the octagon's vertices from a box corner along the box edges.
-_TAN_PI_8 = math.tan(math.pi / 8.0)
-
-
 def box_corners(x: float, y: float, yaw: float, length: float, width: float) -> FloatArray:
     """
     Return the four corners of an oriented rectangle, counter-clockwise.
@@ -51,31 +47,31 @@ def footprint(obstacle: BoxObstacle) -> Polygon:
 
 def inflate_box(corners: FloatArray, margin: float) -> FloatArray:
     """
-    Inflate a convex counter-clockwise polygon by ``margin`` as a circumscribed polygon.
+    Inflate convex counter-clockwise polygons by ``margin`` as circumscribed polygons.
 
     Each corner is replaced by two vertices so that every edge of the result is tangent
     to the exact (rounded) buffer of radius ``margin``: the result contains every point
     within ``margin`` of the polygon, and its vertices lie only 8 % further out than the
     margin (the paper's inflation by the safety margin r, Sec. II-B).
 
-    :param corners: shape (V, 2), counter-clockwise, convex.
-    :return: shape (2V, 2), counter-clockwise. For a rectangle, an octagon.
+    :param corners: shape (V, 2) or a stack (P, V, 2), counter-clockwise, convex.
+    :return: shape (2V, 2) or (P, 2V, 2), counter-clockwise. For a rectangle, an octagon.
     """
+    corners = np.asarray(corners, dtype=float)
     if margin <= 0.0:
         return corners.copy()
-    prev_pts = np.roll(corners, 1, axis=0)
-    next_pts = np.roll(corners, -1, axis=0)
-    n_in = _outward_normals(prev_pts, corners)     # normal of the edge arriving at the corner
-    n_out = _outward_normals(corners, next_pts)    # normal of the edge leaving the corner
-    # Tangent offsets along the half-angle; exact for right angles, conservative otherwise.
-    half_angle = 0.5 * np.arccos(np.clip(np.sum(n_in * n_out, axis=1), -1.0, 1.0))
-    k = np.tan(0.5 * half_angle)[:, None]
+    prev_pts = np.roll(corners, 1, axis=-2)
+    next_pts = np.roll(corners, -1, axis=-2)
     t_in = _unit(corners - prev_pts)
-    first = corners + margin * (n_in + k * t_in)
-    second = corners + margin * (n_out - k * _unit(next_pts - corners))
-    out = np.empty((2 * len(corners), 2))
-    out[0::2] = first
-    out[1::2] = second
+    t_out = _unit(next_pts - corners)
+    n_in = np.stack([t_in[..., 1], -t_in[..., 0]], axis=-1)    # normal of the arriving edge
+    n_out = np.stack([t_out[..., 1], -t_out[..., 0]], axis=-1)  # normal of the leaving edge
+    # Tangent offsets along the half-angle; exact for right angles, conservative otherwise.
+    turn = np.arccos(np.clip(np.sum(n_in * n_out, axis=-1), -1.0, 1.0))
+    k = np.tan(0.25 * turn)[..., None]
+    out = np.empty(corners.shape[:-2] + (2 * corners.shape[-2], 2))
+    out[..., 0::2, :] = corners + margin * (n_in + k * t_in)
+    out[..., 1::2, :] = corners + margin * (n_out - k * t_out)
     return out
 
 
@@ -118,6 +114,20 @@ class ConvexSet:
             return np.zeros((len(points), len(self)), dtype=bool)
         side = np.einsum('pvi,ni->npv', self.normals, points) - self.offsets[None]
         return np.all(side < -eps, axis=2)
+
+    def excess(self, points: FloatArray) -> FloatArray:
+        """
+        Return max_k (n_k . x - c_k) for every point and polygon, shape (N, P).
+
+        Negative inside, positive outside. For polygons from :func:`inflate_box` with
+        margin r, ``r + excess`` is the largest margin whose inflated polygon still leaves
+        the point outside (the polygon's own "distance", not the Euclidean one).
+        """
+        if len(self) == 0 or len(points) == 0:
+            return np.zeros((len(points), len(self)))
+        side = (self.normals[None, :, :, 0] * points[:, None, None, 0]
+                + self.normals[None, :, :, 1] * points[:, None, None, 1] - self.offsets[None])
+        return side.max(axis=2)
 
     def candidate_pairs(self, a: FloatArray, b: FloatArray, eps: float = 1e-7
                         ) -> tuple[NDArray[np.intp], NDArray[np.intp]]:

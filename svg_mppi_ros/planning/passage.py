@@ -158,7 +158,7 @@ def passage_boundaries(corners_i: FloatArray, corners_j: FloatArray, reach: floa
                 if left[k][a, b] and right[k][a, b]:
                     flat = True
                 segment = np.array([on_i[k, a], on_j[k, b]])
-                if not any(np.allclose(segment, s) for s in boundaries):
+                if not any(np.abs(segment - s).max() < 1e-9 for s in boundaries):
                     boundaries.append(segment)
             if flat:
                 boundaries = boundaries[:1]

@@ -53,9 +53,9 @@ class BinaryRRTPlanner:
         goal_xy = np.asarray(goal if goal is not None else world.goal, float)
         scene = Scene.from_world(world, s.mass_threshold)
         footprints = ConvexSet(scene.corners)
-        margin = np.where(scene.movable, max(s.rrt_margin, 1e-6), s.safety_margin)
-        cspace = ConvexSet(np.array([inflate_box(c, m) for c, m in zip(scene.corners, margin)])
-                           .reshape(-1, 8, 2))
+        light = inflate_box(scene.corners, max(s.rrt_margin, 1e-6)).reshape(-1, 8, 2)
+        heavy = inflate_box(scene.corners, s.safety_margin).reshape(-1, 8, 2)
+        cspace = ConvexSet(np.where(scene.movable[:, None, None], light, heavy))
 
         special = np.array([start_xy, goal_xy])
         empty_edges = np.zeros((0, 2), np.intp)

@@ -13,7 +13,7 @@ from numpy.typing import NDArray
 
 from svg_mppi_ros.geometry import ConvexSet, FloatArray, inflate_box, obstacle_corners
 from svg_mppi_ros.planning.astar import astar
-from svg_mppi_ros.planning.passage import passage_nodes, point_polygons_distance
+from svg_mppi_ros.planning.passage import passage_nodes
 from svg_mppi_ros.planning.roadmap import NodeKind, PassageNode, Plan, PlannerSettings, RoadMap
 from svg_mppi_ros.planning.waypoints import interpolate_waypoints, path_length
 from svg_mppi_ros.world import World
@@ -111,8 +111,7 @@ class VisibilityGraphPlanner:
     def build_scene_roadmap(self, scene: Scene, start: FloatArray, goal: FloatArray) -> RoadMap:
         r = self.settings.safety_margin
         footprints = ConvexSet(scene.corners)
-        margins = ConvexSet([inflate_box(c, r) for c in scene.corners]) if len(scene.corners) \
-            else ConvexSet(np.zeros((0, 8, 2)))
+        margins = ConvexSet(inflate_box(scene.corners, r).reshape(-1, 8, 2))
 
         if self.movability == Movability.NONE:
             scene = replace(scene, movable=np.zeros_like(scene.movable))
@@ -154,16 +153,20 @@ class VisibilityGraphPlanner:
         # nodes; from a start or goal already closer, that distance (it may leave, never
         # squeeze in deeper); from a passage node, where the robot is pushing, just the
         # room its footprint needs (half-width + 1 cm), or the node's own distance if less.
+        # Distances are measured as the inflated polygons measure them (an octagon grows
+        # by d for margin d), so a node lies exactly on the boundary of its own clearance.
         clearance = np.full((len(nodes), len(scene.corners)), r)
         if len(scene.corners):
-            ends = np.minimum(r, _point_box_distances(special, scene.corners))
-            clearance[:2] = ends
+            clearance[:2] = np.clip(r + margins.excess(special), 0.0, r)
             if passages:
                 pushing = min(r, scene.robot_half_width + 0.01)
-                clearance[2 + n_free:] = np.minimum(
-                    pushing, _point_box_distances(nodes[2 + n_free:], scene.corners))
+                clearance[2 + n_free:] = np.clip(r + margins.excess(nodes[2 + n_free:]),
+                                                 0.0, pushing)
+        pair_of = np.full((len(nodes), 2), -1, dtype=np.intp)
+        if passages:
+            pair_of[2 + n_free:] = [p.pair for p in passages]
         edges = self._visible_edges(nodes, n_free, prev_v, next_v, relaxed, clearance,
-                                    scene.movable, margins, footprints)
+                                    pair_of, scene.movable, margins, footprints)
         return RoadMap(self.name, nodes, kinds, costs, edges, 0, 1, tuple(passages), reason)
 
     # -- stages ---------------------------------------------------------------------------
@@ -206,8 +209,12 @@ class VisibilityGraphPlanner:
             shift = np.ones((len(iu), 2))
             cost = np.zeros((len(iu), 2))
         else:
-            shift = np.stack([scene.masses[iu], scene.masses[ju]], axis=1)
-            cost = np.where(np.stack([scene.movable[iu], scene.movable[ju]], axis=1), shift, 0.0)
+            # An obstacle that will not be pushed counts as infinitely heavy for the shift
+            # (the node sits on the movable side) and adds no mass term to Eq. 2.
+            pushable = np.stack([scene.movable[iu], scene.movable[ju]], axis=1)
+            masses = np.stack([scene.masses[iu], scene.masses[ju]], axis=1)
+            shift = np.where(pushable, masses, math.inf)
+            cost = np.where(pushable, masses, 0.0)
         out = passage_nodes(list(zip(iu.tolist(), ju.tolist())), scene.corners[iu],
                             scene.corners[ju], shift, cost, r)
         if not out:
@@ -218,7 +225,7 @@ class VisibilityGraphPlanner:
 
     def _visible_edges(self, nodes: FloatArray, n_free: int, prev_v: FloatArray,
                        next_v: FloatArray, relaxed: NDArray[np.bool_], clearance: FloatArray,
-                       movable: NDArray[np.bool_], margins: ConvexSet,
+                       pair_of: NDArray[np.intp], movable: NDArray[np.bool_], margins: ConvexSet,
                        footprints: ConvexSet) -> NDArray[np.intp]:
         n = len(nodes)
         iu, ju = np.triu_indices(n, k=1)
@@ -242,28 +249,27 @@ class VisibilityGraphPlanner:
         # Immovable obstacle: the box inflated by the ends' clearance blocks.
         r = self.settings.safety_margin
         ei, pi = margins.candidate_pairs(a, b)
+        # The edge between the entry and exit nodes of one gap is the passage itself: the
+        # pair's own obstacles do not block it (the robot pushes through between them).
+        same_gap = (pair_of[iu[ei], 0] >= 0) & np.all(pair_of[iu[ei]] == pair_of[ju[ei]], axis=1)
+        own = same_gap & np.any(pair_of[iu[ei]] == pi[:, None], axis=1)
+        ei, pi = ei[~own], pi[~own]
         blocked = np.zeros(len(iu), dtype=bool)
         is_movable = movable[pi]
         free_pass = is_movable & (relaxed[iu[ei], pi] | relaxed[ju[ei], pi])
         strict = is_movable & ~free_pass
         blocked[ei[strict][margins.clip(a, b, ei[strict], pi[strict])]] = True
         fixed = ~is_movable
-        shrink = r - np.minimum(clearance[iu[ei[fixed]], pi[fixed]],
-                                clearance[ju[ei[fixed]], pi[fixed]]) + 1e-7
+        allowed = np.minimum(clearance[iu[ei[fixed]], pi[fixed]],
+                             clearance[ju[ei[fixed]], pi[fixed]])
+        # Below r, allow 1 cm of slack: the octagon measure differs slightly along an edge.
+        shrink = r - allowed + np.where(allowed < r, 0.01, 1e-7)
         blocked[ei[fixed][margins.clip(a, b, ei[fixed], pi[fixed], shrink)]] = True
         loose = free_pass & ~blocked[ei]
         if np.any(loose):
             blocked[ei[loose][footprints.clip(a, b, ei[loose], pi[loose])]] = True
         ok = ~blocked
         return np.stack([iu[ok], ju[ok]], axis=1).astype(np.intp)
-
-
-def _point_box_distances(points: FloatArray, corners: FloatArray) -> FloatArray:
-    """Distance from every point to every footprint, shape (N, P) (0 inside)."""
-    n, p = len(points), len(corners)
-    flat_points = np.repeat(points, p, axis=0)
-    flat_corners = np.tile(corners, (n, 1, 1))
-    return point_polygons_distance(flat_points, flat_corners).reshape(n, p)
 
 
 def _cross(u: FloatArray, v: FloatArray) -> FloatArray:
