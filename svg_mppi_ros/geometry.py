@@ -19,6 +19,7 @@ __all__ = [
 
 FloatArray = NDArray[np.float64]
 
+
 def box_corners(x: float, y: float, yaw: float, length: float, width: float) -> FloatArray:
     """
     Return the four corners of an oriented rectangle, counter-clockwise.

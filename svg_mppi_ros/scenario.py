@@ -11,7 +11,7 @@ import numpy as np
 from shapely.geometry import Point, Polygon
 
 from svg_mppi_ros.geometry import obstacle_corners
-from svg_mppi_ros.world import BoxObstacle, Bounds, Pose2D, Robot, World
+from svg_mppi_ros.world import Bounds, BoxObstacle, Pose2D, Robot, World
 
 __all__ = ['RoomSpec', 'random_room', 'room_walls']
 

@@ -395,4 +395,3 @@ def save_world(world: World, path: str | Path) -> None:
     tmp.write_text(yaml.safe_dump(world_to_dict(world), sort_keys=False,
                                   default_flow_style=None), encoding='utf-8')
     tmp.replace(target)
-

@@ -79,7 +79,8 @@ def draw_roadmap(ax: plt.Axes, roadmap: RoadMap) -> None:
         segs = roadmap.nodes[roadmap.edges]
         ax.add_collection(LineCollection(segs, colors='tab:gray', lw=0.35, alpha=0.6, zorder=2))
     free = roadmap.kinds == NodeKind.FREE
-    ax.scatter(roadmap.nodes[free, 0], roadmap.nodes[free, 1], s=4 if free.sum() < 400 else 1, c='tab:gray', zorder=3)
+    size = 4 if free.sum() < 400 else 1
+    ax.scatter(roadmap.nodes[free, 0], roadmap.nodes[free, 1], s=size, c='tab:gray', zorder=3)
     passage = roadmap.kinds == NodeKind.PASSAGE
     if np.any(passage):
         costs = roadmap.costs[passage]

@@ -53,8 +53,10 @@ class PlannerResult:
 def load_benchmark_worlds(random_count: int | None = None, seed: int = 0,
                           worlds_dir: str | Path | None = None) -> list[World]:
     """
-    Return the benchmark's worlds: ``random_count`` paper-protocol rooms from ``seed``
-    on, or every ``*.yaml`` world file in ``worlds_dir`` (sorted by name).
+    Return the benchmark's worlds.
+
+    Either ``random_count`` paper-protocol rooms, seeds ``seed`` onwards, or every
+    ``*.yaml`` world file in ``worlds_dir`` (sorted by name).
 
     :raises ValueError: if neither or both sources are given, or the folder is empty.
     """

@@ -27,9 +27,9 @@ def astar(roadmap: RoadMap) -> list[int] | None:
     start, goal = roadmap.start, roadmap.goal
     if goal < 0 or start < 0:
         return None
-    if start == goal:
-        return [start]
     nodes = roadmap.nodes
+    if start == goal or np.linalg.norm(nodes[start] - nodes[goal]) <= 1e-9:
+        return [start]
     n = len(nodes)
     edges = roadmap.edges
     if len(edges) == 0:

@@ -134,7 +134,8 @@ class VisibilityGraphPlanner:
             if outside[k]:
                 reason = f'{label} {special[k].tolist()} is outside the room'
             elif inside[k].any():
-                reason = f'{label} {special[k].tolist()} is inside obstacle #{int(np.argmax(inside[k]))}'
+                obstacle = int(np.argmax(inside[k]))
+                reason = f'{label} {special[k].tolist()} is inside obstacle #{obstacle}'
         if reason:
             return RoadMap(self.name, nodes, kinds, costs, np.zeros((0, 2), np.intp), 0, 1,
                            tuple(passages), reason)

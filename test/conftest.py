@@ -1,0 +1,47 @@
+# Copyright 2026 The svg_mppi_ros authors
+# SPDX-License-Identifier: Apache-2.0
+"""Shared fixtures: inline worlds written to tmp_path, and a ROS-safe environment."""
+
+import os
+from pathlib import Path
+
+import pytest
+import yaml
+
+# Any test that joins a ROS graph stays on this machine (DDS discovery on loopback).
+os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+os.environ.setdefault('ROS_DOMAIN_ID', str(20 + os.getpid() % 150))
+
+REPO = Path(__file__).resolve().parents[1]
+WORLDS = REPO / 'config' / 'worlds'
+
+
+def corridor(obstacles, length=6.0, width=2.0, goal=None, start=None):
+    """Return a world document: a walled corridor along x with the given obstacles."""
+    walls = [
+        {'name': 'wall_south', 'size': [length + 0.2, 0.1, 0.5], 'pose': [length / 2, -0.05, 0.0],
+         'static': True},
+        {'name': 'wall_north', 'size': [length + 0.2, 0.1, 0.5],
+         'pose': [length / 2, width + 0.05, 0.0], 'static': True},
+        {'name': 'wall_west', 'size': [0.1, width, 0.5], 'pose': [-0.05, width / 2, 0.0],
+         'static': True},
+        {'name': 'wall_east', 'size': [0.1, width, 0.5], 'pose': [length + 0.05, width / 2, 0.0],
+         'static': True},
+    ]
+    return {
+        'name': 'corridor',
+        'bounds': {'x': [0.0, length], 'y': [0.0, width]},
+        'goal': goal or [length - 0.7, width / 2],
+        'robot': {'name': 'dingo', 'start': start or [0.7, width / 2, 0.0]},
+        'obstacles': walls + list(obstacles),
+    }
+
+
+@pytest.fixture
+def write_world(tmp_path):
+    """Write a world document to a YAML file in tmp_path and return its path."""
+    def write(doc, name='world.yaml'):
+        path = tmp_path / name
+        path.write_text(yaml.safe_dump(doc, sort_keys=False), encoding='utf-8')
+        return path
+    return write

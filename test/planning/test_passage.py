@@ -1,0 +1,100 @@
+# Copyright 2026 The svg_mppi_ros authors
+# SPDX-License-Identifier: Apache-2.0
+"""Passage nodes against hand-computed numbers (paper Eq. 1-2, three-stage construction)."""
+
+import math
+
+import numpy as np
+import pytest
+from svg_mppi_ros.geometry import box_corners
+from svg_mppi_ros.planning.passage import (boundary_gamma, node_cost, passage_boundaries,
+                                           passage_nodes, polygons_overlap)
+
+R = 0.3
+# Two unit squares side by side: i spans x [-0.5, 0.5], j spans x [0.9, 1.9]; gap 0.4.
+BOX_I = box_corners(0.0, 0.0, 0.0, 1.0, 1.0)
+BOX_J = box_corners(1.4, 0.0, 0.0, 1.0, 1.0)
+
+
+def nodes_for(mass_i, mass_j, movable_i=True, movable_j=True, box_j=BOX_J, binary=False):
+    masses = np.array([[mass_i, mass_j]])
+    pushable = np.array([[movable_i, movable_j]])
+    shift = np.ones((1, 2)) if binary else np.where(pushable, masses, math.inf)
+    cost = np.zeros((1, 2)) if binary else np.where(pushable, masses, 0.0)
+    return passage_nodes([(0, 1)], BOX_I[None], box_j[None], shift, cost, R)
+
+
+def test_gamma_is_the_heavier_share():
+    # gamma = m_j / (m_i + m_j): 20 / (5 + 20).
+    assert boundary_gamma(5.0, 20.0) == pytest.approx(0.8)
+    assert boundary_gamma(20.0, 5.0) == pytest.approx(0.2)
+    assert boundary_gamma(7.0, math.inf) == 1.0
+    assert boundary_gamma(math.inf, 7.0) == 0.0
+
+
+def test_node_cost_eq2_by_hand():
+    # max(0, 1 - 0.1/0.3) 5 + max(0, 1 - 0.25/0.3) 20 = 10/3 + 10/3.
+    assert node_cost(0.1, 0.25, 5.0, 20.0, R) == pytest.approx(20.0 / 3.0)
+    # Farther than r from both: free.
+    assert node_cost(0.31, 0.4, 5.0, 20.0, R) == 0.0
+
+
+def test_boundaries_of_two_facing_squares():
+    found, gap = passage_boundaries(BOX_I[None], BOX_J[None], 2 * R)
+    assert gap[0] == pytest.approx(0.4)
+    ends = sorted(tuple(np.round(b.ravel(), 9)) for b in found[0])
+    # Entry and exit: from i's facing corners to j's, at y = -0.5 and y = +0.5.
+    assert ends == [(0.5, -0.5, 0.9, -0.5), (0.5, 0.5, 0.9, 0.5)]
+
+
+def test_nodes_shift_towards_the_lighter_box():
+    nodes = nodes_for(5.0, 20.0)
+    assert len(nodes) == 2
+    for node in nodes:
+        # v_z = v_j + 0.8 (v_i - v_j): x = 0.9 - 0.8 * 0.4 = 0.58, 0.08 from the light box.
+        assert node.position[0] == pytest.approx(0.58)
+        assert abs(node.position[1]) == pytest.approx(0.5)
+        assert node.distances == pytest.approx((0.08, 0.32))
+        # Eq. 2: (1 - 0.08 / 0.3) 5 + 0 (0.32 > r).
+        assert node.cost == pytest.approx((1 - 0.08 / 0.3) * 5.0)
+    swapped = nodes_for(20.0, 5.0)
+    assert swapped[0].position[0] == pytest.approx(0.9 - 0.2 * 0.4)
+
+
+def test_immovable_neighbour_adds_no_mass_and_pulls_the_node_to_the_light_box():
+    nodes = nodes_for(5.0, 40.0, movable_j=False)
+    for node in nodes:
+        assert node.position[0] == pytest.approx(0.5)   # on the light box, outside j
+        assert node.distances == pytest.approx((0.0, 0.4))
+        assert node.cost == pytest.approx(5.0)            # (1 - 0) 5 + no term for j
+
+
+def test_binary_policy_uses_the_midpoint_without_cost():
+    nodes = nodes_for(5.0, 20.0, binary=True)
+    assert [n.position[0] for n in nodes] == pytest.approx([0.7, 0.7])
+    assert [n.cost for n in nodes] == [0.0, 0.0]
+
+
+def test_no_passage_across_a_wide_gap():
+    far = box_corners(1.6, 0.0, 0.0, 1.0, 1.0)      # gap 0.6 = 2r
+    assert nodes_for(5.0, 20.0, box_j=far) == []
+
+
+def test_no_passage_between_overlapping_or_touching_boxes():
+    overlap = box_corners(0.8, 0.3, 0.5, 1.0, 1.0)
+    touch = box_corners(1.0, 0.0, 0.0, 1.0, 1.0)
+    assert polygons_overlap(BOX_I[None], overlap[None])[0]
+    assert polygons_overlap(BOX_I[None], touch[None])[0]
+    assert not polygons_overlap(BOX_I[None], BOX_J[None])[0]
+    assert nodes_for(5.0, 20.0, box_j=overlap) == []
+    assert nodes_for(5.0, 20.0, box_j=touch) == []
+
+
+def test_corner_to_corner_gap_gives_one_node():
+    # Only the facing corners (0.5, 0.5) and (0.8, 0.8) are within 2r: a flat hull.
+    diagonal = box_corners(1.3, 1.3, 0.0, 1.0, 1.0)
+    nodes = nodes_for(10.0, 10.0, box_j=diagonal)
+    assert len(nodes) == 1
+    assert nodes[0].position == pytest.approx([0.65, 0.65])
+    d = 0.15 * math.sqrt(2.0)
+    assert nodes[0].cost == pytest.approx(2 * (1 - d / R) * 10.0)

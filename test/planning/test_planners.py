@@ -1,0 +1,188 @@
+# Copyright 2026 The svg_mppi_ros authors
+# SPDX-License-Identifier: Apache-2.0
+"""SVG and its baselines on worlds where the right answer is known."""
+
+from dataclasses import replace
+
+from conftest import corridor, WORLDS
+import numpy as np
+import pytest
+from svg_mppi_ros.planning import make_planner, NodeKind, PLANNER_NAMES
+from svg_mppi_ros.planning.passage import node_cost
+from svg_mppi_ros.scenario import random_room
+from svg_mppi_ros.world import load_world, parse_world
+
+
+def pushed(plan, world):
+    """Names of the obstacle pairs whose passage nodes the plan goes through."""
+    roadmap = plan.roadmap
+    first = len(roadmap.nodes) - len(roadmap.passages)
+    pairs = [roadmap.passages[k - first].pair for k in plan.passage_ids]
+    return [{world.obstacles[i].name, world.obstacles[j].name} for i, j in pairs]
+
+
+def lp2(light=8.0, heavy=28.0):
+    world = load_world(WORLDS / 'lp2.yaml')
+    return world.with_obstacle_mass('light', light).with_obstacle_mass('heavy', heavy)
+
+
+def test_unknown_planner_is_refused():
+    with pytest.raises(ValueError, match='expected one of svg, nvg, bvg, rrt'):
+        make_planner('prm')
+
+
+@pytest.mark.parametrize('name', PLANNER_NAMES)
+def test_every_planner_crosses_the_empty_room(name):
+    world = load_world(WORLDS / 'empty.yaml')
+    plan = make_planner(name).plan(world)
+    assert plan is not None
+    assert plan.path[0] == pytest.approx(world.robot.start.xy)
+    assert plan.path[-1] == pytest.approx(world.goal)
+    assert plan.length_m == pytest.approx(7.0, rel=0.3 if name == 'rrt' else 1e-9)
+    steps = np.linalg.norm(np.diff(plan.waypoints, axis=0), axis=1)
+    assert np.all(steps[:-1] == pytest.approx(0.5)) and steps[-1] <= 0.5 + 1e-9
+
+
+def test_svg_prefers_the_gap_beside_the_lighter_box():
+    plan = make_planner('svg').plan(lp2())
+    assert plan is not None and plan.passage_ids
+    assert all('light' in pair for pair in pushed(plan, lp2()))
+    # Swap the masses: now the other box is the light one and the path moves over.
+    swapped = lp2(light=28.0, heavy=8.0)
+    plan2 = make_planner('svg').plan(swapped)
+    assert all('heavy' in pair for pair in pushed(plan2, swapped))
+    assert plan2.path[:, 1].mean() > plan.path[:, 1].mean()
+
+
+def test_bvg_ignores_mass():
+    a = make_planner('bvg').plan(lp2())
+    b = make_planner('bvg').plan(lp2(light=28.0, heavy=8.0))
+    assert np.allclose(a.path, b.path)
+    assert a.cost == pytest.approx(a.length_m)           # no node costs
+    assert all(c == 0.0 for c in a.roadmap.costs)
+
+
+def test_nvg_finds_no_path_where_only_a_push_gets_through():
+    world = load_world(WORLDS / 'lp1.yaml')
+    assert make_planner('nvg').plan(world) is None
+    svg = make_planner('svg').plan(world)
+    assert svg is not None
+    assert all('box' in pair for pair in pushed(svg, world)) and svg.passage_ids
+    # The push is paid for: the box sits on the wall side of both gaps (0.2 m), so the
+    # node lies on the box and Eq. 2 charges its whole 10 kg per passage node.
+    assert svg.cost - svg.length_m == pytest.approx(10.0 * len(svg.passage_ids))
+
+
+def test_hallway_passes_between_b_and_c_as_in_the_paper():
+    world = load_world(WORLDS / 'hallway.yaml')
+    plan = make_planner('svg').plan(world)
+    assert pushed(plan, world) and all(pair == {'box_b', 'box_c'}
+                                       for pair in pushed(plan, world))
+
+
+def test_replan_world_switches_route_once_the_box_is_immovable():
+    world = load_world(WORLDS / 'replan.yaml')
+    first = make_planner('svg').plan(world)
+    assert all('upper_box' in pair for pair in pushed(first, world))
+    assert first.path[:, 1].max() > 0.5
+    believed = world.with_obstacle_mass('upper_box', 1000.0)
+    second = make_planner('svg').plan(believed)
+    assert all('lower_box' in pair for pair in pushed(second, believed))
+    assert second.path[:, 1].min() < -0.5
+
+
+def test_heavy_boxes_get_no_passage_nodes():
+    both_heavy = lp2(light=30.0, heavy=35.0)
+    roadmap = make_planner('svg').build_roadmap(both_heavy)
+    movable_pairs = [p.pair for p in roadmap.passages]
+    assert movable_pairs == []
+    assert make_planner('svg').plan(both_heavy) is None
+
+
+def test_every_passage_node_carries_its_eq2_cost():
+    world = random_room(3)
+    roadmap = make_planner('svg').build_roadmap(world)
+    assert roadmap.passages
+    for node in roadmap.passages:
+        i, j = node.pair
+        mi = world.obstacles[i].mass if world.obstacles[i].is_movable(30.0) else 0.0
+        mj = world.obstacles[j].mass if world.obstacles[j].is_movable(30.0) else 0.0
+        assert node.cost == pytest.approx(node_cost(*node.distances, mi, mj, 0.3))
+        # A node that touches a movable box's margin is never free.
+        near_movable = (mi > 0 and node.distances[0] < 0.3) or (mj > 0 and node.distances[1] < 0.3)
+        assert (node.cost > 0.0) == near_movable
+    kinds = roadmap.kinds
+    passage_costs = roadmap.costs[kinds == NodeKind.PASSAGE]
+    assert np.array_equal(passage_costs, [p.cost for p in roadmap.passages])
+    assert np.all(roadmap.costs[kinds != NodeKind.PASSAGE] == 0.0)
+
+
+def test_no_path_between_two_immovable_obstacles_too_close_for_the_robot():
+    # A static block and a 40 kg box leave a 0.4 m gap: nobody gets through.
+    doc = corridor([{'name': 'block', 'size': [0.6, 0.8, 0.5], 'pose': [3.0, 0.4, 0.0],
+                     'static': True},
+                    {'name': 'crate', 'size': [0.6, 0.8, 0.5], 'pose': [3.0, 1.6, 0.0],
+                     'mass': 40.0}])
+    world = parse_world(doc)
+    for name in ('svg', 'bvg', 'nvg'):
+        assert make_planner(name).plan(world) is None, name
+
+
+@pytest.mark.parametrize('name', ['svg', 'nvg', 'bvg', 'rrt'])
+def test_edge_cases(name):
+    world = load_world(WORLDS / 'empty.yaml')
+    planner = make_planner(name)
+    same = planner.plan(world, start=(0.0, 0.0), goal=(0.0, 0.0))
+    assert same is not None and same.length_m == 0.0 and len(same.waypoints) == 1
+    short = planner.plan(world, start=(0.0, 0.0), goal=(0.2, 0.0))
+    assert short is not None
+    assert np.allclose(short.waypoints, [[0.0, 0.0], [0.2, 0.0]])
+    assert planner.plan(world, start=(0.0, 0.0), goal=(9.0, 0.0)) is None
+    assert 'outside the room' in planner.build_roadmap(world, goal=(9.0, 0.0)).reason
+
+
+@pytest.mark.parametrize('name', ['svg', 'nvg', 'bvg', 'rrt'])
+def test_start_inside_a_margin_or_a_box(name):
+    world = load_world(WORLDS / 'lp2.yaml')
+    light = world.obstacle('light')
+    beside = (light.pose.x - 0.3 - 0.15, light.pose.y)   # 0.15 m from the box face
+    plan = make_planner(name).plan(world, start=beside, goal=(0.7, 1.4))
+    assert plan is not None
+    inside = (light.pose.x, light.pose.y)
+    planner = make_planner(name)
+    assert planner.plan(world, start=inside) is None
+    assert 'inside' in planner.build_roadmap(world, start=inside).reason
+
+
+def test_plans_are_deterministic():
+    world = random_room(11)
+    for name in PLANNER_NAMES:
+        a = make_planner(name, seed=4).plan(world)
+        b = make_planner(name, seed=4).plan(world)
+        assert (a is None) == (b is None)
+        if a is not None:
+            assert np.array_equal(a.path, b.path)
+
+
+def test_rrt_may_graze_light_boxes_but_not_heavy_ones():
+    world = lp2()
+    assert make_planner('nvg').plan(world) is None
+    assert make_planner('rrt').plan(world) is not None     # through the 0.4 m gap
+    assert make_planner('rrt').plan(lp2(light=31.0, heavy=32.0)) is None
+
+
+def test_roadmap_exports_to_networkx():
+    roadmap = make_planner('svg').build_roadmap(lp2())
+    graph = roadmap.to_networkx()
+    assert graph.number_of_nodes() == len(roadmap.nodes)
+    assert graph.number_of_edges() == len(roadmap.edges)
+    kinds = {data['kind'] for _, data in graph.nodes(data=True)}
+    assert {'start', 'goal', 'free', 'passage'} <= kinds
+
+
+def test_nvg_is_the_all_fixed_case_of_the_same_machinery():
+    world = lp2()
+    fixed = replace(world, obstacles=tuple(replace(o, static=True) for o in world.obstacles))
+    a = make_planner('nvg').build_roadmap(world)
+    b = make_planner('svg').build_roadmap(fixed)
+    assert np.array_equal(a.nodes, b.nodes) and np.array_equal(a.edges, b.edges)

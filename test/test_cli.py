@@ -1,0 +1,83 @@
+# Copyright 2026 The svg_mppi_ros authors
+# SPDX-License-Identifier: Apache-2.0
+"""The svg-mppi command as a user runs it."""
+
+import json
+import os
+from pathlib import Path
+import shutil
+import subprocess
+import sys
+
+from conftest import REPO, WORLDS
+import pytest
+from svg_mppi_ros.cli import main
+from svg_mppi_ros.world import load_world
+
+PNG_MAGIC = b'\x89PNG\r\n\x1a\n'
+
+
+def test_command_is_installed_on_path():
+    # make test puts the virtual environment's bin/ on PATH, as activating it would.
+    search = os.pathsep.join([str(Path(sys.executable).parent), os.environ.get('PATH', '')])
+    exe = shutil.which('svg-mppi', path=search)
+    assert exe, 'pip install -e . must put svg-mppi in the bin/ of the environment'
+    out = subprocess.run([exe, '--help'], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0 and 'plan' in out.stdout
+
+
+def test_plan_prints_json_and_draws(tmp_path, capsys):
+    png = tmp_path / 'plan.png'
+    rc = main(['plan', str(WORLDS / 'hallway.yaml'), '--planner', 'svg', '--json',
+               '--png', str(png)])
+    assert rc == 0
+    result = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert result['path_found'] is True
+    assert result['planner_time_s'] > 0.0
+    assert result['waypoints'][-1] == pytest.approx([4.5, 2.0])
+    assert result['path_length_m'] <= result['cost']
+    assert png.read_bytes()[:8] == PNG_MAGIC
+
+
+def test_plan_without_path_exits_1(capsys):
+    rc = main(['plan', str(WORLDS / 'lp1.yaml'), '--planner', 'nvg', '--json'])
+    assert rc == 1
+    assert json.loads(capsys.readouterr().out)['path_found'] is False
+
+
+def test_bad_world_exits_2_naming_the_field(tmp_path, capsys):
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text((WORLDS / 'lp1.yaml').read_text().replace('mass: 10.0', 'mass: -10.0'))
+    assert main(['plan', str(bad)]) == 2
+    err = capsys.readouterr().err
+    assert str(bad) in err and 'obstacles[4].mass' in err and 'greater than 0' in err
+
+
+def test_scenario_writes_a_loadable_world(tmp_path):
+    out = tmp_path / 'room.yaml'
+    assert main(['scenario', '--seed', '3', '--out', str(out)]) == 0
+    assert load_world(out).name == 'random_3'
+    assert main(['check', str(out)]) == 0
+
+
+def test_bench_planners_command(tmp_path, capsys):
+    rc = main(['bench', 'planners', '--random', '2', '--seed', '1', '--planners', 'svg,rrt',
+               '--out', str(tmp_path)])
+    assert rc == 0
+    out = capsys.readouterr().out
+    assert '| SVG |' in out and '| RRT |' in out
+    assert (tmp_path / 'summary.png').read_bytes()[:8] == PNG_MAGIC
+    summary = json.loads((tmp_path / 'summary.json').read_text())
+    assert set(summary['planners']) == {'svg', 'rrt'}
+
+
+def test_unknown_planner_in_bench_is_refused(tmp_path):
+    with pytest.raises(SystemExit, match='unknown planner'):
+        main(['bench', 'planners', '--random', '1', '--planners', 'svg,prm',
+              '--out', str(tmp_path)])
+
+
+def test_readme_names_the_two_commands():
+    readme = (REPO / 'README.md').read_text(encoding='utf-8')
+    assert 'make demo' in readme and 'make test' in readme
+    assert 'make test' in (REPO / '.ci' / 'run').read_text(encoding='utf-8')
