@@ -87,7 +87,7 @@ def draw_roadmap(ax: plt.Axes, roadmap: RoadMap) -> None:
         points = ax.scatter(roadmap.nodes[passage, 0], roadmap.nodes[passage, 1], s=22,
                             c=costs, cmap=_COST_CMAP, vmin=0.0, vmax=max(costs.max(), 1.0),
                             edgecolors='k', linewidths=0.4, zorder=5, marker='D')
-        bar = plt.colorbar(points, ax=ax, fraction=0.025, pad=0.01)
+        bar = plt.colorbar(points, ax=ax, fraction=0.025, pad=0.04)
         bar.set_label('passage node cost C_z (Eq. 2)', fontsize=7)
 
 
@@ -144,7 +144,9 @@ def save_planner_bench_figure(path: str | Path, summary: dict) -> None:
     ax2.set_ylabel('planner time [ms] (mean ± SE)')
     ax2.set_yscale('log')
     n = rows[0]['n'] if rows else 0
-    fig.suptitle(f'Planner benchmark over {n} rooms', fontsize=9)
+    margin = summary.get('settings', {}).get('safety_margin')
+    where = f', safety margin r = {margin:.2f} m' if margin is not None else ''
+    fig.suptitle(f'Planner benchmark over {n} rooms{where}', fontsize=9)
     fig.tight_layout()
     target = Path(path)
     target.parent.mkdir(parents=True, exist_ok=True)

@@ -11,6 +11,7 @@ import pytest
 from svg_mppi_ros.bench.planners import (benchmark_planners, load_benchmark_worlds,
                                          markdown_table, PlannerResult, summarise)
 from svg_mppi_ros.bench.stats import mean_se
+from svg_mppi_ros.world import load_world
 
 
 def result(planner, found, seconds, length=5.0):
@@ -62,3 +63,11 @@ def test_world_sources_are_exclusive(tmp_path):
     with pytest.raises(ValueError, match='no \\*.yaml'):
         load_benchmark_worlds(worlds_dir=tmp_path)
     assert [w.name for w in load_benchmark_worlds(2, seed=4)] == ['random_4', 'random_5']
+
+
+def test_summary_is_strict_json_when_nothing_was_found(tmp_path):
+    lp1 = load_world(WORLDS / 'lp1.yaml')
+    benchmark_planners([lp1], ['nvg'], tmp_path, show_progress=False)
+    text = (tmp_path / 'summary.json').read_text(encoding='utf-8')
+    assert 'NaN' not in text
+    assert json.loads(text)['planners']['nvg']['path_length_mean_m'] is None
