@@ -1,0 +1,311 @@
+# Copyright 2026 The svg_mppi_ros authors
+# SPDX-License-Identifier: Apache-2.0
+"""The floorless planar pybullet model: robot and boxes as 3-DOF bodies (PHYSICS.md)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import math
+from typing import Sequence
+
+import numpy as np
+import pybullet as pb
+
+from svg_mppi_ros.geometry import FloatArray
+
+__all__ = ['BodySpec', 'CloneWorld', 'GRAVITY', 'RobotModel']
+
+GRAVITY = 9.81
+# Force limit that makes a box "fixed" (static walls, or policy-fixed boxes) [N].
+FIXED_FORCE = 1e7
+
+
+@dataclass(frozen=True, slots=True)
+class RobotModel:
+    """
+    The Dingo-O as a velocity-controlled planar base with limited force and torque.
+
+    150 N lets it push up to mu m g = 150 N, e.g. 30 kg at mu = 0.5; it reaches
+    0.4 m/s within one 0.08 s step in free space (17.5 kg * 0.4 / 0.08 = 87.5 N).
+    """
+
+    mass: float = 17.5
+    size: tuple[float, float, float] = (0.517, 0.517, 0.3)
+    max_force: float = 150.0
+    max_torque: float = 40.0
+
+    @property
+    def inertia(self) -> float:
+        """Yaw inertia of a uniform box [kg m^2]."""
+        return self.mass * (self.size[0] ** 2 + self.size[1] ** 2) / 12.0
+
+
+@dataclass(frozen=True, slots=True)
+class BodySpec:
+    """
+    One obstacle as the physics sees it.
+
+    :param half_extents: box half sizes (x, y, z) [m].
+    :param mass: the mass to simulate [kg] (belief in rollouts, truth in the simulator).
+    :param friction: floor friction coefficient mu (Coulomb, mu m g).
+    :param fixed: never moves (static obstacle, or fixed by the movability policy).
+    """
+
+    name: str
+    half_extents: tuple[float, float, float]
+    mass: float
+    friction: float
+    fixed: bool
+
+    @property
+    def friction_forces(self) -> tuple[float, float, float]:
+        """Max force of the zero-velocity motors that model floor friction."""
+        if self.fixed:
+            return (FIXED_FORCE, FIXED_FORCE, FIXED_FORCE)
+        force = self.friction * self.mass * GRAVITY
+        # Torque of uniform friction over the footprint: mu m g times the mean distance of
+        # the footprint from its centre, 0.75 sqrt((hx^2 + hy^2) / 2) within 5 % for any
+        # aspect ratio (0.765 a for a square of half side a, 0.707 h for a thin rod).
+        hx, hy = self.half_extents[0], self.half_extents[1]
+        r_eff = 0.75 * math.sqrt(0.5 * (hx * hx + hy * hy))
+        return (force, force, force * r_eff)
+
+
+class CloneWorld:
+    """
+    K clones of one scene in one pybullet DIRECT client, stepped together.
+
+    Every movable body is a floorless planar multibody (prismatic x, prismatic y,
+    revolute yaw; gravity 0): box floor friction is a zero-target velocity motor with
+    force mu m g, the robot a velocity motor limited to its force and torque. Fixed
+    obstacles are static bodies (no joints, no solver rows). Clones sit on a grid far
+    apart, so no collision filtering is needed; robots are chained into one simulation
+    island by zero-force gear constraints, and boxes sleep after every reset (the two
+    scaling fixes of PHYSICS.md). Bodies are added and removed by name
+    (:meth:`sync_bodies`), so a clone holds only the obstacles near the robot: every
+    box is its own island, and Bullet scans every motor once per island. The contact
+    force on the robot is read from the motor: F = m dv/dt - F_motor.
+    The client is owned by this object and closed by :meth:`close`.
+    """
+
+    def __init__(self, count: int, robot: RobotModel = RobotModel(), dt: float = 0.08,
+                 iterations: int = 10, spacing: float = 40.0) -> None:
+        if count < 1:
+            raise ValueError(f'CloneWorld needs at least one clone, got {count}')
+        self.count = count
+        self.robot = robot
+        self.dt = dt
+        self.client = pb.connect(pb.DIRECT)
+        c = self.client
+        pb.setGravity(0, 0, 0, physicsClientId=c)
+        pb.setPhysicsEngineParameter(fixedTimeStep=dt, numSubSteps=1,
+                                     numSolverIterations=iterations, physicsClientId=c)
+        side = int(math.ceil(math.sqrt(count)))
+        self.offsets = np.array([[spacing * (k % side), spacing * (k // side)]
+                                 for k in range(count)], dtype=float)
+        robot_half = (robot.size[0] / 2, robot.size[1] / 2, robot.size[2] / 2)
+        self.robot_ids = [self._planar(robot_half, robot.mass, self.offsets[k])
+                          for k in range(count)]
+        for k in range(count):
+            pb.changeDynamics(self.robot_ids[k], -1,
+                              activationState=pb.ACTIVATION_STATE_DISABLE_SLEEPING,
+                              physicsClientId=c)
+        for k in range(count - 1):
+            gear = pb.createConstraint(self.robot_ids[k], 2, self.robot_ids[k + 1], 2,
+                                       pb.JOINT_GEAR, [0, 0, 1], [0, 0, 0], [0, 0, 0],
+                                       physicsClientId=c)
+            pb.changeConstraint(gear, gearRatio=1.0, maxForce=0.0, physicsClientId=c)
+        self.specs: dict[str, BodySpec] = {}
+        self._uids: dict[str, list[int]] = {}
+        self._prev_velocity = np.zeros((count, 3))
+        self._yaw = np.zeros(count)
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """Names of the obstacles in every clone, in insertion order."""
+        return tuple(self.specs)
+
+    # -- construction ---------------------------------------------------------------------
+
+    def _planar(self, half: Sequence[float], mass: float, offset: FloatArray) -> int:
+        c = self.client
+        shape = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=list(half), physicsClientId=c)
+        uid = pb.createMultiBody(
+            baseMass=0, baseCollisionShapeIndex=-1,
+            basePosition=[float(offset[0]), float(offset[1]), float(half[2])],
+            linkMasses=[0, 0, mass], linkCollisionShapeIndices=[-1, -1, shape],
+            linkVisualShapeIndices=[-1] * 3, linkPositions=[[0, 0, 0]] * 3,
+            linkOrientations=[[0, 0, 0, 1]] * 3, linkInertialFramePositions=[[0, 0, 0]] * 3,
+            linkInertialFrameOrientations=[[0, 0, 0, 1]] * 3, linkParentIndices=[0, 1, 2],
+            linkJointTypes=[pb.JOINT_PRISMATIC, pb.JOINT_PRISMATIC, pb.JOINT_REVOLUTE],
+            linkJointAxis=[[1, 0, 0], [0, 1, 0], [0, 0, 1]], physicsClientId=c)
+        for link in range(3):
+            pb.changeDynamics(uid, link, linearDamping=0, angularDamping=0, jointDamping=0,
+                              physicsClientId=c)
+        pb.changeDynamics(uid, 2, localInertiaDiagonal=_box_inertia(half, mass),
+                          lateralFriction=0.5, physicsClientId=c)
+        return uid
+
+    def _add(self, spec: BodySpec) -> list[int]:
+        c = self.client
+        uids = []
+        for k in range(self.count):
+            if spec.fixed:
+                shape = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=list(spec.half_extents),
+                                                physicsClientId=c)
+                ox, oy = self.offsets[k]
+                uid = pb.createMultiBody(baseMass=0, baseCollisionShapeIndex=shape,
+                                         basePosition=[ox, oy, spec.half_extents[2]],
+                                         physicsClientId=c)
+            else:
+                uid = self._planar(spec.half_extents, spec.mass, self.offsets[k])
+                self._set_friction(uid, spec)
+                pb.changeDynamics(uid, -1, activationState=pb.ACTIVATION_STATE_ENABLE_SLEEPING,
+                                  physicsClientId=c)
+            uids.append(uid)
+        return uids
+
+    def _set_friction(self, uid: int, spec: BodySpec) -> None:
+        pb.setJointMotorControlArray(uid, [0, 1, 2], pb.VELOCITY_CONTROL,
+                                     targetVelocities=[0, 0, 0],
+                                     forces=list(spec.friction_forces), physicsClientId=self.client)
+
+    def sync_bodies(self, specs: Sequence[BodySpec]) -> bool:
+        """
+        Make every clone hold exactly ``specs``: add, remove or update bodies by name.
+
+        A mass change of a movable body is applied in place; a change of shape or of
+        fixed/movable rebuilds that body. New bodies need :meth:`reset_bodies` next.
+
+        :return: whether anything changed.
+        """
+        wanted = {s.name: s for s in specs}
+        changed = False
+        for name in list(self.specs):
+            old, new = self.specs[name], wanted.get(name)
+            if new is None or new.fixed != old.fixed or new.half_extents != old.half_extents:
+                for uid in self._uids.pop(name):
+                    pb.removeBody(uid, physicsClientId=self.client)
+                del self.specs[name]
+                changed = True
+            elif new != old:
+                if not new.fixed:
+                    for uid in self._uids[name]:
+                        pb.changeDynamics(uid, 2, mass=new.mass,
+                                          localInertiaDiagonal=_box_inertia(new.half_extents,
+                                                                            new.mass),
+                                          physicsClientId=self.client)
+                        self._set_friction(uid, new)
+                self.specs[name] = new
+                changed = True
+        for name, spec in wanted.items():
+            if name not in self.specs:
+                self._uids[name] = self._add(spec)
+                self.specs[name] = spec
+                changed = True
+        return changed
+
+    # -- state ----------------------------------------------------------------------------
+
+    def reset_bodies(self, poses: dict[str, tuple[float, float, float]],
+                     clones: Sequence[int] | None = None) -> None:
+        """
+        Put the named obstacles at rest at ``poses`` (scene frame) in ``clones`` (all).
+
+        Movable boxes are put to sleep; they wake when something touches them.
+        """
+        c = self.client
+        for name, (x, y, yaw) in poses.items():
+            uids = self._uids[name]
+            fixed = self.specs[name].fixed
+            orientation = pb.getQuaternionFromEuler([0.0, 0.0, yaw]) if fixed else None
+            for k in (range(self.count) if clones is None else clones):
+                uid = uids[k]
+                if fixed:
+                    ox, oy = self.offsets[k]
+                    pb.resetBasePositionAndOrientation(
+                        uid, [ox + x, oy + y, self.specs[name].half_extents[2]], orientation,
+                        physicsClientId=c)
+                else:
+                    pb.resetJointStatesMultiDof(uid, [0, 1, 2], [[x], [y], [yaw]],
+                                                [[0.0], [0.0], [0.0]], physicsClientId=c)
+                    pb.changeDynamics(uid, -1, activationState=pb.ACTIVATION_STATE_SLEEP,
+                                      physicsClientId=c)
+
+    def reset_robots(self, clones: Sequence[int], poses: FloatArray,
+                     velocities: FloatArray) -> None:
+        """Put the robots of ``clones`` at ``poses`` (M, 3) moving at world ``velocities``."""
+        c = self.client
+        for k, (x, y, yaw), (vx, vy, wz) in zip(clones, poses.tolist(), velocities.tolist()):
+            pb.resetJointStatesMultiDof(self.robot_ids[k], [0, 1, 2], [[x], [y], [yaw]],
+                                        [[vx], [vy], [wz]], physicsClientId=c)
+            self._prev_velocity[k] = (vx, vy, wz)
+            self._yaw[k] = yaw
+
+    def body_poses(self, clone: int) -> dict[str, tuple[float, float, float]]:
+        """Return every obstacle's pose in one clone (scene frame)."""
+        out = {}
+        for name, uids in self._uids.items():
+            uid = uids[clone]
+            if self.specs[name].fixed:
+                pos, orn = pb.getBasePositionAndOrientation(uid, physicsClientId=self.client)
+                yaw = pb.getEulerFromQuaternion(orn)[2]
+                ox, oy = self.offsets[clone]
+                out[name] = (pos[0] - ox, pos[1] - oy, yaw)
+            else:
+                js = pb.getJointStates(uid, [0, 1, 2], physicsClientId=self.client)
+                out[name] = (js[0][0], js[1][0], js[2][0])
+        return out
+
+    def step(self, commands: FloatArray, clones: Sequence[int] | None = None
+             ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """
+        Advance the world by dt with body-frame velocity ``commands`` (M, 3).
+
+        The command is turned into world axes with the yaw of the previous step (the
+        joints are world-aligned), as a velocity-controlled base does.
+
+        :param clones: which clones the commands are for (default all, M = K); the other
+            robots keep their last command.
+        :return: robot poses (M, 3), world velocities (M, 3), contact force on the robot
+            (M, 3: Fx, Fy [N], torque [N m]) and motor force/torque (M, 3).
+        """
+        c = self.client
+        idx = list(range(self.count)) if clones is None else list(clones)
+        m = self.robot
+        limits = (m.max_force, m.max_force, m.max_torque)
+        yaw = self._yaw[idx]
+        cos, sin = np.cos(yaw), np.sin(yaw)
+        world_v = np.stack([cos * commands[:, 0] - sin * commands[:, 1],
+                            sin * commands[:, 0] + cos * commands[:, 1], commands[:, 2]], axis=1)
+        for k, v in zip(idx, world_v.tolist()):
+            pb.setJointMotorControlArray(self.robot_ids[k], (0, 1, 2), pb.VELOCITY_CONTROL,
+                                         targetVelocities=v, forces=limits, physicsClientId=c)
+        pb.stepSimulation(physicsClientId=c)
+        raw = np.array([[j[0], j[1], j[3]] for k in idx
+                        for j in pb.getJointStates(self.robot_ids[k], (0, 1, 2),
+                                                   physicsClientId=c)]).reshape(len(idx), 3, 3)
+        poses, vel, motor = raw[:, :, 0], raw[:, :, 1], raw[:, :, 2]
+        inertia = np.array([m.mass, m.mass, m.inertia])
+        force = inertia * (vel - self._prev_velocity[idx]) / self.dt - motor
+        self._prev_velocity[idx] = vel
+        self._yaw[idx] = poses[:, 2]
+        return poses, vel, force, motor
+
+    def close(self) -> None:
+        """Disconnect the pybullet client."""
+        if getattr(self, 'client', -1) >= 0:
+            try:
+                pb.disconnect(physicsClientId=self.client)
+            except pb.error:
+                pass
+            self.client = -1
+
+    def __del__(self) -> None:
+        self.close()
+
+
+def _box_inertia(half: Sequence[float], mass: float) -> list[float]:
+    hx, hy, hz = half
+    return [mass * (4 * hy * hy + 4 * hz * hz) / 12, mass * (4 * hx * hx + 4 * hz * hz) / 12,
+            mass * (4 * hx * hx + 4 * hy * hy) / 12]
