@@ -242,6 +242,15 @@ class CloneWorld:
             self._prev_velocity[k] = (vx, vy, wz)
             self._yaw[k] = yaw
 
+    def hold(self, clones: Sequence[int]) -> None:
+        """Command the robots of ``clones`` to stand still (until their next command)."""
+        m = self.robot
+        for k in clones:
+            pb.setJointMotorControlArray(self.robot_ids[k], (0, 1, 2), pb.VELOCITY_CONTROL,
+                                         targetVelocities=(0.0, 0.0, 0.0),
+                                         forces=(m.max_force, m.max_force, m.max_torque),
+                                         physicsClientId=self.client)
+
     def body_poses(self, clone: int) -> dict[str, tuple[float, float, float]]:
         """Return every obstacle's pose in one clone (scene frame)."""
         out = {}

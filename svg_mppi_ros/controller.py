@@ -1,0 +1,134 @@
+# Copyright 2026 The svg_mppi_ros authors
+# SPDX-License-Identifier: Apache-2.0
+"""The local controller: MPPI over pybullet clones along the planner's waypoints."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+import logging
+from typing import Sequence
+
+import numpy as np
+
+from svg_mppi_ros.geometry import FloatArray
+from svg_mppi_ros.mppi.batch import RobotState
+from svg_mppi_ros.mppi.optimizer import MPPI, MPPIResult, MPPISettings
+from svg_mppi_ros.mppi.policy import ClonePolicy, scene_bodies
+from svg_mppi_ros.mppi.rollout import ParallelRollouts, PhysicsRollouts, RolloutEngine
+from svg_mppi_ros.physics.planar import RobotModel
+from svg_mppi_ros.world import BoxObstacle
+
+__all__ = ['Controller', 'ControllerOutput', 'ControllerSettings', 'make_engine']
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True, slots=True)
+class ControllerSettings:
+    """
+    :param goal_tolerance: distance to the last waypoint that counts as arrived [m].
+    :param policy: movability in the clones (continuous for SVG-MPPI).
+    :param mass_threshold: max pushable mass [kg] (binary policy).
+    :param nominal_mass: the binary policy's mass of every movable box [kg].
+    """
+
+    mppi: MPPISettings = field(default_factory=MPPISettings)
+    goal_tolerance: float = 0.30
+    policy: ClonePolicy = ClonePolicy.CONTINUOUS
+    mass_threshold: float = 30.0
+    nominal_mass: float = 20.0
+
+
+@dataclass(frozen=True, slots=True)
+class ControllerOutput:
+    """What one update decided, and why."""
+
+    command: FloatArray
+    reason: str
+    result: MPPIResult | None = None
+
+    @property
+    def best_rollout(self) -> FloatArray | None:
+        """Poses (T + 1, 3) of the highest-weight rollout, for visualisation."""
+        if self.result is None:
+            return None
+        return self.result.batch.states[self.result.best]
+
+    @property
+    def sampled_rollouts(self) -> FloatArray | None:
+        """Poses (K, T + 1, 3) of every rollout."""
+        return None if self.result is None else self.result.batch.states
+
+
+def make_engine(settings: MPPISettings, workers: int = 2,
+                robot: RobotModel = RobotModel()) -> RolloutEngine:
+    """Pybullet clones on ``workers`` processes (1: in this process)."""
+    if workers > 1:
+        return ParallelRollouts(settings.samples, settings.horizon, settings.dt, robot,
+                                workers=workers)
+    return PhysicsRollouts(settings.samples, settings.horizon, settings.dt, robot)
+
+
+class Controller:
+    """
+    ``update(state, obstacles, waypoints) -> (vx, vy, wz)``, body frame.
+
+    Zero command, with the reason in :attr:`last`, when the state is not finite, there are
+    no waypoints, or the robot is within ``goal_tolerance`` of the last waypoint.
+    """
+
+    def __init__(self, settings: ControllerSettings = ControllerSettings(),
+                 engine: RolloutEngine | None = None) -> None:
+        self.settings = settings
+        self.engine = engine if engine is not None else make_engine(settings.mppi)
+        self.mppi = MPPI(settings.mppi, self.engine)
+        self.last = ControllerOutput(np.zeros(3), 'not started')
+
+    def configure(self, settings: ControllerSettings) -> None:
+        """New weights, sample count (up to the engine's) or policy, keeping the warm start."""
+        self.mppi.configure(settings.mppi)
+        self.settings = settings
+
+    def update(self, state: RobotState, obstacles: Sequence[BoxObstacle],
+               waypoints: FloatArray) -> FloatArray:
+        """
+        Compute the next body-frame velocity command.
+
+        :param state: estimated robot pose and world velocity.
+        :param obstacles: obstacles at their current poses with believed masses.
+        :param waypoints: the global plan's waypoints (n, 2).
+        """
+        zero = np.zeros(3)
+        waypoints = np.asarray(waypoints, float).reshape(-1, 2)
+        if not state.is_finite():
+            return self._stop(f'robot state is not finite: pose {state.pose.tolist()}, '
+                              f'velocity {state.velocity.tolist()}')
+        if len(waypoints) == 0:
+            return self._stop('no waypoints')
+        if not np.all(np.isfinite(waypoints)):
+            return self._stop('waypoints are not finite')
+        for o in obstacles:
+            if not np.all(np.isfinite([o.pose.x, o.pose.y, o.pose.yaw])):
+                return self._stop(f'obstacle {o.name} pose is not finite')
+        if np.linalg.norm(state.pose[:2] - waypoints[-1]) <= self.settings.goal_tolerance:
+            self.mppi.reset()
+            self.last = ControllerOutput(zero, 'goal reached')
+            return zero
+        scene = scene_bodies(obstacles, self.settings.policy, self.settings.mass_threshold,
+                             self.settings.nominal_mass)
+        result = self.mppi.step(state, waypoints, scene)
+        command = result.command
+        if not np.all(np.isfinite(command)):
+            self.mppi.reset()
+            return self._stop('MPPI produced a non-finite command')
+        self.last = ControllerOutput(command, 'tracking', result)
+        return command
+
+    def _stop(self, reason: str) -> FloatArray:
+        log.warning('zero command: %s', reason)
+        self.last = ControllerOutput(np.zeros(3), reason)
+        return np.zeros(3)
+
+    def close(self) -> None:
+        """Release the rollout engine (worker processes, physics clients)."""
+        self.engine.close()

@@ -1,0 +1,93 @@
+# Copyright 2026 The svg_mppi_ros authors
+# SPDX-License-Identifier: Apache-2.0
+"""Rollout data: the robot's state and a batch of predicted trajectories, as arrays."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from svg_mppi_ros.geometry import FloatArray
+
+__all__ = ['RobotState', 'RolloutBatch', 'body_to_world', 'integrate_kinematic']
+
+
+@dataclass(frozen=True, slots=True)
+class RobotState:
+    """
+    The robot's estimated state.
+
+    :param pose: (x, y, yaw) in the world frame.
+    :param velocity: world-frame velocity (vx, vy, wz).
+    """
+
+    pose: FloatArray
+    velocity: FloatArray
+
+    @classmethod
+    def at(cls, x: float, y: float, yaw: float = 0.0) -> RobotState:
+        return cls(np.array([x, y, yaw], float), np.zeros(3))
+
+    def is_finite(self) -> bool:
+        return bool(np.all(np.isfinite(self.pose)) and np.all(np.isfinite(self.velocity)))
+
+
+@dataclass(frozen=True, slots=True)
+class RolloutBatch:
+    """
+    K rollouts of T steps.
+
+    :param controls: commanded body-frame velocities, shape (K, T, 3).
+    :param states: poses (x, y, yaw), shape (K, T + 1, 3); ``states[:, 0]`` is the start.
+    :param velocities: body-frame velocity reached in each step, shape (K, T, 3).
+    :param forces: contact force magnitude on the robot in each step [N], shape (K, T).
+    :param physics_steps: how many steps of each rollout pybullet computed, shape (K,)
+        (the others were contact-free and integrated exactly in numpy).
+    """
+
+    controls: FloatArray
+    states: FloatArray
+    velocities: FloatArray
+    forces: FloatArray
+    physics_steps: FloatArray
+
+    @property
+    def samples(self) -> int:
+        return self.controls.shape[0]
+
+    @property
+    def horizon(self) -> int:
+        return self.controls.shape[1]
+
+
+def body_to_world(yaw: FloatArray, body: FloatArray) -> FloatArray:
+    """Rotate body-frame velocities (..., 3) by ``yaw`` (...) into world axes."""
+    c, s = np.cos(yaw), np.sin(yaw)
+    return np.stack([c * body[..., 0] - s * body[..., 1], s * body[..., 0] + c * body[..., 1],
+                     body[..., 2]], axis=-1)
+
+
+def integrate_kinematic(pose: FloatArray, controls: FloatArray, dt: float
+                        ) -> tuple[FloatArray, FloatArray]:
+    """
+    Roll out body-frame velocity commands without contact, exactly as the physics does.
+
+    A velocity-controlled base in free space reaches the commanded velocity within one
+    step (its force limit exceeds m v / dt); the command is turned into world axes with the
+    yaw at the start of the step, and the pose advances by the new velocity times dt
+    (semi-implicit Euler, as Bullet integrates).
+
+    :param pose: start pose (3,).
+    :param controls: shape (K, T, 3).
+    :return: poses (K, T + 1, 3) and world velocities (K, T, 3).
+    """
+    k, t, _ = controls.shape
+    states = np.empty((k, t + 1, 3))
+    states[:, 0] = pose
+    # Yaw is independent of position: integrate it first, then rotate every command.
+    states[:, 1:, 2] = pose[2] + np.cumsum(controls[:, :, 2], axis=1) * dt
+    yaw_before = states[:, :-1, 2]
+    world = body_to_world(yaw_before, controls)
+    states[:, 1:, :2] = pose[:2] + np.cumsum(world[:, :, :2], axis=1) * dt
+    return states, world

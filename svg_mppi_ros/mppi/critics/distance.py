@@ -1,0 +1,32 @@
+# Copyright 2026 The svg_mppi_ros authors
+# SPDX-License-Identifier: Apache-2.0
+"""Waypoint distance cost c_dist (paper Eq. 5)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from svg_mppi_ros.geometry import FloatArray
+from svg_mppi_ros.mppi.critics.base import CriticData
+
+__all__ = ['WaypointDistanceCritic']
+
+
+@dataclass(frozen=True, slots=True)
+class WaypointDistanceCritic:
+    """
+    c_dist = d_{i+1,T} / alpha: terminal distance to the waypoint after the nearest one.
+
+    :param alpha: normalising distance [m]; the waypoint spacing, so a rollout one
+        waypoint behind its target costs about 1.
+    """
+
+    weight: float = 2.0
+    alpha: float = 0.5
+    name: str = 'waypoint_distance'
+
+    def __call__(self, data: CriticData) -> FloatArray:
+        terminal = data.batch.states[:, -1, :2]
+        return self.weight * np.linalg.norm(data.next_waypoint - terminal, axis=1) / self.alpha

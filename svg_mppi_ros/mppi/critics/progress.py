@@ -1,0 +1,34 @@
+# Copyright 2026 The svg_mppi_ros authors
+# SPDX-License-Identifier: Apache-2.0
+"""Progress cost c_prog (paper Eq. 6): rollouts that lag behind along the path pay."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from svg_mppi_ros.geometry import FloatArray
+from svg_mppi_ros.mppi.critics.base import CriticData
+
+__all__ = ['ProgressCritic']
+
+
+@dataclass(frozen=True, slots=True)
+class ProgressCritic:
+    """
+    c_prog,k = 1 - (i_T,k - min I_T) / (max I_T - min I_T).
+
+    The furthest rollouts cost 0, the most lagging 1; when every rollout ends at the same
+    waypoint index the term is 0 for all (no NaN).
+    """
+
+    weight: float = 1.0
+    name: str = 'progress'
+
+    def __call__(self, data: CriticData) -> FloatArray:
+        index = data.terminal_index.astype(float)
+        lo, hi = index.min(), index.max()
+        if hi <= lo:
+            return np.zeros_like(index)
+        return self.weight * (1.0 - (index - lo) / (hi - lo))

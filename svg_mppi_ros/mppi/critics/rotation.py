@@ -1,0 +1,35 @@
+# Copyright 2026 The svg_mppi_ros authors
+# SPDX-License-Identifier: Apache-2.0
+"""Rotation cost c_rot (paper Eq. 7): face the next waypoint."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from svg_mppi_ros.geometry import FloatArray
+from svg_mppi_ros.mppi.critics.base import CriticData
+
+__all__ = ['RotationCritic']
+
+
+@dataclass(frozen=True, slots=True)
+class RotationCritic:
+    """
+    c_rot = |theta_target - theta_T| / pi, theta_target = atan2 towards p_{i+1}.
+
+    The angle difference is wrapped to [-pi, pi], so the cost lies in [0, 1]. A rollout
+    standing on its target waypoint has no direction to face and costs 0.
+    """
+
+    weight: float = 0.5
+    name: str = 'rotation'
+
+    def __call__(self, data: CriticData) -> FloatArray:
+        terminal = data.batch.states[:, -1]
+        delta = data.next_waypoint - terminal[:, :2]
+        target = np.arctan2(delta[:, 1], delta[:, 0])
+        error = np.abs((target - terminal[:, 2] + np.pi) % (2 * np.pi) - np.pi)
+        error[np.linalg.norm(delta, axis=1) < 1e-9] = 0.0
+        return self.weight * error / np.pi

@@ -1,0 +1,180 @@
+# Copyright 2026 The svg_mppi_ros authors
+# SPDX-License-Identifier: Apache-2.0
+"""Model Predictive Path Integral control with the paper's cost (Sec. II-C, III-B)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Sequence
+
+import numpy as np
+
+from svg_mppi_ros.geometry import FloatArray
+from svg_mppi_ros.mppi.batch import RobotState, RolloutBatch
+from svg_mppi_ros.mppi.critics import (ContactForceCritic, ControlCritic, Critic, CriticData,
+                                       ProgressCritic, RotationCritic, WaypointDistanceCritic)
+from svg_mppi_ros.mppi.rollout import RolloutEngine, SceneBody
+from svg_mppi_ros.mppi.sampling import make_sampler
+
+__all__ = ['CostWeights', 'MPPI', 'MPPIResult', 'MPPISettings']
+
+
+@dataclass(frozen=True, slots=True)
+class CostWeights:
+    """
+    Weights of the five cost terms (the reference ships them all as zero).
+
+    Chosen so that, at the batch scale, following the path (distance ~1 per waypoint
+    behind, progress in [0, 1]) outweighs facing the waypoint (in [0, 1], half weight)
+    and a full-batch push costs about as much as one waypoint of lag: the robot detours
+    around a box when the detour is short and pushes the lightest one when it must.
+    """
+
+    control: float = 0.05
+    waypoint_distance: float = 1.0
+    progress: float = 3.0
+    rotation: float = 0.3
+    contact_force: float = 1.0
+
+
+@dataclass(frozen=True, slots=True)
+class MPPISettings:
+    """
+    MPPI parameters (defaults: paper Sec. IV-A and DESIGN.md).
+
+    :param samples: K rollouts per update.
+    :param horizon: T steps per rollout.
+    :param dt: step [s]; must equal the control period (12.5 Hz).
+    :param temperature: lambda of the softmax weights.
+    :param noise_sigma: sampling standard deviation per axis (vx, vy, wz).
+    :param sampler: ``halton-spline`` or ``gaussian``.
+    :param u_min: lower control limits; ``u_max`` the upper ones.
+    :param null_action: include a zero-command and an unperturbed warm-start sample.
+    """
+
+    samples: int = 128
+    horizon: int = 25
+    dt: float = 0.08
+    temperature: float = 0.05
+    noise_sigma: tuple[float, float, float] = (0.25, 0.25, 0.35)
+    sampler: str = 'halton-spline'
+    u_min: tuple[float, float, float] = (-0.2, -0.2, -0.4)
+    u_max: tuple[float, float, float] = (0.4, 0.4, 0.4)
+    null_action: bool = True
+    seed: int = 0
+    weights: CostWeights = field(default_factory=CostWeights)
+
+    def __post_init__(self) -> None:
+        if self.samples < 2 or self.horizon < 1:
+            raise ValueError('MPPISettings: need at least 2 samples and 1 step')
+        if self.temperature <= 0:
+            raise ValueError(f'MPPISettings.temperature must be > 0, got {self.temperature}')
+        if any(lo > hi for lo, hi in zip(self.u_min, self.u_max)):
+            raise ValueError('MPPISettings: u_min must not exceed u_max')
+
+
+@dataclass(frozen=True, slots=True)
+class MPPIResult:
+    """
+    One update.
+
+    :param command: the body-frame velocity to apply now.
+    :param plan: the updated control sequence (T, 3), before the shift.
+    :param weights: softmax weight per rollout (K,).
+    :param costs: weighted cost per critic name, each (K,).
+    """
+
+    command: FloatArray
+    plan: FloatArray
+    batch: RolloutBatch
+    weights: FloatArray
+    costs: dict[str, FloatArray]
+
+    @property
+    def best(self) -> int:
+        """Index of the rollout with the highest weight."""
+        return int(np.argmax(self.weights))
+
+    @property
+    def total_cost(self) -> FloatArray:
+        return sum(self.costs.values())
+
+
+def make_critics(weights: CostWeights) -> list[Critic]:
+    """The paper's five cost terms with the given weights."""
+    return [ControlCritic(weights.control), WaypointDistanceCritic(weights.waypoint_distance),
+            ProgressCritic(weights.progress), RotationCritic(weights.rotation),
+            ContactForceCritic(weights.contact_force)]
+
+
+class MPPI:
+    """
+    Sampling-based MPC: sample around the warm start, roll out, score, weight, update.
+
+    The dynamics are injected (``engine``): pybullet clones on the robot, a kinematic
+    model in tests. The control sequence is kept between updates and shifted by one step
+    (warm start); changing settings keeps it.
+    """
+
+    def __init__(self, settings: MPPISettings, engine: RolloutEngine,
+                 critics: Sequence[Critic] | None = None) -> None:
+        if engine.horizon != settings.horizon or abs(engine.dt - settings.dt) > 1e-12:
+            raise ValueError(f'MPPI: engine horizon/dt {engine.horizon}/{engine.dt} differ from '
+                             f'the settings {settings.horizon}/{settings.dt}')
+        self.engine = engine
+        self.settings = settings
+        self.critics = list(critics) if critics is not None else make_critics(settings.weights)
+        self.rng = np.random.default_rng(settings.seed)
+        self.sampler = make_sampler(settings.sampler, settings.horizon, settings.noise_sigma)
+        self.u_min = np.asarray(settings.u_min, float)
+        self.u_max = np.asarray(settings.u_max, float)
+        self.mean = np.zeros((settings.horizon, 3))
+
+    def reset(self) -> None:
+        """Forget the warm start."""
+        self.mean = np.zeros((self.settings.horizon, 3))
+
+    def configure(self, settings: MPPISettings) -> None:
+        """Adopt new settings from the next update on, keeping the warm start."""
+        if settings.horizon != self.settings.horizon or settings.samples > self.engine.samples:
+            raise ValueError('MPPI.configure: a new horizon, or more samples than the engine '
+                             'has, need a new engine')
+        self.settings = settings
+        self.critics = make_critics(settings.weights)
+        self.sampler = make_sampler(settings.sampler, settings.horizon, settings.noise_sigma)
+        self.u_min = np.asarray(settings.u_min, float)
+        self.u_max = np.asarray(settings.u_max, float)
+
+    def sample(self) -> FloatArray:
+        """Control sequences around the warm start, clamped to the limits: (K, T, 3)."""
+        k = self.settings.samples
+        noise = self.sampler.sample(k, self.rng)
+        controls = np.clip(self.mean + noise, self.u_min, self.u_max)
+        if self.settings.null_action:
+            controls[0] = np.clip(0.0, self.u_min, self.u_max)
+            controls[1] = np.clip(self.mean, self.u_min, self.u_max)
+        return controls
+
+    def score(self, batch: RolloutBatch, waypoints: FloatArray) -> dict[str, FloatArray]:
+        """Weighted cost per critic (stage + terminal, no discount)."""
+        u_abs = np.maximum(np.abs(self.u_min), np.abs(self.u_max))
+        data = CriticData.build(batch, waypoints, u_abs)
+        return {critic.name: critic(data) for critic in self.critics}
+
+    def weigh(self, total: FloatArray) -> FloatArray:
+        """Softmax weights exp(-(C - min C) / lambda), normalised."""
+        shifted = total - np.min(total)
+        w = np.exp(-shifted / self.settings.temperature)
+        return w / np.sum(w)
+
+    def step(self, state: RobotState, waypoints: FloatArray,
+             scene: Sequence[SceneBody] = ()) -> MPPIResult:
+        """Run one update from ``state`` along ``waypoints``; return the command."""
+        controls = self.sample()
+        batch = self.engine.rollout(state, controls, scene)
+        costs = self.score(batch, waypoints)
+        weights = self.weigh(sum(costs.values()))
+        plan = np.einsum('k,ktc->tc', weights, batch.controls)
+        command = plan[0].copy()
+        self.mean = np.concatenate([plan[1:], plan[-1:]], axis=0)
+        return MPPIResult(command, plan, batch, weights, costs)

@@ -1,0 +1,48 @@
+# Copyright 2026 The svg_mppi_ros authors
+# SPDX-License-Identifier: Apache-2.0
+"""How the clones see obstacle masses: continuous, binary or no movability (Sec. IV-B)."""
+
+from __future__ import annotations
+
+import enum
+from typing import Iterable
+
+from svg_mppi_ros.mppi.rollout import SceneBody
+from svg_mppi_ros.physics.planar import BodySpec
+from svg_mppi_ros.world import BoxObstacle
+
+__all__ = ['ClonePolicy', 'scene_bodies']
+
+
+class ClonePolicy(enum.Enum):
+    """Movability in the rollouts, paired with the planners as the paper does."""
+
+    CONTINUOUS = 'continuous'   # SVG-MPPI: every box its believed mass
+    BINARY = 'binary'           # BVG-MPPI, B-RRT-MPPI: movable boxes one nominal mass
+    NONE = 'none'               # NVG-MPPI: every obstacle fixed
+
+
+def scene_bodies(obstacles: Iterable[BoxObstacle], policy: ClonePolicy,
+                 mass_threshold: float = 30.0, nominal_mass: float = 20.0) -> list[SceneBody]:
+    """
+    Turn obstacles (current poses, believed masses) into the bodies the clones simulate.
+
+    Only the belief ``mass`` is used, never ``true_mass``: the controller knows what the
+    planner knows. ``nominal_mass`` is the binary policy's mass for every movable box (the
+    mean of the benchmark's 4-36 kg range).
+    """
+    out = []
+    for o in obstacles:
+        half = (o.size[0] / 2, o.size[1] / 2, o.size[2] / 2)
+        movable = o.is_movable(mass_threshold)
+        if policy == ClonePolicy.NONE or o.static or o.mass is None:
+            fixed, mass = True, 1.0
+        elif policy == ClonePolicy.BINARY:
+            fixed, mass = not movable, nominal_mass
+        else:
+            fixed, mass = False, float(o.mass)
+        if fixed:
+            mass = 1.0
+        out.append(SceneBody(BodySpec(o.name, half, mass, o.friction, fixed),
+                             (o.pose.x, o.pose.y, o.pose.yaw)))
+    return out

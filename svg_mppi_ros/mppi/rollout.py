@@ -1,0 +1,419 @@
+# Copyright 2026 The svg_mppi_ros authors
+# SPDX-License-Identifier: Apache-2.0
+"""Rollout engines: kinematic (tests), pybullet clones, and clones on two worker processes."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import math
+import multiprocessing as mp
+from multiprocessing import shared_memory
+import os
+from typing import Protocol, Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+
+from svg_mppi_ros.geometry import box_corners, ConvexSet, FloatArray, inflate_box
+from svg_mppi_ros.mppi.batch import integrate_kinematic, RobotState, RolloutBatch
+from svg_mppi_ros.physics.planar import BodySpec, CloneWorld, RobotModel
+
+__all__ = ['ContactScreen', 'KinematicRollouts', 'ParallelRollouts', 'PhysicsRollouts',
+           'RolloutEngine', 'SceneBody', 'near_bodies']
+
+
+@dataclass(frozen=True, slots=True)
+class SceneBody:
+    """An obstacle as the rollouts see it: physics description and current pose."""
+
+    spec: BodySpec
+    pose: tuple[float, float, float]
+
+
+class RolloutEngine(Protocol):
+    """Predicts K rollouts from the robot's state (dynamics are injected into MPPI)."""
+
+    samples: int
+    horizon: int
+    dt: float
+
+    def rollout(self, start: RobotState, controls: FloatArray,
+                scene: Sequence[SceneBody]) -> RolloutBatch: ...
+
+    def close(self) -> None: ...
+
+
+def _world_to_body(poses: FloatArray, world: FloatArray) -> FloatArray:
+    yaw = poses[..., 2]
+    c, s = np.cos(yaw), np.sin(yaw)
+    return np.stack([c * world[..., 0] + s * world[..., 1], -s * world[..., 0] + c * world[..., 1],
+                     world[..., 2]], axis=-1)
+
+
+class KinematicRollouts:
+    """Contact-free rollouts in numpy: the model for tests and for an empty scene."""
+
+    def __init__(self, samples: int, horizon: int, dt: float = 0.08) -> None:
+        self.samples, self.horizon, self.dt = samples, horizon, dt
+
+    def rollout(self, start: RobotState, controls: FloatArray,
+                scene: Sequence[SceneBody] = ()) -> RolloutBatch:
+        states, world = integrate_kinematic(start.pose, controls, self.dt)
+        velocities = _world_to_body(states[:, :-1], world)
+        k, t, _ = controls.shape
+        return RolloutBatch(controls, states, velocities, np.zeros((k, t)), np.zeros(k))
+
+    def close(self) -> None:
+        """Nothing to release."""
+
+
+def near_bodies(scene: Sequence[SceneBody], position: FloatArray, reach: float
+                ) -> list[SceneBody]:
+    """Return the bodies whose footprint may lie within ``reach`` of ``position``."""
+    out = []
+    for body in scene:
+        hx, hy, _ = body.spec.half_extents
+        d = math.hypot(body.pose[0] - position[0], body.pose[1] - position[1])
+        if d - math.hypot(hx, hy) <= reach:
+            out.append(body)
+    return out
+
+
+class ContactScreen:
+    """
+    Finds, per rollout, the first step at which the robot may touch a body.
+
+    A pose counts as possibly in contact when it lies inside a body's footprint inflated
+    by the robot's circumradius plus one step of travel plus a small margin; until then a
+    rollout is exactly kinematic.
+    """
+
+    def __init__(self, robot: RobotModel, dt: float, max_speed: float, margin: float = 0.03
+                 ) -> None:
+        self.inflation = (0.5 * math.hypot(robot.size[0], robot.size[1])
+                          + max_speed * dt + margin)
+
+    def first_contact(self, states: FloatArray, bodies: Sequence[SceneBody]) -> NDArray[np.intp]:
+        """
+        Return the step index (0..T-1) from which each rollout needs physics, T if never.
+
+        :param states: kinematic poses, shape (K, T + 1, 3).
+        """
+        k, t1, _ = states.shape
+        horizon = t1 - 1
+        if not bodies:
+            return np.full(k, horizon, dtype=np.intp)
+        corners = np.array([box_corners(b.pose[0], b.pose[1], b.pose[2],
+                                        2 * b.spec.half_extents[0], 2 * b.spec.half_extents[1])
+                            for b in bodies])
+        zones = ConvexSet(inflate_box(corners, self.inflation))
+        inside = zones.contains(states[:, :, :2].reshape(-1, 2), eps=0.0).any(axis=1)
+        inside = inside.reshape(k, t1)
+        # The step from pose t to t + 1 needs physics if pose t or t + 1 is in a zone.
+        need = inside[:, :-1] | inside[:, 1:]
+        first = np.where(need.any(axis=1), np.argmax(need, axis=1), horizon)
+        return first.astype(np.intp)
+
+
+class PhysicsRollouts:
+    """
+    Rollouts over pybullet clones of the scene near the robot, in this process.
+
+    Each rollout is integrated kinematically (exact in free space); only rollouts that
+    come within contact distance of a body are handed to a clone, from the step where
+    that happens. The clones hold only bodies within ``reach`` of the robot (a 2 s
+    horizon cannot touch the others); they are added and removed as the robot moves.
+    """
+
+    def __init__(self, samples: int, horizon: int, dt: float = 0.08,
+                 robot: RobotModel = RobotModel(), iterations: int = 10,
+                 max_speed: float = 0.4 * math.sqrt(2.0), reach: float | None = None) -> None:
+        self.samples, self.horizon, self.dt = samples, horizon, dt
+        self.robot = robot
+        self.world = CloneWorld(samples, robot, dt, iterations)
+        self.screen = ContactScreen(robot, dt, max_speed)
+        self.reach = reach if reach is not None else (
+            max_speed * horizon * dt + self.screen.inflation + 0.2)
+        self._parking = np.array([self.world.offsets[1, 0] / 2 if samples > 1 else 20.0, 20.0,
+                                  0.0])
+        self._dirty: set[int] = set(range(samples))
+        self._park(sorted(self._dirty))
+
+    def _park(self, clones: Sequence[int]) -> None:
+        if not clones:
+            return
+        poses = np.tile(self._parking, (len(clones), 1))
+        self.world.reset_robots(clones, poses, np.zeros((len(clones), 3)))
+        self.world.hold(clones)
+        self._dirty.difference_update(clones)
+
+    def prepare(self, start: RobotState, scene: Sequence[SceneBody]) -> list[SceneBody]:
+        """Sync the clones with the bodies near the robot; return those bodies."""
+        near = near_bodies(scene, start.pose, self.reach)
+        self.world.sync_bodies([b.spec for b in near])
+        return near
+
+    def rollout(self, start: RobotState, controls: FloatArray,
+                scene: Sequence[SceneBody]) -> RolloutBatch:
+        near = self.prepare(start, scene)
+        states, world = integrate_kinematic(start.pose, controls, self.dt)
+        first = self.screen.first_contact(states, near)
+        forces = np.zeros(controls.shape[:2])
+        contact = np.nonzero(first < self.horizon)[0]
+        self.simulate(start, controls, states, world, forces, contact, first[contact], near)
+        velocities = _world_to_body(states[:, :-1], world)
+        steps = (self.horizon - first).astype(float)
+        return RolloutBatch(controls, states, velocities, forces, steps)
+
+    def simulate(self, start: RobotState, controls: FloatArray, states: FloatArray,
+                 world: FloatArray, forces: FloatArray, rollouts: NDArray[np.intp],
+                 first: NDArray[np.intp], near: Sequence[SceneBody]) -> None:
+        """
+        Continue ``rollouts`` in pybullet from step ``first``, writing into the arrays.
+
+        ``states`` and ``world`` hold the kinematic prediction on entry and the physical
+        one on exit for these rollouts; ``forces`` gets their contact force magnitudes.
+        """
+        m = len(rollouts)
+        self._park(sorted(self._dirty - set(range(m))))
+        if m == 0:
+            return
+        if m > self.samples:
+            raise ValueError(f'{m} rollouts for {self.samples} clones')
+        clones = np.arange(m)
+        self.world.reset_bodies({b.spec.name: b.pose for b in near}, clones.tolist())
+        self._park(clones.tolist())
+        self._dirty.update(clones.tolist())
+        for s in range(int(first.min()), self.horizon):
+            starting = np.nonzero(first == s)[0]
+            if len(starting):
+                r = rollouts[starting]
+                vel = world[r, s - 1] if s > 0 else np.tile(start.velocity, (len(r), 1))
+                self.world.reset_robots(clones[starting].tolist(), states[r, s], vel)
+            active = np.nonzero(first <= s)[0]
+            r = rollouts[active]
+            poses, vel, force, _ = self.world.step(controls[r, s], clones[active].tolist())
+            states[r, s + 1] = poses
+            world[r, s] = vel
+            forces[r, s] = np.hypot(force[:, 0], force[:, 1])
+
+    def raw_rollout(self, start: RobotState, controls: FloatArray,
+                    scene: Sequence[SceneBody]) -> None:
+        """
+        Step every rollout in pybullet from step 0 with nothing else.
+
+        The benchmark's reference for the cost of the physics alone: reset, then K x T
+        clone-steps with commands in and states out, no screening, no costs.
+        """
+        near = self.prepare(start, scene)
+        n = min(len(controls), self.samples)
+        clones = list(range(n))
+        self.world.reset_bodies({b.spec.name: b.pose for b in near}, clones)
+        self.world.reset_robots(clones, np.tile(start.pose, (n, 1)),
+                                np.tile(start.velocity, (n, 1)))
+        self._dirty.update(clones)
+        for s in range(self.horizon):
+            self.world.step(controls[:n, s], clones)
+
+    def close(self) -> None:
+        """Release the pybullet client."""
+        self.world.close()
+
+
+# ---------------------------------------------------------------------------------------
+# Two worker processes, one per core (pybullet holds the GIL, so threads would not help).
+
+_MAX_BODIES = 128
+
+
+class _Shared:
+    """Named shared-memory arrays for one engine: controls in, trajectories out."""
+
+    def __init__(self, samples: int, horizon: int, create: bool, names: dict | None = None
+                 ) -> None:
+        shapes = {'controls': (samples, horizon, 3), 'states': (samples, horizon + 1, 3),
+                  'world': (samples, horizon, 3), 'forces': (samples, horizon),
+                  'first': (samples,), 'start': (6,), 'poses': (_MAX_BODIES, 3)}
+        self.blocks = {}
+        self.arrays = {}
+        for key, shape in shapes.items():
+            size = int(np.prod(shape)) * 8
+            if create:
+                block = shared_memory.SharedMemory(create=True, size=size)
+            else:
+                block = shared_memory.SharedMemory(name=names[key])
+            self.blocks[key] = block
+            self.arrays[key] = np.ndarray(shape, dtype=np.float64, buffer=block.buf)
+
+    @property
+    def names(self) -> dict[str, str]:
+        return {k: b.name for k, b in self.blocks.items()}
+
+    def close(self, unlink: bool) -> None:
+        self.arrays.clear()
+        for block in self.blocks.values():
+            block.close()
+            if unlink:
+                try:
+                    block.unlink()
+                except FileNotFoundError:
+                    pass
+
+
+def _worker(conn, names: dict, samples: int, horizon: int, dt: float, robot: RobotModel,
+            iterations: int, first_index: int, count: int) -> None:
+    """Worker loop: owns ``count`` clones and serves rollouts ``first_index`` onwards."""
+    os.environ['OPENBLAS_NUM_THREADS'] = '1'
+    shared = _Shared(samples, horizon, create=False, names=names)
+    engine = PhysicsRollouts(count, horizon, dt, robot, iterations)
+    specs: list[BodySpec] = []
+    try:
+        while True:
+            message = conn.recv()
+            if message[0] == 'stop':
+                break
+            if message[0] == 'scene':
+                specs = message[1]
+                engine.world.sync_bodies(specs)
+                conn.send(('ok',))
+                continue
+            a = shared.arrays
+            if message[0] == 'raw':
+                start = RobotState(a['start'][:3].copy(), a['start'][3:].copy())
+                near = [SceneBody(spec, tuple(a['poses'][j])) for j, spec in enumerate(specs)]
+                lo = message[1]
+                engine.raw_rollout(start, a['controls'][lo:lo + count], near)
+                conn.send(('done',))
+                continue
+            _, rollouts = message
+            start = RobotState(a['start'][:3].copy(), a['start'][3:].copy())
+            near = [SceneBody(spec, tuple(a['poses'][j])) for j, spec in enumerate(specs)]
+            idx = np.asarray(rollouts, dtype=np.intp)
+            states = a['states'][idx]
+            world = a['world'][idx]
+            forces = np.zeros((len(idx), horizon))
+            first = a['first'][idx].astype(np.intp)
+            local = np.arange(len(idx))
+            engine.simulate(start, a['controls'][idx], states, world, forces, local, first,
+                            near)
+            a['states'][idx] = states
+            a['world'][idx] = world
+            a['forces'][idx] = forces
+            conn.send(('done',))
+    finally:
+        engine.close()
+        shared.close(unlink=False)
+        conn.close()
+
+
+class ParallelRollouts:
+    """
+    Physics rollouts split over two worker processes (one per core).
+
+    The parent integrates every rollout kinematically and screens for contact (cheap
+    numpy); the rollouts that need physics are dealt out evenly to the workers, each of
+    which owns half of the clones. Arrays travel through shared memory; the pipes carry
+    only small messages.
+    """
+
+    def __init__(self, samples: int, horizon: int, dt: float = 0.08,
+                 robot: RobotModel = RobotModel(), iterations: int = 10, workers: int = 2,
+                 max_speed: float = 0.4 * math.sqrt(2.0)) -> None:
+        self.samples, self.horizon, self.dt = samples, horizon, dt
+        self.screen = ContactScreen(robot, dt, max_speed)
+        self.reach = max_speed * horizon * dt + self.screen.inflation + 0.2
+        self.shared = _Shared(samples, horizon, create=True)
+        context = mp.get_context('spawn')
+        per = int(math.ceil(samples / workers))
+        self._per = per
+        self._conns = []
+        self._procs = []
+        for w in range(workers):
+            parent, child = context.Pipe()
+            proc = context.Process(target=_worker, daemon=True,
+                                   args=(child, self.shared.names, samples, horizon, dt, robot,
+                                         iterations, w * per, per))
+            proc.start()
+            child.close()
+            self._conns.append(parent)
+            self._procs.append(proc)
+        self._specs: list[BodySpec] = []
+
+    def _sync(self, near: Sequence[SceneBody]) -> None:
+        specs = [b.spec for b in near]
+        if len(specs) > _MAX_BODIES:
+            raise ValueError(f'{len(specs)} bodies near the robot; at most {_MAX_BODIES}')
+        if specs != self._specs:
+            for conn in self._conns:
+                conn.send(('scene', specs))
+            for conn in self._conns:
+                conn.recv()
+            self._specs = specs
+        for j, body in enumerate(near):
+            self.shared.arrays['poses'][j] = body.pose
+
+    def rollout(self, start: RobotState, controls: FloatArray,
+                scene: Sequence[SceneBody]) -> RolloutBatch:
+        near = near_bodies(scene, start.pose, self.reach)
+        self._sync(near)
+        a = self.shared.arrays
+        n = len(controls)
+        if n > self.samples:
+            raise ValueError(f'{n} rollouts for an engine of {self.samples}')
+        states, world = integrate_kinematic(start.pose, controls, self.dt)
+        first = self.screen.first_contact(states, near)
+        a['controls'][:n] = controls
+        a['states'][:n] = states
+        a['world'][:n] = world
+        a['forces'][:n] = 0.0
+        a['first'][:n] = first
+        a['start'][:3] = start.pose
+        a['start'][3:] = start.velocity
+        contact = np.nonzero(first < self.horizon)[0]
+        # Deal the physics rollouts out round-robin, latest-starting first, to balance.
+        order = contact[np.argsort(first[contact], kind='stable')]
+        jobs = [order[w::len(self._conns)].tolist() for w in range(len(self._conns))]
+        busy = []
+        for conn, job in zip(self._conns, jobs):
+            if job:
+                conn.send(('go', job))
+                busy.append(conn)
+        for conn in busy:
+            conn.recv()
+        states = a['states'][:n].copy()
+        world = a['world'][:n].copy()
+        velocities = _world_to_body(states[:, :-1], world)
+        steps = (self.horizon - first).astype(float)
+        return RolloutBatch(controls.copy(), states, velocities, a['forces'][:n].copy(), steps)
+
+    def raw_rollout(self, start: RobotState, controls: FloatArray,
+                    scene: Sequence[SceneBody]) -> None:
+        """Step all K clones from step 0 on both workers, nothing else (benchmark)."""
+        near = near_bodies(scene, start.pose, self.reach)
+        self._sync(near)
+        a = self.shared.arrays
+        a['controls'][:] = controls
+        a['start'][:3] = start.pose
+        a['start'][3:] = start.velocity
+        for w, conn in enumerate(self._conns):
+            conn.send(('raw', w * self._per))
+        for conn in self._conns:
+            conn.recv()
+
+    def close(self) -> None:
+        """Stop the workers and free the shared memory."""
+        for conn in getattr(self, '_conns', []):
+            try:
+                conn.send(('stop',))
+            except (BrokenPipeError, OSError):
+                pass
+        for proc in getattr(self, '_procs', []):
+            proc.join(timeout=5)
+            if proc.is_alive():
+                proc.terminate()
+        if hasattr(self, 'shared'):
+            self.shared.close(unlink=True)
+        self._conns, self._procs = [], []
+
+    def __del__(self) -> None:
+        self.close()
