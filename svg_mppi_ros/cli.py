@@ -4,18 +4,23 @@
 
 from __future__ import annotations
 
-import argparse
-import json
-import logging
-from pathlib import Path
-import sys
-import time
-from typing import Sequence
+import os
 
-from svg_mppi_ros.planning import make_planner, PLANNER_NAMES, PlannerSettings
-from svg_mppi_ros.planning.visibility import plan_on_roadmap
-from svg_mppi_ros.scenario import random_room
-from svg_mppi_ros.world import load_world, save_world, WorldFileError
+# Before numpy loads: OpenBLAS threads would spin on the core the physics workers need.
+os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
+
+import argparse  # noqa: E402
+import json  # noqa: E402
+import logging  # noqa: E402
+from pathlib import Path  # noqa: E402
+import sys  # noqa: E402
+import time  # noqa: E402
+from typing import Sequence  # noqa: E402
+
+from svg_mppi_ros.planning import make_planner, PLANNER_NAMES, PlannerSettings  # noqa: E402
+from svg_mppi_ros.planning.visibility import plan_on_roadmap  # noqa: E402
+from svg_mppi_ros.scenario import random_room  # noqa: E402
+from svg_mppi_ros.world import load_world, save_world, WorldFileError  # noqa: E402
 
 __all__ = ['main']
 
@@ -117,6 +122,24 @@ def _cmd_bench_planners(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_bench_mppi(args: argparse.Namespace) -> int:
+    from svg_mppi_ros.bench.mppi import benchmark_mppi, markdown_table
+    from svg_mppi_ros.bench.planners import load_benchmark_worlds
+    try:
+        samples = [int(k) for k in args.samples.split(',') if k.strip()]
+    except ValueError:
+        raise SystemExit(f'svg-mppi bench mppi: --samples expects integers like 64,128, '
+                         f'got {args.samples!r}') from None
+    if not samples or min(samples) < 2:
+        raise SystemExit('svg-mppi bench mppi: every sample count must be at least 2')
+    worlds = load_benchmark_worlds(args.random, args.seed, args.worlds)
+    summary = benchmark_mppi(worlds, samples, args.out, cycles=args.cycles,
+                             workers=args.workers)
+    print(markdown_table(summary))
+    print(f'results in {args.out}/results.csv, summary.json', file=sys.stderr)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """Return the argument parser of ``svg-mppi``."""
     parser = argparse.ArgumentParser(prog='svg-mppi', description=__doc__)
@@ -153,6 +176,17 @@ def build_parser() -> argparse.ArgumentParser:
     planners.add_argument('--out', required=True, help='output folder')
     _add_settings(planners)
     planners.set_defaults(func=_cmd_bench_planners)
+
+    mppi = bench_sub.add_parser('mppi', help='time MPPI updates in closed-loop runs')
+    source = mppi.add_mutually_exclusive_group(required=True)
+    source.add_argument('--random', type=int, help='number of random rooms')
+    source.add_argument('--worlds', help='folder of world YAML files')
+    mppi.add_argument('--seed', type=int, default=0, help='first room seed')
+    mppi.add_argument('--samples', default='64,128,256', help='sample counts K, comma separated')
+    mppi.add_argument('--cycles', type=int, default=100, help='control cycles per world')
+    mppi.add_argument('--workers', type=int, default=2, help='physics worker processes')
+    mppi.add_argument('--out', required=True, help='output folder')
+    mppi.set_defaults(func=_cmd_bench_mppi)
     return parser
 
 

@@ -18,7 +18,7 @@ from svg_mppi_ros.geometry import box_corners, ConvexSet, FloatArray, inflate_bo
 from svg_mppi_ros.mppi.batch import integrate_kinematic, RobotState, RolloutBatch
 from svg_mppi_ros.physics.planar import BodySpec, CloneWorld, RobotModel
 
-__all__ = ['ContactScreen', 'KinematicRollouts', 'ParallelRollouts', 'PhysicsRollouts',
+__all__ = ['BodySelector', 'ContactScreen', 'KinematicRollouts', 'ParallelRollouts', 'PhysicsRollouts',
            'RolloutEngine', 'SceneBody', 'near_bodies']
 
 
@@ -83,36 +83,114 @@ class ContactScreen:
     """
     Finds, per rollout, the first step at which the robot may touch a body.
 
-    A pose counts as possibly in contact when it lies inside a body's footprint inflated
-    by the robot's circumradius plus one step of travel plus a small margin; until then a
-    rollout is exactly kinematic.
+    Until the robot's footprint comes within ``contact_distance`` of a body's footprint,
+    a rollout is exactly kinematic (the base reaches its command in one step and nothing
+    touches it). The test is exact for the oriented rectangles: a cheap circle-zone
+    filter first, then the separating-axis test on the flagged (rollout, step, body)
+    triples. The contact distance covers one step of travel plus Bullet's contact margin,
+    so a contact that begins between two poses is caught at the first of them.
     """
 
     def __init__(self, robot: RobotModel, dt: float, max_speed: float, margin: float = 0.03
                  ) -> None:
-        self.inflation = (0.5 * math.hypot(robot.size[0], robot.size[1])
-                          + max_speed * dt + margin)
+        self.half = np.array([robot.size[0] / 2, robot.size[1] / 2])
+        self.contact_distance = max_speed * dt + margin
+        self.inflation = float(np.hypot(*self.half)) + self.contact_distance
 
-    def first_contact(self, states: FloatArray, bodies: Sequence[SceneBody]) -> NDArray[np.intp]:
+    def first_contact(self, states: FloatArray, bodies: Sequence[SceneBody]
+                      ) -> tuple[NDArray[np.intp], NDArray[np.bool_]]:
         """
-        Return the step index (0..T-1) from which each rollout needs physics, T if never.
+        Find the step index (0..T-1) from which each rollout needs physics, T if never.
 
         :param states: kinematic poses, shape (K, T + 1, 3).
+        :return: the first step per rollout (K,), and which bodies any rollout touches (N,).
         """
         k, t1, _ = states.shape
         horizon = t1 - 1
         if not bodies:
-            return np.full(k, horizon, dtype=np.intp)
-        corners = np.array([box_corners(b.pose[0], b.pose[1], b.pose[2],
-                                        2 * b.spec.half_extents[0], 2 * b.spec.half_extents[1])
-                            for b in bodies])
+            return np.full(k, horizon, dtype=np.intp), np.zeros(0, dtype=bool)
+        size = np.array([[2 * b.spec.half_extents[0], 2 * b.spec.half_extents[1]]
+                         for b in bodies])
+        pose = np.array([b.pose for b in bodies], dtype=float)
+        corners = np.array([box_corners(p[0], p[1], p[2], s[0], s[1])
+                            for p, s in zip(pose, size)])
         zones = ConvexSet(inflate_box(corners, self.inflation))
-        inside = zones.contains(states[:, :, :2].reshape(-1, 2), eps=0.0).any(axis=1)
-        inside = inside.reshape(k, t1)
-        # The step from pose t to t + 1 needs physics if pose t or t + 1 is in a zone.
+        flat = states.reshape(-1, 3)
+        candidate = zones.contains(flat[:, :2], eps=0.0)              # (K (T + 1), N)
+        touch = np.zeros(candidate.shape, dtype=bool)
+        point, body = np.nonzero(candidate)
+        if len(point):
+            touch[point, body] = _rectangles_within(
+                flat[point], self.half, pose[body], 0.5 * size[body], self.contact_distance)
+        inside = touch.any(axis=1).reshape(k, t1)
+        # The step from pose t to t + 1 needs physics if pose t or t + 1 is in contact.
         need = inside[:, :-1] | inside[:, 1:]
         first = np.where(need.any(axis=1), np.argmax(need, axis=1), horizon)
-        return first.astype(np.intp)
+        return first.astype(np.intp), touch.any(axis=0)
+
+
+def _rectangles_within(pose_a: FloatArray, half_a: FloatArray, pose_b: FloatArray,
+                       half_b: FloatArray, distance: float) -> NDArray[np.bool_]:
+    """
+    Tell whether oriented rectangles come within ``distance`` of each other (SAT).
+
+    Each is inflated by ``distance`` / 2 along its own axes (a slightly conservative
+    test at corners). Rectangle a has half sizes ``half_a`` (2,) for every pose (M, 3);
+    rectangle b its own half sizes (M, 2).
+    """
+    ha = half_a + 0.5 * distance
+    hb = half_b + 0.5 * distance
+    ca, sa = np.cos(pose_a[:, 2]), np.sin(pose_a[:, 2])
+    cb, sb = np.cos(pose_b[:, 2]), np.sin(pose_b[:, 2])
+    axes = np.stack([np.stack([ca, sa], 1), np.stack([-sa, ca], 1),
+                     np.stack([cb, sb], 1), np.stack([-sb, cb], 1)], axis=1)   # (M, 4, 2)
+    ua = np.stack([ca, sa], 1)
+    va = np.stack([-sa, ca], 1)
+    ub = np.stack([cb, sb], 1)
+    vb = np.stack([-sb, cb], 1)
+    d = pose_b[:, :2] - pose_a[:, :2]
+    dist = np.abs(np.einsum('mki,mi->mk', axes, d))
+    ra = ha[0] * np.abs(np.einsum('mki,mi->mk', axes, ua)) + \
+        ha[1] * np.abs(np.einsum('mki,mi->mk', axes, va))
+    rb = hb[:, :1] * np.abs(np.einsum('mki,mi->mk', axes, ub)) + \
+        hb[:, 1:] * np.abs(np.einsum('mki,mi->mk', axes, vb))
+    return np.all(dist <= ra + rb, axis=1)
+
+
+class BodySelector:
+    """
+    Chooses which nearby bodies the clones hold this cycle.
+
+    A clone needs the bodies some rollout touches, and the bodies a pushed one could hit
+    (within ``chain`` metres of a touched body); every body a clone holds costs step time
+    even when untouched. A body stays ``keep`` cycles after its last use, so the set
+    changes rarely (adding a body to every clone is what costs).
+    """
+
+    def __init__(self, chain: float = 0.6, keep: int = 25) -> None:
+        self.chain = chain
+        self.keep = keep
+        self.cycle = 0
+        self._last: dict[str, int] = {}
+
+    def select(self, near: Sequence[SceneBody], touched: NDArray[np.bool_]) -> list[SceneBody]:
+        """Return the bodies to simulate, in ``near`` order."""
+        self.cycle += 1
+        hit = [b for b, t in zip(near, touched) if t]
+        for body in hit:
+            self._last[body.spec.name] = self.cycle
+        for body in near:
+            if body in hit:
+                continue
+            for other in hit:
+                gap = math.hypot(body.pose[0] - other.pose[0], body.pose[1] - other.pose[1])
+                reach = (math.hypot(*body.spec.half_extents[:2])
+                         + math.hypot(*other.spec.half_extents[:2]) + self.chain)
+                if gap <= reach:
+                    self._last[body.spec.name] = self.cycle
+                    break
+        return [b for b in near
+                if self.cycle - self._last.get(b.spec.name, -10 ** 9) <= self.keep]
 
 
 class PhysicsRollouts:
@@ -134,6 +212,7 @@ class PhysicsRollouts:
         self.screen = ContactScreen(robot, dt, max_speed)
         self.reach = reach if reach is not None else (
             max_speed * horizon * dt + self.screen.inflation + 0.2)
+        self.selector = BodySelector()
         self._parking = np.array([self.world.offsets[1, 0] / 2 if samples > 1 else 20.0, 20.0,
                                   0.0])
         self._dirty: set[int] = set(range(samples))
@@ -148,16 +227,18 @@ class PhysicsRollouts:
         self._dirty.difference_update(clones)
 
     def prepare(self, start: RobotState, scene: Sequence[SceneBody]) -> list[SceneBody]:
-        """Sync the clones with the bodies near the robot; return those bodies."""
+        """Sync the clones with every body near the robot; return those bodies."""
         near = near_bodies(scene, start.pose, self.reach)
         self.world.sync_bodies([b.spec for b in near])
         return near
 
     def rollout(self, start: RobotState, controls: FloatArray,
                 scene: Sequence[SceneBody]) -> RolloutBatch:
-        near = self.prepare(start, scene)
+        near = near_bodies(scene, start.pose, self.reach)
         states, world = integrate_kinematic(start.pose, controls, self.dt)
-        first = self.screen.first_contact(states, near)
+        first, touched = self.screen.first_contact(states, near)
+        near = self.selector.select(near, touched)
+        self.world.sync_bodies([b.spec for b in near])
         forces = np.zeros(controls.shape[:2])
         contact = np.nonzero(first < self.horizon)[0]
         self.simulate(start, controls, states, world, forces, contact, first[contact], near)
@@ -263,7 +344,6 @@ class _Shared:
 def _worker(conn, names: dict, samples: int, horizon: int, dt: float, robot: RobotModel,
             iterations: int, first_index: int, count: int) -> None:
     """Worker loop: owns ``count`` clones and serves rollouts ``first_index`` onwards."""
-    os.environ['OPENBLAS_NUM_THREADS'] = '1'
     shared = _Shared(samples, horizon, create=False, names=names)
     engine = PhysicsRollouts(count, horizon, dt, robot, iterations)
     specs: list[BodySpec] = []
@@ -322,21 +402,31 @@ class ParallelRollouts:
         self.samples, self.horizon, self.dt = samples, horizon, dt
         self.screen = ContactScreen(robot, dt, max_speed)
         self.reach = max_speed * horizon * dt + self.screen.inflation + 0.2
+        self.selector = BodySelector()
         self.shared = _Shared(samples, horizon, create=True)
         context = mp.get_context('spawn')
         per = int(math.ceil(samples / workers))
         self._per = per
         self._conns = []
         self._procs = []
-        for w in range(workers):
-            parent, child = context.Pipe()
-            proc = context.Process(target=_worker, daemon=True,
-                                   args=(child, self.shared.names, samples, horizon, dt, robot,
-                                         iterations, w * per, per))
-            proc.start()
-            child.close()
-            self._conns.append(parent)
-            self._procs.append(proc)
+        # A worker must not start OpenBLAS threads: they spin on the other core (PHYSICS.md).
+        saved = os.environ.get('OPENBLAS_NUM_THREADS')
+        os.environ['OPENBLAS_NUM_THREADS'] = '1'
+        try:
+            for w in range(workers):
+                parent, child = context.Pipe()
+                proc = context.Process(target=_worker, daemon=True,
+                                       args=(child, self.shared.names, samples, horizon, dt,
+                                             robot, iterations, w * per, per))
+                proc.start()
+                child.close()
+                self._conns.append(parent)
+                self._procs.append(proc)
+        finally:
+            if saved is None:
+                os.environ.pop('OPENBLAS_NUM_THREADS', None)
+            else:
+                os.environ['OPENBLAS_NUM_THREADS'] = saved
         self._specs: list[BodySpec] = []
 
     def _sync(self, near: Sequence[SceneBody]) -> None:
@@ -355,13 +445,13 @@ class ParallelRollouts:
     def rollout(self, start: RobotState, controls: FloatArray,
                 scene: Sequence[SceneBody]) -> RolloutBatch:
         near = near_bodies(scene, start.pose, self.reach)
-        self._sync(near)
         a = self.shared.arrays
         n = len(controls)
         if n > self.samples:
             raise ValueError(f'{n} rollouts for an engine of {self.samples}')
         states, world = integrate_kinematic(start.pose, controls, self.dt)
-        first = self.screen.first_contact(states, near)
+        first, touched = self.screen.first_contact(states, near)
+        self._sync(self.selector.select(near, touched))
         a['controls'][:n] = controls
         a['states'][:n] = states
         a['world'][:n] = world

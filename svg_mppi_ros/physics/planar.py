@@ -285,16 +285,24 @@ class CloneWorld:
         limits = (m.max_force, m.max_force, m.max_torque)
         yaw = self._yaw[idx]
         cos, sin = np.cos(yaw), np.sin(yaw)
-        world_v = np.stack([cos * commands[:, 0] - sin * commands[:, 1],
-                            sin * commands[:, 0] + cos * commands[:, 1], commands[:, 2]], axis=1)
-        for k, v in zip(idx, world_v.tolist()):
-            pb.setJointMotorControlArray(self.robot_ids[k], (0, 1, 2), pb.VELOCITY_CONTROL,
-                                         targetVelocities=v, forces=limits, physicsClientId=c)
+        vx = (cos * commands[:, 0] - sin * commands[:, 1]).tolist()
+        vy = (sin * commands[:, 0] + cos * commands[:, 1]).tolist()
+        wz = commands[:, 2].tolist()
+        ids = self.robot_ids
+        control = pb.setJointMotorControlArray
+        velocity_mode = pb.VELOCITY_CONTROL
+        joints = (0, 1, 2)
+        for n, k in enumerate(idx):
+            control(ids[k], joints, velocity_mode, targetVelocities=(vx[n], vy[n], wz[n]),
+                    forces=limits, physicsClientId=c)
         pb.stepSimulation(physicsClientId=c)
-        raw = np.array([[j[0], j[1], j[3]] for k in idx
-                        for j in pb.getJointStates(self.robot_ids[k], (0, 1, 2),
-                                                   physicsClientId=c)]).reshape(len(idx), 3, 3)
-        poses, vel, motor = raw[:, :, 0], raw[:, :, 1], raw[:, :, 2]
+        read = pb.getJointStates
+        rows = []
+        for k in idx:
+            jx, jy, jz = read(ids[k], joints, physicsClientId=c)
+            rows.append((jx[0], jy[0], jz[0], jx[1], jy[1], jz[1], jx[3], jy[3], jz[3]))
+        raw = np.array(rows)
+        poses, vel, motor = raw[:, 0:3], raw[:, 3:6], raw[:, 6:9]
         inertia = np.array([m.mass, m.mass, m.inertia])
         force = inertia * (vel - self._prev_velocity[idx]) / self.dt - motor
         self._prev_velocity[idx] = vel
