@@ -4,18 +4,17 @@
 
 from __future__ import annotations
 
+import argparse
+import json
+import logging
 import os
+from pathlib import Path
+import sys
+import time
+from typing import Sequence
 
 # Before numpy loads: OpenBLAS threads would spin on the core the physics workers need.
 os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
-
-import argparse  # noqa: E402
-import json  # noqa: E402
-import logging  # noqa: E402
-from pathlib import Path  # noqa: E402
-import sys  # noqa: E402
-import time  # noqa: E402
-from typing import Sequence  # noqa: E402
 
 from svg_mppi_ros.planning import make_planner, PLANNER_NAMES, PlannerSettings  # noqa: E402
 from svg_mppi_ros.planning.visibility import plan_on_roadmap  # noqa: E402

@@ -26,6 +26,8 @@ log = logging.getLogger(__name__)
 @dataclass(frozen=True, slots=True)
 class ControllerSettings:
     """
+    Controller parameters.
+
     :param goal_tolerance: distance to the last waypoint that counts as arrived [m].
     :param policy: movability in the clones (continuous for SVG-MPPI).
     :param mass_threshold: max pushable mass [kg] (binary policy).
@@ -85,7 +87,7 @@ class Controller:
         self.last = ControllerOutput(np.zeros(3), 'not started')
 
     def configure(self, settings: ControllerSettings) -> None:
-        """New weights, sample count (up to the engine's) or policy, keeping the warm start."""
+        """Adopt new weights, sample count (up to the engine's) or policy; keep the warm start."""
         self.mppi.configure(settings.mppi)
         self.settings = settings
 

@@ -103,7 +103,7 @@ class Simulator:
 
     @property
     def state(self) -> SimState:
-        """The latest state."""
+        """Return the latest state."""
         return self._state
 
     def step(self, command: FloatArray) -> SimState:

@@ -29,7 +29,7 @@ CSV_FIELDS = ('world', 'K', 'cycle', 'update_ms', 'raw_ms', 'physics_rollouts',
 
 
 def obstacles_now(world: World, poses: np.ndarray) -> tuple:
-    """The world's obstacles at the simulator's current poses (beliefs unchanged)."""
+    """Return the world's obstacles at the simulator's current poses (same beliefs)."""
     return world.with_obstacle_poses({o.name: Pose2D(*poses[j])
                                       for j, o in enumerate(world.obstacles)}).obstacles
 
@@ -159,4 +159,3 @@ def markdown_table(summary: dict) -> str:
                      f'{r["update_ms_p95"]:.1f} | {r["raw_ms_median"]:.1f} | '
                      f'{r["efficiency"]:.2f} | {100 * r["physics_rollout_fraction"]:.0f} % |')
     return '\n'.join(lines)
-

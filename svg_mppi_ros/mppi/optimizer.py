@@ -101,7 +101,7 @@ class MPPIResult:
 
 
 def make_critics(weights: CostWeights) -> list[Critic]:
-    """The paper's five cost terms with the given weights."""
+    """Return the paper's five cost terms with the given weights."""
     return [ControlCritic(weights.control), WaypointDistanceCritic(weights.waypoint_distance),
             ProgressCritic(weights.progress), RotationCritic(weights.rotation),
             ContactForceCritic(weights.contact_force)]

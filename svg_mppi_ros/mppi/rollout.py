@@ -18,8 +18,8 @@ from svg_mppi_ros.geometry import box_corners, ConvexSet, FloatArray, inflate_bo
 from svg_mppi_ros.mppi.batch import integrate_kinematic, RobotState, RolloutBatch
 from svg_mppi_ros.physics.planar import BodySpec, CloneWorld, RobotModel
 
-__all__ = ['BodySelector', 'ContactScreen', 'KinematicRollouts', 'ParallelRollouts', 'PhysicsRollouts',
-           'RolloutEngine', 'SceneBody', 'near_bodies']
+__all__ = ['BodySelector', 'ContactScreen', 'KinematicRollouts', 'ParallelRollouts',
+           'PhysicsRollouts', 'RolloutEngine', 'SceneBody', 'near_bodies']
 
 
 @dataclass(frozen=True, slots=True)

@@ -97,8 +97,8 @@ def _bspline_basis(horizon: int, knots: int) -> FloatArray:
     basis = np.zeros((horizon, knots))
     seg = np.minimum(np.floor(t).astype(int), knots - 4)
     u = t - seg
-    blend = np.stack([(1 - u) ** 3, 3 * u ** 3 - 6 * u ** 2 + 4, -3 * u ** 3 + 3 * u ** 2 + 3 * u + 1,
-                      u ** 3], axis=1) / 6.0
+    blend = np.stack([(1 - u) ** 3, 3 * u ** 3 - 6 * u ** 2 + 4,
+                      -3 * u ** 3 + 3 * u ** 2 + 3 * u + 1, u ** 3], axis=1) / 6.0
     for j in range(4):
         basis[np.arange(horizon), seg + j] = blend[:, j]
     return basis

@@ -168,7 +168,8 @@ class CloneWorld:
     def _set_friction(self, uid: int, spec: BodySpec) -> None:
         pb.setJointMotorControlArray(uid, [0, 1, 2], pb.VELOCITY_CONTROL,
                                      targetVelocities=[0, 0, 0],
-                                     forces=list(spec.friction_forces), physicsClientId=self.client)
+                                     forces=list(spec.friction_forces),
+                                     physicsClientId=self.client)
 
     def sync_bodies(self, specs: Sequence[BodySpec]) -> bool:
         """

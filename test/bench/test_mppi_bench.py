@@ -1,0 +1,45 @@
+# Copyright 2026 The svg_mppi_ros authors
+# SPDX-License-Identifier: Apache-2.0
+"""MPPI benchmark: a tiny real run writes the summary the issue asks for."""
+
+import json
+
+from conftest import WORLDS
+import pytest
+from svg_mppi_ros.bench.mppi import benchmark_mppi, markdown_table, summarise
+from svg_mppi_ros.cli import main
+from svg_mppi_ros.world import load_world
+
+
+def test_tiny_benchmark_writes_summary(tmp_path):
+    world = load_world(WORLDS / 'lp1.yaml')
+    summary = benchmark_mppi([world], [8, 16], tmp_path, cycles=4, horizon=10, workers=1,
+                             show_progress=False)
+    stored = json.loads((tmp_path / 'summary.json').read_text(encoding='utf-8'))
+    assert stored == json.loads(json.dumps(summary))
+    rows = {r['K']: r for r in stored['results']}
+    assert set(rows) == {8, 16}
+    for k, r in rows.items():
+        assert r['T'] == 10 and r['cycles'] == 4
+        assert 0 < r['update_ms_median'] <= r['update_ms_p95']
+        assert r['raw_ms_median'] > 0
+        assert r['efficiency'] == pytest.approx(r['raw_ms_median'] / r['update_ms_median'])
+    assert (tmp_path / 'results.csv').read_text().count('\n') == 1 + 8
+    assert '| 16 | 10 | 4 |' in markdown_table(stored)
+
+
+def test_summary_by_hand():
+    rows = [{'K': 4, 'update_ms': u, 'raw_ms': r, 'physics_rollouts': p}
+            for u, r, p in [(10.0, 8.0, 4), (20.0, 9.0, 2), (30.0, 10.0, 0)]]
+    result = summarise(rows, [4], 25)['results'][0]
+    assert result['update_ms_median'] == 20.0
+    assert result['raw_ms_median'] == 9.0
+    assert result['efficiency'] == pytest.approx(0.45)
+    assert result['update_ms_p95'] == pytest.approx(29.0)
+    assert result['physics_rollout_fraction'] == pytest.approx(0.5)
+
+
+def test_bad_sample_list_is_refused(tmp_path):
+    with pytest.raises(SystemExit, match='--samples expects integers'):
+        main(['bench', 'mppi', '--worlds', str(WORLDS), '--samples', '64,abc',
+              '--out', str(tmp_path)])

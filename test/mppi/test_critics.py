@@ -1,0 +1,110 @@
+# Copyright 2026 The svg_mppi_ros authors
+# SPDX-License-Identifier: Apache-2.0
+"""Each MPPI cost term against hand-computed values on a three-rollout batch."""
+
+import math
+
+import numpy as np
+import pytest
+from svg_mppi_ros.mppi.batch import RolloutBatch
+from svg_mppi_ros.mppi.critics import (ContactForceCritic, ControlCritic, CriticData,
+                                       ProgressCritic, RotationCritic, WaypointDistanceCritic)
+
+WAYPOINTS = np.array([[0.0, 0.0], [0.5, 0.0], [1.0, 0.0], [1.5, 0.0]])
+U_MAX = np.array([0.4, 0.4, 0.4])
+
+
+def batch():
+    """Three rollouts of two steps from (0, 0): they end at x = 0.2, 0.7 and 1.2."""
+    controls = np.zeros((3, 2, 3))
+    controls[:, :, 0] = 0.4
+    states = np.zeros((3, 3, 3))
+    states[:, 1, 0] = [0.1, 0.35, 0.6]
+    states[:, 2, 0] = [0.2, 0.7, 1.2]
+    states[1, 2, 1] = 0.1                 # rollout 1 ends 0.1 m off the path
+    states[2, 2, 2] = math.pi / 2         # rollout 2 ends facing +y
+    velocities = controls.copy()
+    velocities[0, :, 0] = 0.2             # rollout 0 is held back: 0.2 of 0.4 m/s
+    forces = np.array([[30.0, 30.0], [0.0, 10.0], [0.0, 0.0]])
+    return RolloutBatch(controls, states, velocities, forces, np.zeros(3))
+
+
+@pytest.fixture
+def data():
+    return CriticData.build(batch(), WAYPOINTS, U_MAX)
+
+
+def test_nearest_and_next_waypoint(data):
+    # Terminal x 0.2 -> nearest 0.0 (index 0), 0.7 -> 0.5 (1), 1.2 -> 1.0 (2).
+    assert data.terminal_index.tolist() == [0, 1, 2]
+    assert data.next_waypoint.tolist() == [[0.5, 0.0], [1.0, 0.0], [1.5, 0.0]]
+
+
+def test_control_cost_eq4(data):
+    # Rollout 0: |0.2 - 0.4| / 0.4 = 0.5 on vx in both steps: 2 * 0.5^2 * 1.0 = 0.5.
+    cost = ControlCritic(weight=2.0, axis_weights=(1.0, 1.0, 0.5))(data)
+    assert cost == pytest.approx([2.0 * 0.5, 0.0, 0.0])
+
+
+def test_distance_cost_eq5(data):
+    # d / alpha with alpha 0.5: 0.3 / 0.5, hypot(0.3, 0.1) / 0.5, 0.3 / 0.5.
+    cost = WaypointDistanceCritic(weight=1.0, alpha=0.5)(data)
+    assert cost == pytest.approx([0.6, math.hypot(0.3, 0.1) / 0.5, 0.6])
+
+
+def test_progress_cost_eq6(data):
+    # 1 - (i - min) / (max - min) with indices 0, 1, 2.
+    assert ProgressCritic(weight=3.0)(data) == pytest.approx([3.0, 1.5, 0.0])
+
+
+def test_progress_cost_is_zero_when_all_rollouts_tie():
+    b = batch()
+    states = b.states.copy()
+    states[:, 2, :2] = [0.7, 0.0]
+    tied = CriticData.build(RolloutBatch(b.controls, states, b.velocities, b.forces,
+                                         b.physics_steps), WAYPOINTS, U_MAX)
+    assert ProgressCritic()(tied).tolist() == [0.0, 0.0, 0.0]
+
+
+def test_rotation_cost_eq7(data):
+    # Targets lie straight ahead (+x); rollout 2 faces +y: |0 - pi/2| / pi = 0.5.
+    cost = RotationCritic(weight=1.0)(data)
+    assert cost[0] == pytest.approx(0.0)
+    assert cost[1] == pytest.approx(abs(math.atan2(-0.1, 0.3)) / math.pi)
+    assert cost[2] == pytest.approx(0.5)
+
+
+def test_rotation_wraps_around():
+    b = batch()
+    states = b.states.copy()
+    states[0, 2, 2] = 2 * math.pi - 0.1      # almost facing +x, the long way round
+    d = CriticData.build(RolloutBatch(b.controls, states, b.velocities, b.forces,
+                                      b.physics_steps), WAYPOINTS, U_MAX)
+    assert RotationCritic(weight=1.0)(d)[0] == pytest.approx(0.1 / math.pi)
+
+
+def test_force_cost_eq8(data):
+    # Sums 60, 10, 0 N over the horizon, normalised by the largest.
+    cost = ContactForceCritic(weight=1.0)(data)
+    assert cost == pytest.approx([1.0, 10.0 / 60.0, 0.0], rel=1e-6)
+
+
+def test_force_cost_without_contact_is_zero_not_nan():
+    b = batch()
+    free = CriticData.build(RolloutBatch(b.controls, b.states, b.velocities,
+                                         np.zeros_like(b.forces), b.physics_steps),
+                            WAYPOINTS, U_MAX)
+    assert ContactForceCritic()(free).tolist() == [0.0, 0.0, 0.0]
+
+
+def test_waypoint_search_starts_at_the_robot():
+    # A path that doubles back: the start is near the last waypoint of the way out,
+    # so rollouts there aim onwards, not at the first stretch.
+    loop = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 0.5], [0.0, 0.5]])
+    b = batch()
+    states = b.states.copy()
+    states[:, 0, :2] = [1.0, 0.45]
+    states[:, 2, :2] = [[0.2, 0.45], [0.9, 0.45], [0.4, 0.45]]
+    d = CriticData.build(RolloutBatch(b.controls, states, b.velocities, b.forces,
+                                      b.physics_steps), loop, U_MAX)
+    assert d.terminal_index.tolist() == [3, 2, 3]

@@ -1,0 +1,135 @@
+# Copyright 2026 The svg_mppi_ros authors
+# SPDX-License-Identifier: Apache-2.0
+"""Rollouts over clones: the kinematic shortcut is exact, clones use beliefs only."""
+
+from conftest import corridor, WORLDS
+import numpy as np
+import pytest
+from svg_mppi_ros.mppi.batch import integrate_kinematic, RobotState
+from svg_mppi_ros.mppi.policy import ClonePolicy, scene_bodies
+from svg_mppi_ros.mppi.rollout import (ContactScreen, KinematicRollouts, ParallelRollouts,
+                                       PhysicsRollouts)
+from svg_mppi_ros.mppi.sampling import HaltonSplineSampler
+from svg_mppi_ros.physics.planar import RobotModel
+from svg_mppi_ros.world import load_world, parse_world
+
+T = 12
+
+
+def box_world(mass=10.0, true_mass=None):
+    box = {'name': 'box', 'size': [0.6, 0.6, 0.5], 'pose': [1.4, 1.0, 0.0], 'mass': mass,
+           'friction': 0.5}
+    if true_mass is not None:
+        box['true_mass'] = true_mass
+    return parse_world(corridor([box]))
+
+
+def controls(k, seed=0, forward=0.3):
+    noise = HaltonSplineSampler(T, [0.2, 0.2, 0.3]).sample(k, np.random.default_rng(seed))
+    return np.clip(np.array([forward, 0.0, 0.0]) + noise, [-0.2, -0.2, -0.4], [0.4, 0.4, 0.4])
+
+
+def full_physics(engine, start, u, scene):
+    """Every rollout in pybullet from step 0: the reference the shortcut must match."""
+    near = engine.prepare(start, scene)
+    k = len(u)
+    states, world = integrate_kinematic(start.pose, u, engine.dt)
+    forces = np.zeros((k, T))
+    engine.simulate(start, u, states, world, forces, np.arange(k), np.zeros(k, np.intp), near)
+    return states, forces
+
+
+def test_screen_finds_the_first_contact_step():
+    world = box_world()
+    scene = scene_bodies(world.obstacles, ClonePolicy.CONTINUOUS)
+    start = np.array([0.7, 1.0, 0.0])
+    u = np.zeros((2, T, 3))
+    u[0, :, 0] = 0.4           # drives into the box: front at 0.96 m, box face at 1.1 m
+    u[1, :, 1] = 0.0           # stands still
+    states, _ = integrate_kinematic(start, u, 0.08)
+    screen = ContactScreen(RobotModel(), 0.08, 0.4 * np.sqrt(2))
+    first, touched = screen.first_contact(states, [b for b in scene if b.spec.name == 'box'])
+    # Gap 0.14 m closes at 0.032 m per step; contact distance is one step + 3 cm.
+    gap = 1.1 - (0.7 + 0.2585)
+    expected = int(np.ceil((gap - screen.contact_distance) / 0.032)) - 1
+    assert first.tolist() == [expected, T]
+    assert touched.tolist() == [True]
+
+
+def test_kinematic_shortcut_equals_full_physics():
+    world = box_world()
+    scene = scene_bodies(world.obstacles, ClonePolicy.CONTINUOUS)
+    start = RobotState(np.array([0.7, 1.0, 0.1]), np.array([0.2, 0.0, 0.0]))
+    u = controls(16)
+    engine = PhysicsRollouts(16, T)
+    hybrid = engine.rollout(start, u, scene)
+    assert hybrid.physics_steps.mean() < T                 # some steps were skipped
+    states, forces = full_physics(engine, start, u, scene)
+    assert np.allclose(hybrid.states, states, atol=1e-9)
+    assert np.allclose(hybrid.forces, forces, atol=1e-6)
+    assert hybrid.forces.max() > 10.0                      # somebody pushed the box
+    engine.close()
+
+
+def test_free_rollouts_match_the_kinematic_engine():
+    world = load_world(WORLDS / 'empty.yaml')
+    scene = scene_bodies(world.obstacles, ClonePolicy.CONTINUOUS)
+    start = RobotState.at(0.0, 0.0, 0.4)
+    u = controls(8)
+    engine = PhysicsRollouts(8, T)
+    physics = engine.rollout(start, u, scene)
+    kinematic = KinematicRollouts(8, T).rollout(start, u)
+    assert np.allclose(physics.states, kinematic.states, atol=1e-12)
+    assert np.all(physics.physics_steps == 0)
+    engine.close()
+
+
+def test_clones_use_the_belief_never_the_true_mass():
+    # Believed 5 kg, truly 300 kg: the rollouts push it as if it were light.
+    world = box_world(mass=5.0, true_mass=300.0)
+    scene = scene_bodies(world.obstacles, ClonePolicy.CONTINUOUS)
+    assert next(b for b in scene if b.spec.name == 'box').spec.mass == 5.0
+    start = RobotState(np.array([0.78, 1.0, 0.0]), np.zeros(3))
+    u = np.zeros((2, T, 3))
+    u[:, :, 0] = 0.3
+    engine = PhysicsRollouts(2, T)
+    batch = engine.rollout(start, u, scene)
+    assert batch.states[0, -1, 0] > 0.78 + 0.3 * 0.08 * T - 0.01       # not stalled
+    assert batch.forces[0, -3:].mean() == pytest.approx(0.5 * 5.0 * 9.81, rel=0.05)
+    engine.close()
+
+
+@pytest.mark.parametrize('policy, fixed', [(ClonePolicy.CONTINUOUS, False),
+                                           (ClonePolicy.BINARY, False), (ClonePolicy.NONE, True)])
+def test_clone_policies(policy, fixed):
+    world = load_world(WORLDS / 'lp2.yaml')
+    bodies = {b.spec.name: b.spec for b in scene_bodies(world.obstacles, policy)}
+    assert bodies['light'].fixed is fixed
+    assert bodies['wall_south'].fixed
+    if policy == ClonePolicy.CONTINUOUS:
+        assert (bodies['light'].mass, bodies['heavy'].mass) == (8.0, 28.0)
+    if policy == ClonePolicy.BINARY:
+        assert bodies['light'].mass == bodies['heavy'].mass == 20.0
+    heavy = world.with_obstacle_mass('heavy', 1000.0)
+    binary = {b.spec.name: b.spec for b in scene_bodies(heavy.obstacles, ClonePolicy.BINARY)}
+    assert binary['heavy'].fixed
+
+
+def test_two_workers_give_the_same_rollouts_as_one_process():
+    world = box_world()
+    scene = scene_bodies(world.obstacles, ClonePolicy.CONTINUOUS)
+    start = RobotState(np.array([0.7, 1.0, 0.0]), np.zeros(3))
+    u = controls(12, seed=2)
+    local = PhysicsRollouts(12, T)
+    parallel = ParallelRollouts(12, T)
+    try:
+        a = local.rollout(start, u, scene)
+        b = parallel.rollout(start, u, scene)
+        assert np.allclose(a.states, b.states, atol=1e-9)
+        assert np.allclose(a.forces, b.forces, atol=1e-6)
+        # Fewer rollouts than the engine was built for are fine (sample count lowered).
+        c = parallel.rollout(start, u[:6], scene)
+        assert c.states.shape == (6, T + 1, 3)
+    finally:
+        local.close()
+        parallel.close()

@@ -1,0 +1,109 @@
+# Copyright 2026 The svg_mppi_ros authors
+# SPDX-License-Identifier: Apache-2.0
+"""The controller in closed loop with the simulator, and its safety stops."""
+
+import logging
+
+from conftest import corridor, WORLDS
+import numpy as np
+import pytest
+from svg_mppi_ros.bench.mppi import obstacles_now
+from svg_mppi_ros.controller import Controller, ControllerSettings
+from svg_mppi_ros.mppi.batch import RobotState
+from svg_mppi_ros.mppi.optimizer import CostWeights, MPPISettings
+from svg_mppi_ros.mppi.rollout import KinematicRollouts, PhysicsRollouts
+from svg_mppi_ros.sim import Simulator
+from svg_mppi_ros.world import load_world, parse_world, Pose2D
+
+
+def closed_loop(world, waypoints, settings, cycles):
+    """Run controller and simulator in lockstep; return the final state, force sum, reason."""
+    engine = PhysicsRollouts(settings.mppi.samples, settings.mppi.horizon)
+    controller = Controller(settings, engine)
+    sim = Simulator(world)
+    state, force = sim.state, 0.0
+    try:
+        for _ in range(cycles):
+            command = controller.update(RobotState(state.robot, state.velocity),
+                                        obstacles_now(world, state.obstacles), waypoints)
+            if controller.last.reason == 'goal reached':
+                break
+            state = sim.step(command)
+            force += state.contact_force_norm
+    finally:
+        controller.close()
+        sim.close()
+    return state, force, controller.last.reason
+
+
+def test_reaches_a_waypoint_two_metres_away():
+    world = load_world(WORLDS / 'empty.yaml')
+    waypoints = np.array([[-3.5, 0.0], [-3.0, 0.0], [-2.5, 0.0], [-2.0, 0.0], [-1.5, 0.0]])
+    settings = ControllerSettings(mppi=MPPISettings(samples=16, horizon=15))
+    state, force, reason = closed_loop(world, waypoints, settings, 120)
+    assert reason == 'goal reached'
+    assert np.linalg.norm(state.robot[:2] - waypoints[-1]) <= 0.3 + 0.05
+    assert force == pytest.approx(0.0, abs=1e-6)
+
+
+def test_force_term_avoids_a_push_it_can_avoid():
+    # The waypoints graze a 10 kg box (0.35 m from its centre, the robot needs 0.51 m):
+    # with the force term the robot sidesteps; without it, it shoves the box along.
+    box = {'name': 'box', 'size': [0.5, 0.5, 0.5], 'pose': [2.0, 1.5, 0.0], 'mass': 10.0,
+           'friction': 0.5}
+    world = parse_world(corridor([box], length=4.5, width=3.0, start=[0.6, 1.85, 0.0],
+                                 goal=[3.9, 1.85]))
+    waypoints = np.stack([np.linspace(0.6, 3.9, 8), np.full(8, 1.85)], axis=1)
+    results = {}
+    for weight in (1.0, 0.0):
+        mppi = MPPISettings(samples=32, weights=CostWeights(contact_force=weight))
+        state, force, reason = closed_loop(world, waypoints, ControllerSettings(mppi=mppi), 150)
+        assert reason == 'goal reached', weight
+        results[weight] = (force, state.obstacles[4])
+    with_term, without = results[1.0], results[0.0]
+    assert with_term[0] < 0.25 * without[0]
+    assert without[0] > 500.0                             # it really pushed
+    moved_with = np.linalg.norm(with_term[1][:2] - [2.0, 1.5])
+    moved_without = np.linalg.norm(without[1][:2] - [2.0, 1.5])
+    assert moved_with < moved_without
+
+
+def kinematic_controller():
+    settings = ControllerSettings(mppi=MPPISettings(samples=8, horizon=5))
+    return Controller(settings, KinematicRollouts(8, 5))
+
+
+@pytest.mark.parametrize('pose, velocity', [
+    ([float('nan'), 0.0, 0.0], [0.0, 0.0, 0.0]),
+    ([0.0, 0.0, 0.0], [0.0, float('inf'), 0.0]),
+])
+def test_non_finite_state_gives_zero_and_a_reason(pose, velocity, caplog):
+    controller = kinematic_controller()
+    with caplog.at_level(logging.WARNING):
+        command = controller.update(RobotState(np.array(pose), np.array(velocity)), [],
+                                    np.array([[1.0, 0.0]]))
+    assert command.tolist() == [0.0, 0.0, 0.0]
+    assert 'not finite' in controller.last.reason
+    assert 'not finite' in caplog.text
+
+
+def test_non_finite_obstacle_or_missing_path_gives_zero():
+    controller = kinematic_controller()
+    world = load_world(WORLDS / 'lp1.yaml')
+    broken = world.with_obstacle_poses({'box': Pose2D(float('nan'), 0.8, 0.0)}).obstacles
+    state = RobotState.at(0.7, 0.8)
+    assert controller.update(state, broken, np.array([[5.3, 0.8]])).tolist() == [0.0, 0.0, 0.0]
+    assert 'box' in controller.last.reason
+    assert controller.update(state, world.obstacles, np.zeros((0, 2))).tolist() == [0, 0, 0]
+    assert controller.last.reason == 'no waypoints'
+
+
+def test_goal_reached_gives_zero():
+    controller = kinematic_controller()
+    command = controller.update(RobotState.at(0.9, 0.0), [], np.array([[0.0, 0.0], [1.0, 0.0]]))
+    assert command.tolist() == [0.0, 0.0, 0.0]
+    assert controller.last.reason == 'goal reached'
+    moving = controller.update(RobotState.at(0.0, 0.0), [], np.array([[0.0, 0.0], [1.0, 0.0]]))
+    assert controller.last.reason == 'tracking' and moving[0] > 0.0
+    assert controller.last.best_rollout.shape == (6, 3)
+    assert controller.last.sampled_rollouts.shape == (8, 6, 3)
