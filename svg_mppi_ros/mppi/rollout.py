@@ -103,12 +103,13 @@ class ContactScreen:
         Find the step index (0..T-1) from which each rollout needs physics, T if never.
 
         :param states: kinematic poses, shape (K, T + 1, 3).
-        :return: the first step per rollout (K,), and which bodies any rollout touches (N,).
+        :return: the first step per rollout (K,), and which bodies each rollout touches
+            (K, N).
         """
         k, t1, _ = states.shape
         horizon = t1 - 1
         if not bodies:
-            return np.full(k, horizon, dtype=np.intp), np.zeros(0, dtype=bool)
+            return np.full(k, horizon, dtype=np.intp), np.zeros((k, 0), dtype=bool)
         size = np.array([[2 * b.spec.half_extents[0], 2 * b.spec.half_extents[1]]
                          for b in bodies])
         pose = np.array([b.pose for b in bodies], dtype=float)
@@ -126,7 +127,7 @@ class ContactScreen:
         # The step from pose t to t + 1 needs physics if pose t or t + 1 is in contact.
         need = inside[:, :-1] | inside[:, 1:]
         first = np.where(need.any(axis=1), np.argmax(need, axis=1), horizon)
-        return first.astype(np.intp), touch.any(axis=0)
+        return first.astype(np.intp), touch.reshape(k, t1, -1).any(axis=1)
 
 
 def _rectangles_within(pose_a: FloatArray, half_a: FloatArray, pose_b: FloatArray,
@@ -174,9 +175,13 @@ class BodySelector:
         self._last: dict[str, int] = {}
 
     def select(self, near: Sequence[SceneBody], touched: NDArray[np.bool_]) -> list[SceneBody]:
-        """Return the bodies to simulate, in ``near`` order."""
+        """
+        Return the bodies the clones must hold, in ``near`` order.
+
+        :param touched: which body each rollout touches kinematically, shape (K, N).
+        """
         self.cycle += 1
-        hit = [b for b, t in zip(near, touched) if t]
+        hit = [b for b, t in zip(near, touched.any(axis=0)) if t]
         for body in hit:
             self._last[body.spec.name] = self.cycle
         for body in near:
@@ -213,8 +218,9 @@ class PhysicsRollouts:
         self.reach = reach if reach is not None else (
             max_speed * horizon * dt + self.screen.inflation + 0.2)
         self.selector = BodySelector()
-        self._parking = np.array([self.world.offsets[1, 0] / 2 if samples > 1 else 20.0, 20.0,
-                                  0.0])
+        half = self.world.offsets[1, 0] / 2 if samples > 1 else 20.0
+        self._parking = np.array([half, half, 0.0])
+        self._body_parking = (half, -half)
         self._dirty: set[int] = set(range(samples))
         self._park(sorted(self._dirty))
 
@@ -237,23 +243,26 @@ class PhysicsRollouts:
         near = near_bodies(scene, start.pose, self.reach)
         states, world = integrate_kinematic(start.pose, controls, self.dt)
         first, touched = self.screen.first_contact(states, near)
-        near = self.selector.select(near, touched)
-        self.world.sync_bodies([b.spec for b in near])
+        held = self.selector.select(near, touched)
+        self.world.sync_bodies([b.spec for b in held])
         forces = np.zeros(controls.shape[:2])
         contact = np.nonzero(first < self.horizon)[0]
-        self.simulate(start, controls, states, world, forces, contact, first[contact], near)
+        self.simulate(start, controls, states, world, forces, contact, first[contact], held,
+                      placement(held, near, touched, contact))
         velocities = _world_to_body(states[:, :-1], world)
         steps = (self.horizon - first).astype(float)
         return RolloutBatch(controls, states, velocities, forces, steps)
 
     def simulate(self, start: RobotState, controls: FloatArray, states: FloatArray,
                  world: FloatArray, forces: FloatArray, rollouts: NDArray[np.intp],
-                 first: NDArray[np.intp], near: Sequence[SceneBody]) -> None:
+                 first: NDArray[np.intp], bodies: Sequence[SceneBody],
+                 placed: NDArray[np.bool_] | None = None) -> None:
         """
         Continue ``rollouts`` in pybullet from step ``first``, writing into the arrays.
 
         ``states`` and ``world`` hold the kinematic prediction on entry and the physical
         one on exit for these rollouts; ``forces`` gets their contact force magnitudes.
+        ``placed`` (rollouts x bodies) says which bodies each clone holds (default: all).
         """
         m = len(rollouts)
         self._park(sorted(self._dirty - set(range(m))))
@@ -262,7 +271,11 @@ class PhysicsRollouts:
         if m > self.samples:
             raise ValueError(f'{m} rollouts for {self.samples} clones')
         clones = np.arange(m)
-        self.world.reset_bodies({b.spec.name: b.pose for b in near}, clones.tolist())
+        if placed is None:
+            placed = np.ones((m, len(bodies)), dtype=bool)
+        names = [b.spec.name for b in bodies]
+        poses = np.array([b.pose for b in bodies], dtype=float).reshape(-1, 3)
+        self.world.place_bodies(clones.tolist(), names, poses, placed, self._body_parking)
         self._park(clones.tolist())
         self._dirty.update(clones.tolist())
         for s in range(int(first.min()), self.horizon):
@@ -284,12 +297,13 @@ class PhysicsRollouts:
         Step every rollout in pybullet from step 0 with nothing else.
 
         The benchmark's reference for the cost of the physics alone: reset, then K x T
-        clone-steps with commands in and states out, no screening, no costs.
+        clone-steps with commands in and states out, no screening, no costs. It uses the
+        bodies the clones hold now (those the last :meth:`rollout` chose), every one placed.
         """
-        near = self.prepare(start, scene)
+        poses = {b.spec.name: b.pose for b in scene}
         n = min(len(controls), self.samples)
         clones = list(range(n))
-        self.world.reset_bodies({b.spec.name: b.pose for b in near}, clones)
+        self.world.reset_bodies({name: poses[name] for name in self.world.names}, clones)
         self.world.reset_robots(clones, np.tile(start.pose, (n, 1)),
                                 np.tile(start.velocity, (n, 1)))
         self._dirty.update(clones)
@@ -314,7 +328,8 @@ class _Shared:
                  ) -> None:
         shapes = {'controls': (samples, horizon, 3), 'states': (samples, horizon + 1, 3),
                   'world': (samples, horizon, 3), 'forces': (samples, horizon),
-                  'first': (samples,), 'start': (6,), 'poses': (_MAX_BODIES, 3)}
+                  'first': (samples,), 'start': (6,), 'poses': (_MAX_BODIES, 3),
+                  'placed': (samples, _MAX_BODIES)}
         self.blocks = {}
         self.arrays = {}
         for key, shape in shapes.items():
@@ -342,8 +357,8 @@ class _Shared:
 
 
 def _worker(conn, names: dict, samples: int, horizon: int, dt: float, robot: RobotModel,
-            iterations: int, first_index: int, count: int) -> None:
-    """Worker loop: owns ``count`` clones and serves rollouts ``first_index`` onwards."""
+            iterations: int, count: int) -> None:
+    """Worker loop: owns ``count`` clones; simulates the rollouts it is sent."""
     shared = _Shared(samples, horizon, create=False, names=names)
     engine = PhysicsRollouts(count, horizon, dt, robot, iterations)
     specs: list[BodySpec] = []
@@ -374,8 +389,9 @@ def _worker(conn, names: dict, samples: int, horizon: int, dt: float, robot: Rob
             forces = np.zeros((len(idx), horizon))
             first = a['first'][idx].astype(np.intp)
             local = np.arange(len(idx))
+            placed = a['placed'][idx, :len(specs)] > 0.5
             engine.simulate(start, a['controls'][idx], states, world, forces, local, first,
-                            near)
+                            near, placed)
             a['states'][idx] = states
             a['world'][idx] = world
             a['forces'][idx] = forces
@@ -417,7 +433,7 @@ class ParallelRollouts:
                 parent, child = context.Pipe()
                 proc = context.Process(target=_worker, daemon=True,
                                        args=(child, self.shared.names, samples, horizon, dt,
-                                             robot, iterations, w * per, per))
+                                             robot, iterations, per))
                 proc.start()
                 child.close()
                 self._conns.append(parent)
@@ -451,7 +467,8 @@ class ParallelRollouts:
             raise ValueError(f'{n} rollouts for an engine of {self.samples}')
         states, world = integrate_kinematic(start.pose, controls, self.dt)
         first, touched = self.screen.first_contact(states, near)
-        self._sync(self.selector.select(near, touched))
+        held = self.selector.select(near, touched)
+        self._sync(held)
         a['controls'][:n] = controls
         a['states'][:n] = states
         a['world'][:n] = world
@@ -460,6 +477,8 @@ class ParallelRollouts:
         a['start'][:3] = start.pose
         a['start'][3:] = start.velocity
         contact = np.nonzero(first < self.horizon)[0]
+        if len(contact):
+            a['placed'][contact, :len(held)] = placement(held, near, touched, contact)
         # Deal the physics rollouts out round-robin, latest-starting first, to balance.
         order = contact[np.argsort(first[contact], kind='stable')]
         jobs = [order[w::len(self._conns)].tolist() for w in range(len(self._conns))]
@@ -478,10 +497,15 @@ class ParallelRollouts:
 
     def raw_rollout(self, start: RobotState, controls: FloatArray,
                     scene: Sequence[SceneBody]) -> None:
-        """Step all K clones from step 0 on both workers, nothing else (benchmark)."""
-        near = near_bodies(scene, start.pose, self.reach)
-        self._sync(near)
+        """
+        Step all K clones from step 0 on both workers with nothing else (the benchmark).
+
+        Uses the bodies the clones hold now (chosen by the last :meth:`rollout`).
+        """
         a = self.shared.arrays
+        poses = {b.spec.name: b.pose for b in scene}
+        for j, spec in enumerate(self._specs):
+            a['poses'][j] = poses[spec.name]
         a['controls'][:] = controls
         a['start'][:3] = start.pose
         a['start'][3:] = start.velocity
@@ -507,3 +531,30 @@ class ParallelRollouts:
 
     def __del__(self) -> None:
         self.close()
+
+
+def placement(bodies: Sequence[SceneBody], near: Sequence[SceneBody], touched: NDArray[np.bool_],
+              rollouts: NDArray[np.intp], chain: float = 0.6) -> NDArray[np.bool_]:
+    """
+    Decide per physics rollout which of ``bodies`` its clone places (the rest are parked).
+
+    A clone holds the fixed obstacles, the movable bodies its own rollout touches
+    kinematically, and the movable bodies within ``chain`` metres of those (a pushed box
+    may hit them). Every body a clone holds costs step time, touched or not.
+
+    :param touched: per rollout and body of ``near``, shape (K, len(near)).
+    :return: shape (len(rollouts), len(bodies)).
+    """
+    index = {b.spec.name: j for j, b in enumerate(near)}
+    m = len(bodies)
+    own = np.zeros((len(rollouts), m), dtype=bool)
+    for j, body in enumerate(bodies):
+        if body.spec.name in index:
+            own[:, j] = touched[rollouts, index[body.spec.name]]
+    centre = np.array([b.pose[:2] for b in bodies], dtype=float).reshape(m, 2)
+    radius = np.array([math.hypot(*b.spec.half_extents[:2]) for b in bodies])
+    gap = np.linalg.norm(centre[:, None] - centre[None], axis=2) - radius[:, None] - radius[None]
+    adjacent = gap <= chain
+    placed = (own.astype(np.int32) @ adjacent.astype(np.int32)) > 0
+    fixed = np.array([b.spec.fixed for b in bodies], dtype=bool)
+    return placed | fixed[None, :]

@@ -9,6 +9,7 @@ import math
 from typing import Sequence
 
 import numpy as np
+from numpy.typing import NDArray
 import pybullet as pb
 
 from svg_mppi_ros.geometry import FloatArray
@@ -232,6 +233,34 @@ class CloneWorld:
                                                 [[0.0], [0.0], [0.0]], physicsClientId=c)
                     pb.changeDynamics(uid, -1, activationState=pb.ACTIVATION_STATE_SLEEP,
                                       physicsClientId=c)
+
+    def place_bodies(self, clones: Sequence[int], names: Sequence[str], poses: FloatArray,
+                     placed: NDArray[np.bool_], parking: tuple[float, float]) -> None:
+        """
+        Put obstacles at rest, each clone with its own selection.
+
+        Body ``j`` goes to ``poses[j]`` in clone ``clones[m]`` where ``placed[m, j]``, and
+        otherwise to a parking spot far from everything (``parking`` plus 2 m per body),
+        where it costs little step time and touches nothing.
+        """
+        c = self.client
+        reset = pb.resetJointStatesMultiDof
+        sleep = pb.changeDynamics
+        zero = [[0.0], [0.0], [0.0]]
+        joints = [0, 1, 2]
+        for j, name in enumerate(names):
+            if self.specs[name].fixed:
+                # Static obstacles stay everywhere: they cost no solver rows.
+                self.reset_bodies({name: tuple(poses[j])}, clones)
+                continue
+            uids = self._uids[name]
+            x, y, yaw = (float(v) for v in poses[j])
+            here = [[x], [y], [yaw]]
+            away = [[parking[0] + 2.0 * j], [parking[1]], [0.0]]
+            for m, k in enumerate(clones):
+                reset(uids[k], joints, here if placed[m, j] else away, zero, physicsClientId=c)
+                sleep(uids[k], -1, activationState=pb.ACTIVATION_STATE_SLEEP,
+                      physicsClientId=c)
 
     def reset_robots(self, clones: Sequence[int], poses: FloatArray,
                      velocities: FloatArray) -> None:

@@ -53,7 +53,7 @@ def test_screen_finds_the_first_contact_step():
     gap = 1.1 - (0.7 + 0.2585)
     expected = int(np.ceil((gap - screen.contact_distance) / 0.032)) - 1
     assert first.tolist() == [expected, T]
-    assert touched.tolist() == [True]
+    assert touched[:, 0].tolist() == [True, False]
 
 
 def test_kinematic_shortcut_equals_full_physics():
