@@ -52,7 +52,7 @@ class MPPISettings:
     :param null_action: include a zero-command and an unperturbed warm-start sample.
     """
 
-    samples: int = 128
+    samples: int = 64
     horizon: int = 25
     dt: float = 0.08
     temperature: float = 0.05

@@ -534,7 +534,7 @@ class ParallelRollouts:
 
 
 def placement(bodies: Sequence[SceneBody], near: Sequence[SceneBody], touched: NDArray[np.bool_],
-              rollouts: NDArray[np.intp], chain: float = 0.6) -> NDArray[np.bool_]:
+              rollouts: NDArray[np.intp], chain: float = 0.3) -> NDArray[np.bool_]:
     """
     Decide per physics rollout which of ``bodies`` its clone places (the rest are parked).
 
