@@ -100,10 +100,10 @@ def _run(world: World, settings: ControllerSettings, engine, cycles: int,
             if result is not None:
                 scene = scene_bodies(obstacles, settings.policy)
                 t1 = time.perf_counter()
-                engine.raw_rollout(robot, result.batch.controls, scene)
+                engine.raw_rollout(robot, result.controls, scene)
                 raw = time.perf_counter() - t1
                 physics = int(np.count_nonzero(result.batch.physics_steps))
-                steps = float(result.batch.physics_steps.mean())
+                steps = float(result.batch.physics_steps.sum() / k)
             state = sim.step(command)
             goal = float(np.linalg.norm(state.robot[:2] - plan.waypoints[-1]))
             if result is not None:

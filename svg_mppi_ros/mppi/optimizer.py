@@ -8,9 +8,10 @@ from dataclasses import dataclass, field
 from typing import Sequence
 
 import numpy as np
+from numpy.typing import NDArray
 
 from svg_mppi_ros.geometry import FloatArray
-from svg_mppi_ros.mppi.batch import RobotState, RolloutBatch
+from svg_mppi_ros.mppi.batch import integrate_kinematic, RobotState, RolloutBatch
 from svg_mppi_ros.mppi.critics import (ContactForceCritic, ControlCritic, Critic, CriticData,
                                        ProgressCritic, RotationCritic, WaypointDistanceCritic)
 from svg_mppi_ros.mppi.rollout import RolloutEngine, SceneBody
@@ -50,6 +51,12 @@ class MPPISettings:
     :param sampler: ``halton-spline`` or ``gaussian``.
     :param u_min: lower control limits; ``u_max`` the upper ones.
     :param null_action: include a zero-command and an unperturbed warm-start sample.
+    :param physics_margin: prune before physics: only rollouts whose contact-free
+        (kinematic) cost is within this much of the best one are simulated in pybullet;
+        the others keep weight 0. At lambda = 0.05 a cost gap of 0.5 is a weight ratio of
+        e^-10, and contact only adds force, control and lag cost, so the rollouts that
+        carry weight are kept. ``inf`` simulates every rollout.
+    :param physics_min: at least this fraction of the batch goes to physics.
     """
 
     samples: int = 64
@@ -61,6 +68,8 @@ class MPPISettings:
     u_min: tuple[float, float, float] = (-0.2, -0.2, -0.4)
     u_max: tuple[float, float, float] = (0.4, 0.4, 0.4)
     null_action: bool = True
+    physics_margin: float = 0.5
+    physics_min: float = 0.15
     seed: int = 0
     weights: CostWeights = field(default_factory=CostWeights)
 
@@ -80,8 +89,11 @@ class MPPIResult:
 
     :param command: the body-frame velocity to apply now.
     :param plan: the updated control sequence (T, 3), before the shift.
-    :param weights: softmax weight per rollout (K,).
-    :param costs: weighted cost per critic name, each (K,).
+    :param batch: the rollouts simulated in physics (M <= K after pruning).
+    :param weights: softmax weight per simulated rollout (M,).
+    :param costs: weighted cost per critic name, each (M,).
+    :param controls: every sampled control sequence (K, T, 3).
+    :param simulated: index into ``controls`` of each rollout of ``batch`` (M,).
     """
 
     command: FloatArray
@@ -89,6 +101,8 @@ class MPPIResult:
     batch: RolloutBatch
     weights: FloatArray
     costs: dict[str, FloatArray]
+    controls: FloatArray
+    simulated: NDArray[np.intp]
 
     @property
     def best(self) -> int:
@@ -167,14 +181,39 @@ class MPPI:
         w = np.exp(-shifted / self.settings.temperature)
         return w / np.sum(w)
 
+    def prune(self, state: RobotState, controls: FloatArray, waypoints: FloatArray
+              ) -> NDArray[np.intp]:
+        """
+        Pick the rollouts worth simulating: those near the best contact-free cost.
+
+        The contact-free rollout is exact until the first contact, and contact only
+        slows the robot and adds force; a rollout already far behind without contact
+        ends with negligible weight. Returns indices into ``controls``, in order.
+        """
+        k = len(controls)
+        margin = self.settings.physics_margin
+        if not np.isfinite(margin):
+            return np.arange(k)
+        free = integrate_kinematic(state.pose, controls, self.settings.dt)[0]
+        velocities = controls.copy()
+        batch = RolloutBatch(controls, free, velocities, np.zeros(controls.shape[:2]),
+                             np.zeros(k))
+        total = sum(self.score(batch, waypoints).values())
+        keep = total <= total.min() + margin
+        least = int(np.ceil(self.settings.physics_min * k))
+        if keep.sum() < least:
+            keep[np.argsort(total, kind='stable')[:least]] = True
+        return np.nonzero(keep)[0]
+
     def step(self, state: RobotState, waypoints: FloatArray,
              scene: Sequence[SceneBody] = ()) -> MPPIResult:
         """Run one update from ``state`` along ``waypoints``; return the command."""
         controls = self.sample()
-        batch = self.engine.rollout(state, controls, scene)
+        chosen = self.prune(state, controls, waypoints)
+        batch = self.engine.rollout(state, controls[chosen], scene)
         costs = self.score(batch, waypoints)
         weights = self.weigh(sum(costs.values()))
         plan = np.einsum('k,ktc->tc', weights, batch.controls)
         command = plan[0].copy()
         self.mean = np.concatenate([plan[1:], plan[-1:]], axis=0)
-        return MPPIResult(command, plan, batch, weights, costs)
+        return MPPIResult(command, plan, batch, weights, costs, controls, chosen)

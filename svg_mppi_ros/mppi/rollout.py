@@ -16,7 +16,7 @@ from numpy.typing import NDArray
 
 from svg_mppi_ros.geometry import box_corners, ConvexSet, FloatArray, inflate_box
 from svg_mppi_ros.mppi.batch import integrate_kinematic, RobotState, RolloutBatch
-from svg_mppi_ros.physics.planar import BodySpec, CloneWorld, RobotModel
+from svg_mppi_ros.physics.planar import BodySpec, CloneGroups, RobotModel
 
 __all__ = ['BodySelector', 'ContactScreen', 'KinematicRollouts', 'ParallelRollouts',
            'PhysicsRollouts', 'RolloutEngine', 'SceneBody', 'near_bodies']
@@ -213,23 +213,27 @@ class PhysicsRollouts:
                  max_speed: float = 0.4 * math.sqrt(2.0), reach: float | None = None) -> None:
         self.samples, self.horizon, self.dt = samples, horizon, dt
         self.robot = robot
-        self.world = CloneWorld(samples, robot, dt, iterations)
+        self.world = CloneGroups(samples, robot, dt, iterations)
         self.screen = ContactScreen(robot, dt, max_speed)
         self.reach = reach if reach is not None else (
             max_speed * horizon * dt + self.screen.inflation + 0.2)
         self.selector = BodySelector()
-        half = self.world.offsets[1, 0] / 2 if samples > 1 else 20.0
-        self._parking = np.array([half, half, 0.0])
-        self._body_parking = (half, -half)
+        self._parking = np.array([*self.world.robot_parking, 0.0])
         self._dirty: set[int] = set(range(samples))
         self._park(sorted(self._dirty))
 
-    def _park(self, clones: Sequence[int]) -> None:
+    def _park(self, clones: Sequence[int], bodies: bool = True) -> None:
+        """Move the robots (and, with ``bodies``, the movable boxes) of ``clones`` away."""
         if not clones:
             return
         poses = np.tile(self._parking, (len(clones), 1))
         self.world.reset_robots(clones, poses, np.zeros((len(clones), 3)))
         self.world.hold(clones)
+        # Boxes a finished rollout pushed may still be awake and touching: park them too.
+        movable = [n for n, s in self.world.specs.items() if not s.fixed]
+        if movable and bodies:
+            self.world.place_bodies(clones, movable, np.zeros((len(movable), 3)),
+                                    np.zeros((len(clones), len(movable)), dtype=bool))
         self._dirty.difference_update(clones)
 
     def prepare(self, start: RobotState, scene: Sequence[SceneBody]) -> list[SceneBody]:
@@ -275,8 +279,8 @@ class PhysicsRollouts:
             placed = np.ones((m, len(bodies)), dtype=bool)
         names = [b.spec.name for b in bodies]
         poses = np.array([b.pose for b in bodies], dtype=float).reshape(-1, 3)
-        self.world.place_bodies(clones.tolist(), names, poses, placed, self._body_parking)
-        self._park(clones.tolist())
+        self.world.place_bodies(clones.tolist(), names, poses, placed)
+        self._park(clones.tolist(), bodies=False)
         self._dirty.update(clones.tolist())
         for s in range(int(first.min()), self.horizon):
             starting = np.nonzero(first == s)[0]

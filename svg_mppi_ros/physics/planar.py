@@ -14,7 +14,7 @@ import pybullet as pb
 
 from svg_mppi_ros.geometry import FloatArray
 
-__all__ = ['BodySpec', 'CloneWorld', 'GRAVITY', 'RobotModel']
+__all__ = ['BodySpec', 'CloneGroups', 'CloneWorld', 'GRAVITY', 'RobotModel']
 
 GRAVITY = 9.81
 # Force limit that makes a box "fixed" (static walls, or policy-fixed boxes) [N].
@@ -118,6 +118,10 @@ class CloneWorld:
             pb.changeConstraint(gear, gearRatio=1.0, maxForce=0.0, physicsClientId=c)
         self.specs: dict[str, BodySpec] = {}
         self._uids: dict[str, list[int]] = {}
+        self._slots: dict[str, int] = {}
+        # Where unused robots and boxes wait: between the clones, far from every scene.
+        self.robot_parking = (spacing / 2, spacing / 2)
+        self.body_parking = (spacing / 2, -spacing / 2)
         self._prev_velocity = np.zeros((count, 3))
         self._yaw = np.zeros(count)
 
@@ -163,8 +167,22 @@ class CloneWorld:
                 self._set_friction(uid, spec)
                 pb.changeDynamics(uid, -1, activationState=pb.ACTIVATION_STATE_ENABLE_SLEEPING,
                                   physicsClientId=c)
+                # A new box waits asleep in its own parking slot, not piled on the others.
+                pb.resetJointStatesMultiDof(uid, [0, 1, 2], self._parking_spot(spec.name),
+                                            [[0.0], [0.0], [0.0]], physicsClientId=c)
+                pb.changeDynamics(uid, -1, activationState=pb.ACTIVATION_STATE_SLEEP,
+                                  physicsClientId=c)
             uids.append(uid)
         return uids
+
+    def _parking_spot(self, name: str) -> list[list[float]]:
+        """Joint positions of ``name``'s parking slot (slots are reused after removal)."""
+        if name not in self._slots:
+            used = set(self._slots.values())
+            self._slots[name] = next(s for s in range(len(used) + 1) if s not in used)
+        s = self._slots[name]
+        return [[self.body_parking[0] + 2.0 * (s % 16)],
+                [self.body_parking[1] - 2.0 * (s // 16)], [0.0]]
 
     def _set_friction(self, uid: int, spec: BodySpec) -> None:
         pb.setJointMotorControlArray(uid, [0, 1, 2], pb.VELOCITY_CONTROL,
@@ -189,6 +207,7 @@ class CloneWorld:
                 for uid in self._uids.pop(name):
                     pb.removeBody(uid, physicsClientId=self.client)
                 del self.specs[name]
+                self._slots.pop(name, None)
                 changed = True
             elif new != old:
                 if not new.fixed:
@@ -235,13 +254,13 @@ class CloneWorld:
                                       physicsClientId=c)
 
     def place_bodies(self, clones: Sequence[int], names: Sequence[str], poses: FloatArray,
-                     placed: NDArray[np.bool_], parking: tuple[float, float]) -> None:
+                     placed: NDArray[np.bool_]) -> None:
         """
         Put obstacles at rest, each clone with its own selection.
 
         Body ``j`` goes to ``poses[j]`` in clone ``clones[m]`` where ``placed[m, j]``, and
-        otherwise to a parking spot far from everything (``parking`` plus 2 m per body),
-        where it costs little step time and touches nothing.
+        otherwise to its own parking slot far from everything, where it sleeps and
+        touches nothing.
         """
         c = self.client
         reset = pb.resetJointStatesMultiDof
@@ -256,7 +275,7 @@ class CloneWorld:
             uids = self._uids[name]
             x, y, yaw = (float(v) for v in poses[j])
             here = [[x], [y], [yaw]]
-            away = [[parking[0] + 2.0 * j], [parking[1]], [0.0]]
+            away = self._parking_spot(name)
             for m, k in enumerate(clones):
                 reset(uids[k], joints, here if placed[m, j] else away, zero, physicsClientId=c)
                 sleep(uids[k], -1, activationState=pb.ACTIVATION_STATE_SLEEP,
@@ -356,3 +375,87 @@ def _box_inertia(half: Sequence[float], mass: float) -> list[float]:
     hx, hy, hz = half
     return [mass * (4 * hy * hy + 4 * hz * hz) / 12, mass * (4 * hx * hx + 4 * hz * hz) / 12,
             mass * (4 * hx * hx + 4 * hy * hy) / 12]
+
+
+class CloneGroups:
+    """
+    K clones as several small :class:`CloneWorld` s, stepped only where clones are busy.
+
+    A world's step costs time for every robot and box it holds, busy or not; when only
+    some rollouts need physics, stepping just the groups that hold them saves the rest.
+    Same interface as :class:`CloneWorld`, with clone indices 0..K-1 across the groups.
+    """
+
+    def __init__(self, count: int, robot: RobotModel = RobotModel(), dt: float = 0.08,
+                 iterations: int = 10, group_size: int = 16) -> None:
+        if count < 1:
+            raise ValueError(f'CloneGroups needs at least one clone, got {count}')
+        sizes = [min(group_size, count - start) for start in range(0, count, group_size)]
+        self.worlds = [CloneWorld(n, robot, dt, iterations) for n in sizes]
+        self.count = count
+        self.robot = robot
+        self.group_size = group_size
+        self.robot_parking = self.worlds[0].robot_parking
+
+    @property
+    def specs(self) -> dict[str, BodySpec]:
+        return self.worlds[0].specs
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return self.worlds[0].names
+
+    def _split(self, clones: Sequence[int]) -> dict[int, tuple[list[int], list[int]]]:
+        """Map global clone indices to {group: (positions in ``clones``, local indices)}."""
+        out: dict[int, tuple[list[int], list[int]]] = {}
+        for position, k in enumerate(clones):
+            group, local = divmod(int(k), self.group_size)
+            rows, locals_ = out.setdefault(group, ([], []))
+            rows.append(position)
+            locals_.append(local)
+        return out
+
+    def sync_bodies(self, specs: Sequence[BodySpec]) -> bool:
+        """Make every clone of every group hold exactly ``specs``."""
+        changed = [w.sync_bodies(specs) for w in self.worlds]
+        return any(changed)
+
+    def reset_bodies(self, poses: dict[str, tuple[float, float, float]],
+                     clones: Sequence[int] | None = None) -> None:
+        """See :meth:`CloneWorld.reset_bodies`."""
+        clones = range(self.count) if clones is None else clones
+        for group, (_, local) in self._split(clones).items():
+            self.worlds[group].reset_bodies(poses, local)
+
+    def place_bodies(self, clones: Sequence[int], names: Sequence[str], poses: FloatArray,
+                     placed: NDArray[np.bool_]) -> None:
+        """See :meth:`CloneWorld.place_bodies`."""
+        for group, (rows, local) in self._split(clones).items():
+            self.worlds[group].place_bodies(local, names, poses, placed[rows])
+
+    def reset_robots(self, clones: Sequence[int], poses: FloatArray,
+                     velocities: FloatArray) -> None:
+        """See :meth:`CloneWorld.reset_robots`."""
+        for group, (rows, local) in self._split(clones).items():
+            self.worlds[group].reset_robots(local, poses[rows], velocities[rows])
+
+    def hold(self, clones: Sequence[int]) -> None:
+        """See :meth:`CloneWorld.hold`."""
+        for group, (_, local) in self._split(clones).items():
+            self.worlds[group].hold(local)
+
+    def step(self, commands: FloatArray, clones: Sequence[int] | None = None
+             ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """Step the groups that hold ``clones`` (default all); see :meth:`CloneWorld.step`."""
+        clones = list(range(self.count)) if clones is None else list(clones)
+        out = [np.empty((len(clones), 3)) for _ in range(4)]
+        for group, (rows, local) in self._split(clones).items():
+            result = self.worlds[group].step(commands[rows], local)
+            for array, part in zip(out, result):
+                array[rows] = part
+        return out[0], out[1], out[2], out[3]
+
+    def close(self) -> None:
+        """Disconnect every group's client."""
+        for w in self.worlds:
+            w.close()
