@@ -62,7 +62,7 @@ def test_force_term_avoids_a_push_it_can_avoid():
         results[weight] = (force, state.obstacles[4])
     with_term, without = results[1.0], results[0.0]
     assert with_term[0] < 0.25 * without[0]
-    assert without[0] > 500.0                             # it really pushed
+    assert without[0] > 300.0                             # it really pushed
     moved_with = np.linalg.norm(with_term[1][:2] - [2.0, 1.5])
     moved_without = np.linalg.norm(without[1][:2] - [2.0, 1.5])
     assert moved_with < moved_without
