@@ -58,8 +58,8 @@ class ControllerOutput:
 
     @property
     def sampled_rollouts(self) -> FloatArray | None:
-        """Poses (K, T + 1, 3) of every rollout."""
-        return None if self.result is None else self.result.batch.states
+        """Poses (K, T + 1, 3) of every sampled rollout (contact-free where pruned)."""
+        return None if self.result is None else self.result.states
 
 
 def make_engine(settings: MPPISettings, workers: int = 2,

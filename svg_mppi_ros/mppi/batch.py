@@ -7,10 +7,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import NDArray
 
 from svg_mppi_ros.geometry import FloatArray
 
-__all__ = ['RobotState', 'RolloutBatch', 'body_to_world', 'integrate_kinematic']
+__all__ = ['PhysicsBudget', 'RobotState', 'RolloutBatch', 'body_to_world',
+           'integrate_kinematic', 'select_for_physics']
 
 
 @dataclass(frozen=True, slots=True)
@@ -44,6 +46,8 @@ class RolloutBatch:
     :param forces: contact force magnitude on the robot in each step [N], shape (K, T).
     :param physics_steps: how many steps of each rollout pybullet computed, shape (K,)
         (the others were contact-free and integrated exactly in numpy).
+    :param valid: whether each rollout was predicted (False: it would touch a body but
+        fell outside the physics budget, so its states are contact-free and wrong).
     """
 
     controls: FloatArray
@@ -51,6 +55,13 @@ class RolloutBatch:
     velocities: FloatArray
     forces: FloatArray
     physics_steps: FloatArray
+    valid: NDArray[np.bool_] | None = None
+
+    def subset(self, index: NDArray[np.intp]) -> RolloutBatch:
+        """Return the rollouts ``index`` only."""
+        valid = None if self.valid is None else self.valid[index]
+        return RolloutBatch(self.controls[index], self.states[index], self.velocities[index],
+                            self.forces[index], self.physics_steps[index], valid)
 
     @property
     def samples(self) -> int:
@@ -91,3 +102,43 @@ def integrate_kinematic(pose: FloatArray, controls: FloatArray, dt: float
     world = body_to_world(yaw_before, controls)
     states[:, 1:, :2] = pose[:2] + np.cumsum(world[:, :, :2], axis=1) * dt
     return states, world
+
+
+@dataclass(frozen=True, slots=True)
+class PhysicsBudget:
+    """
+    Which contact rollouts deserve physics, when not all can have it.
+
+    :param priority: each rollout's contact-free cost (K,); lower is more promising.
+    :param margin: rollouts costing more than the best plus this are not simulated.
+    :param most: at most this many rollouts are simulated (best first).
+    """
+
+    priority: FloatArray
+    margin: float
+    most: int
+
+
+def select_for_physics(first: NDArray[np.intp], horizon: int, budget: PhysicsBudget | None
+                       ) -> tuple[NDArray[np.intp], NDArray[np.bool_]]:
+    """
+    Pick the rollouts to simulate among those that reach a body (``first`` < T).
+
+    Contact-free rollouts need no physics and are always valid. Of the others, those
+    within ``margin`` of the best contact-free cost of the whole batch are simulated, best
+    first, up to ``most``; the rest are marked invalid.
+
+    :return: indices to simulate (ascending) and the validity of every rollout.
+    """
+    contact = np.nonzero(first < horizon)[0]
+    valid = np.ones(len(first), dtype=bool)
+    if budget is None or len(contact) == 0:
+        return contact, valid
+    cost = budget.priority
+    best = float(np.min(cost))
+    ranked = contact[np.argsort(cost[contact], kind='stable')]
+    ranked = ranked[cost[ranked] <= best + budget.margin][:max(budget.most, 0)]
+    chosen = np.sort(ranked)
+    valid[contact] = False
+    valid[chosen] = True
+    return chosen, valid

@@ -11,7 +11,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from svg_mppi_ros.geometry import FloatArray
-from svg_mppi_ros.mppi.batch import integrate_kinematic, RobotState, RolloutBatch
+from svg_mppi_ros.mppi.batch import integrate_kinematic, PhysicsBudget, RobotState, RolloutBatch
 from svg_mppi_ros.mppi.critics import (ContactForceCritic, ControlCritic, Critic, CriticData,
                                        ProgressCritic, RotationCritic, WaypointDistanceCritic)
 from svg_mppi_ros.mppi.rollout import RolloutEngine, SceneBody
@@ -51,12 +51,13 @@ class MPPISettings:
     :param sampler: ``halton-spline`` or ``gaussian``.
     :param u_min: lower control limits; ``u_max`` the upper ones.
     :param null_action: include a zero-command and an unperturbed warm-start sample.
-    :param physics_margin: prune before physics: only rollouts whose contact-free
-        (kinematic) cost is within this much of the best one are simulated in pybullet;
-        the others keep weight 0. At lambda = 0.05 a cost gap of 0.5 is a weight ratio of
-        e^-10, and contact only adds force, control and lag cost, so the rollouts that
-        carry weight are kept. ``inf`` simulates every rollout.
-    :param physics_min: at least this fraction of the batch goes to physics.
+    :param physics_margin: of the rollouts that reach a body, only those whose
+        contact-free cost is within this much of the batch's best are simulated in
+        pybullet; the others get weight 0 (contact-free rollouts are exact and always
+        kept). At lambda = 0.05 a cost gap of 0.5 is a weight ratio of e^-10, and contact
+        only adds force, control and lag cost. ``inf`` simulates every rollout.
+    :param physics_max: at most this fraction of the batch is simulated (best first):
+        a bound on the update's compute time whatever the scene.
     """
 
     samples: int = 64
@@ -69,7 +70,7 @@ class MPPISettings:
     u_max: tuple[float, float, float] = (0.4, 0.4, 0.4)
     null_action: bool = True
     physics_margin: float = 0.5
-    physics_min: float = 0.15
+    physics_max: float = 0.25
     seed: int = 0
     weights: CostWeights = field(default_factory=CostWeights)
 
@@ -94,6 +95,8 @@ class MPPIResult:
     :param costs: weighted cost per critic name, each (M,).
     :param controls: every sampled control sequence (K, T, 3).
     :param simulated: index into ``controls`` of each rollout of ``batch`` (M,).
+    :param states: poses of every sampled rollout (K, T + 1, 3): physical for the
+        simulated ones, contact-free for the pruned ones (for visualisation).
     """
 
     command: FloatArray
@@ -103,6 +106,7 @@ class MPPIResult:
     costs: dict[str, FloatArray]
     controls: FloatArray
     simulated: NDArray[np.intp]
+    states: FloatArray
 
     @property
     def best(self) -> int:
@@ -181,39 +185,38 @@ class MPPI:
         w = np.exp(-shifted / self.settings.temperature)
         return w / np.sum(w)
 
-    def prune(self, state: RobotState, controls: FloatArray, waypoints: FloatArray
-              ) -> NDArray[np.intp]:
+    def physics_budget(self, state: RobotState, controls: FloatArray, waypoints: FloatArray
+                       ) -> PhysicsBudget | None:
         """
-        Pick the rollouts worth simulating: those near the best contact-free cost.
+        Rank the rollouts by their contact-free cost, for the engine's physics budget.
 
-        The contact-free rollout is exact until the first contact, and contact only
-        slows the robot and adds force; a rollout already far behind without contact
-        ends with negligible weight. Returns indices into ``controls``, in order.
+        Contact-free rollouts are exact without physics. Of those that reach a body, only
+        the ones within ``physics_margin`` of the best contact-free cost are worth
+        simulating (contact only slows the robot and adds force), at most
+        ``physics_max`` of the batch; ``None`` when the margin is infinite.
         """
-        k = len(controls)
         margin = self.settings.physics_margin
         if not np.isfinite(margin):
-            return np.arange(k)
+            return None
+        k = len(controls)
         free = integrate_kinematic(state.pose, controls, self.settings.dt)[0]
-        velocities = controls.copy()
-        batch = RolloutBatch(controls, free, velocities, np.zeros(controls.shape[:2]),
+        batch = RolloutBatch(controls, free, controls.copy(), np.zeros(controls.shape[:2]),
                              np.zeros(k))
         total = sum(self.score(batch, waypoints).values())
-        keep = total <= total.min() + margin
-        least = int(np.ceil(self.settings.physics_min * k))
-        if keep.sum() < least:
-            keep[np.argsort(total, kind='stable')[:least]] = True
-        return np.nonzero(keep)[0]
+        return PhysicsBudget(total, margin, max(1, int(self.settings.physics_max * k)))
 
     def step(self, state: RobotState, waypoints: FloatArray,
              scene: Sequence[SceneBody] = ()) -> MPPIResult:
         """Run one update from ``state`` along ``waypoints``; return the command."""
         controls = self.sample()
-        chosen = self.prune(state, controls, waypoints)
-        batch = self.engine.rollout(state, controls[chosen], scene)
+        full = self.engine.rollout(state, controls, scene,
+                                   self.physics_budget(state, controls, waypoints))
+        chosen = (np.arange(len(controls)) if full.valid is None
+                  else np.nonzero(full.valid)[0])
+        batch = full.subset(chosen)
         costs = self.score(batch, waypoints)
         weights = self.weigh(sum(costs.values()))
         plan = np.einsum('k,ktc->tc', weights, batch.controls)
         command = plan[0].copy()
         self.mean = np.concatenate([plan[1:], plan[-1:]], axis=0)
-        return MPPIResult(command, plan, batch, weights, costs, controls, chosen)
+        return MPPIResult(command, plan, batch, weights, costs, controls, chosen, full.states)

@@ -15,7 +15,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from svg_mppi_ros.geometry import box_corners, ConvexSet, FloatArray, inflate_box
-from svg_mppi_ros.mppi.batch import integrate_kinematic, RobotState, RolloutBatch
+from svg_mppi_ros.mppi.batch import (integrate_kinematic, PhysicsBudget, RobotState,
+                                     RolloutBatch, select_for_physics)
 from svg_mppi_ros.physics.planar import BodySpec, CloneGroups, RobotModel
 
 __all__ = ['BodySelector', 'ContactScreen', 'KinematicRollouts', 'ParallelRollouts',
@@ -37,8 +38,8 @@ class RolloutEngine(Protocol):
     horizon: int
     dt: float
 
-    def rollout(self, start: RobotState, controls: FloatArray,
-                scene: Sequence[SceneBody]) -> RolloutBatch: ...
+    def rollout(self, start: RobotState, controls: FloatArray, scene: Sequence[SceneBody],
+                budget: PhysicsBudget | None = None) -> RolloutBatch: ...
 
     def close(self) -> None: ...
 
@@ -57,7 +58,8 @@ class KinematicRollouts:
         self.samples, self.horizon, self.dt = samples, horizon, dt
 
     def rollout(self, start: RobotState, controls: FloatArray,
-                scene: Sequence[SceneBody] = ()) -> RolloutBatch:
+                scene: Sequence[SceneBody] = (), budget: PhysicsBudget | None = None
+                ) -> RolloutBatch:
         states, world = integrate_kinematic(start.pose, controls, self.dt)
         velocities = _world_to_body(states[:, :-1], world)
         k, t, _ = controls.shape
@@ -242,20 +244,20 @@ class PhysicsRollouts:
         self.world.sync_bodies([b.spec for b in near])
         return near
 
-    def rollout(self, start: RobotState, controls: FloatArray,
-                scene: Sequence[SceneBody]) -> RolloutBatch:
+    def rollout(self, start: RobotState, controls: FloatArray, scene: Sequence[SceneBody],
+                budget: PhysicsBudget | None = None) -> RolloutBatch:
         near = near_bodies(scene, start.pose, self.reach)
         states, world = integrate_kinematic(start.pose, controls, self.dt)
         first, touched = self.screen.first_contact(states, near)
-        held = self.selector.select(near, touched)
+        contact, valid = select_for_physics(first, self.horizon, budget)
+        held = self.selector.select(near, touched[contact])
         self.world.sync_bodies([b.spec for b in held])
         forces = np.zeros(controls.shape[:2])
-        contact = np.nonzero(first < self.horizon)[0]
         self.simulate(start, controls, states, world, forces, contact, first[contact], held,
                       placement(held, near, touched, contact))
         velocities = _world_to_body(states[:, :-1], world)
-        steps = (self.horizon - first).astype(float)
-        return RolloutBatch(controls, states, velocities, forces, steps)
+        steps = np.where(np.isin(np.arange(len(first)), contact), self.horizon - first, 0)
+        return RolloutBatch(controls, states, velocities, forces, steps.astype(float), valid)
 
     def simulate(self, start: RobotState, controls: FloatArray, states: FloatArray,
                  world: FloatArray, forces: FloatArray, rollouts: NDArray[np.intp],
@@ -462,8 +464,8 @@ class ParallelRollouts:
         for j, body in enumerate(near):
             self.shared.arrays['poses'][j] = body.pose
 
-    def rollout(self, start: RobotState, controls: FloatArray,
-                scene: Sequence[SceneBody]) -> RolloutBatch:
+    def rollout(self, start: RobotState, controls: FloatArray, scene: Sequence[SceneBody],
+                budget: PhysicsBudget | None = None) -> RolloutBatch:
         near = near_bodies(scene, start.pose, self.reach)
         a = self.shared.arrays
         n = len(controls)
@@ -471,7 +473,8 @@ class ParallelRollouts:
             raise ValueError(f'{n} rollouts for an engine of {self.samples}')
         states, world = integrate_kinematic(start.pose, controls, self.dt)
         first, touched = self.screen.first_contact(states, near)
-        held = self.selector.select(near, touched)
+        contact, valid = select_for_physics(first, self.horizon, budget)
+        held = self.selector.select(near, touched[contact])
         self._sync(held)
         a['controls'][:n] = controls
         a['states'][:n] = states
@@ -480,7 +483,6 @@ class ParallelRollouts:
         a['first'][:n] = first
         a['start'][:3] = start.pose
         a['start'][3:] = start.velocity
-        contact = np.nonzero(first < self.horizon)[0]
         if len(contact):
             a['placed'][contact, :len(held)] = placement(held, near, touched, contact)
         # Deal the physics rollouts out round-robin, latest-starting first, to balance.
@@ -496,8 +498,9 @@ class ParallelRollouts:
         states = a['states'][:n].copy()
         world = a['world'][:n].copy()
         velocities = _world_to_body(states[:, :-1], world)
-        steps = (self.horizon - first).astype(float)
-        return RolloutBatch(controls.copy(), states, velocities, a['forces'][:n].copy(), steps)
+        steps = np.where(np.isin(np.arange(n), contact), self.horizon - first, 0)
+        return RolloutBatch(controls.copy(), states, velocities, a['forces'][:n].copy(),
+                            steps.astype(float), valid)
 
     def raw_rollout(self, start: RobotState, controls: FloatArray,
                     scene: Sequence[SceneBody]) -> None:
