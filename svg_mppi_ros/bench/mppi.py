@@ -149,7 +149,7 @@ def summarise(rows: Sequence[dict], samples: Sequence[int], horizon: int) -> dic
 def markdown_table(summary: dict) -> str:
     """Render the summary as a markdown table."""
     lines = ['| K | T | cycles | update median (ms) | update p95 (ms) | raw median (ms) | '
-             'efficiency | rollouts needing physics |',
+             'efficiency | rollouts simulated in pybullet |',
              '| --- | --- | --- | --- | --- | --- | --- | --- |']
     for r in summary['results']:
         if not r.get('cycles'):
