@@ -103,3 +103,22 @@ def test_goal_reached_gives_zero():
     assert controller.last.reason == 'tracking' and moving[0] > 0.0
     assert controller.last.best_rollout.shape == (6, 3)
     assert controller.last.sampled_rollouts.shape == (8, 6, 3)
+
+
+@pytest.mark.parametrize('light_first', [True, False])
+def test_where_it_must_push_it_pushes_the_lighter_box(light_first):
+    # Two boxes 0.14 m apart straddle the path: the robot has to move one of them.
+    light, heavy = (5.0, 25.0) if light_first else (25.0, 5.0)
+    boxes = [{'name': 'a', 'size': [0.5, 0.5, 0.5], 'pose': [2.0, 0.68, 0.0], 'mass': light,
+              'friction': 0.5},
+             {'name': 'b', 'size': [0.5, 0.5, 0.5], 'pose': [2.0, 1.32, 0.0], 'mass': heavy,
+              'friction': 0.5}]
+    world = parse_world(corridor(boxes, length=4.5, width=2.0, start=[0.6, 1.0, 0.0],
+                                 goal=[3.9, 1.0]))
+    waypoints = np.stack([np.linspace(0.6, 3.9, 8), np.full(8, 1.0)], axis=1)
+    settings = ControllerSettings(mppi=MPPISettings(samples=32))
+    state, force, reason = closed_loop(world, waypoints, settings, 200)
+    assert reason == 'goal reached'
+    moved = np.linalg.norm(state.obstacles[4:6, :2] - [[2.0, 0.68], [2.0, 1.32]], axis=1)
+    lighter, heavier = (moved[0], moved[1]) if light_first else (moved[1], moved[0])
+    assert lighter > 0.5 and heavier < 0.1
