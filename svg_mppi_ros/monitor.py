@@ -1,0 +1,187 @@
+# Copyright 2026 The svg_mppi_ros authors
+# SPDX-License-Identifier: Apache-2.0
+"""Movability evaluation (paper Sec. III-C): notice a push that does not work."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import math
+from typing import Sequence
+
+import numpy as np
+from shapely.geometry import Polygon
+
+from svg_mppi_ros.geometry import box_corners, FloatArray, obstacle_corners
+from svg_mppi_ros.world import BoxObstacle
+
+__all__ = ['MonitorEvent', 'MonitorSettings', 'MovabilityMonitor', 'obstacle_in_contact']
+
+STALLED = 'stalled'
+DEVIATING = 'deviating'
+SLIPPING = 'slipping'
+
+
+@dataclass(frozen=True, slots=True)
+class MonitorSettings:
+    """
+    Thresholds of Sec. III-C (defaults: the paper's).
+
+    :param epsilon: wheel speed below which the robot counts as stalled [m/s] (epsilon).
+    :param deviation: relative gap between measured and desired velocity that counts as
+        ineffective motion (lambda).
+    :param slip: wheel speed above which a robot that does not move is slipping [m/s] (mu).
+    :param tau_replan: how long a condition must hold before replanning [s].
+    :param contact_distance: how close an obstacle's footprint must be to the robot's to
+        count as the one being pushed [m].
+    """
+
+    epsilon: float = 0.1
+    deviation: float = 0.75
+    slip: float = 0.1
+    tau_replan: float = 30.0
+    contact_distance: float = 0.10
+
+    def __post_init__(self) -> None:
+        for name in ('epsilon', 'deviation', 'slip', 'tau_replan', 'contact_distance'):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise ValueError(f'MonitorSettings.{name} must be a positive number, '
+                                 f'got {value!r}')
+
+
+@dataclass(frozen=True, slots=True)
+class MonitorEvent:
+    """
+    The monitor fired: a condition held for ``held_s`` seconds.
+
+    :param obstacle: name of the obstacle in contact (nearest, believed movable), or
+        ``None`` if no such obstacle touches the robot.
+    """
+
+    t: float
+    condition: str
+    held_s: float
+    obstacle: str | None
+    distance_m: float | None
+
+
+class MovabilityMonitor:
+    """
+    Times the three conditions of Sec. III-C and fires after ``tau_replan``.
+
+    Each update gets the desired velocity (the command), the wheel velocity (odometry)
+    and the robot pose; the measured velocity comes from pose differences. Conditions,
+    judged on the planar speed:
+
+    * stalled: the robot is asked to move (|desired| >= epsilon) but its wheels turn
+      slower than epsilon;
+    * deviating: |measured - desired| > lambda |desired|, with |desired| >= epsilon;
+    * slipping: the wheels turn faster than mu while the robot stands still (measured
+      speed below mu).
+
+    The timer starts when any condition holds and resets when none does, at the goal,
+    and after firing. Time is an argument (simulated or ROS time).
+    """
+
+    def __init__(self, settings: MonitorSettings = MonitorSettings()) -> None:
+        self.settings = settings
+        self._since: float | None = None
+        self._last_pose: FloatArray | None = None
+        self._last_t: float | None = None
+
+    def reset(self) -> None:
+        """Forget the timer and the last pose (after a replan, or a new goal)."""
+        self._since = None
+        self._last_pose = None
+        self._last_t = None
+
+    @property
+    def timer_s(self) -> float:
+        """How long the current condition has held (0 when none holds)."""
+        if self._since is None or self._last_t is None:
+            return 0.0
+        return self._last_t - self._since
+
+    def conditions(self, desired: FloatArray, wheels: FloatArray, measured: FloatArray
+                   ) -> list[str]:
+        """Return the conditions that hold for these body-frame velocities (vx, vy, wz)."""
+        s = self.settings
+        want = float(np.hypot(desired[0], desired[1]))
+        turn = float(np.hypot(wheels[0], wheels[1]))
+        move = float(np.hypot(measured[0], measured[1]))
+        gap = float(np.hypot(measured[0] - desired[0], measured[1] - desired[1]))
+        held = []
+        if want >= s.epsilon and turn < s.epsilon:
+            held.append(STALLED)
+        if want >= s.epsilon and gap > s.deviation * want:
+            held.append(DEVIATING)
+        if turn > s.slip and move < s.slip:
+            held.append(SLIPPING)
+        return held
+
+    def update(self, t: float, desired: FloatArray, wheels: FloatArray, pose: FloatArray,
+               obstacles: Sequence[BoxObstacle],
+               robot_size: tuple[float, float] = (0.517, 0.517),
+               goal_reached: bool = False) -> MonitorEvent | None:
+        """
+        Feed one sample; return an event when a condition has held for ``tau_replan``.
+
+        :param t: time [s].
+        :param desired: commanded body-frame velocity (vx, vy, wz).
+        :param wheels: body-frame velocity the wheels report (odometry twist).
+        :param pose: robot pose (x, y, yaw).
+        :param obstacles: obstacles with current poses and believed masses.
+        """
+        pose = np.asarray(pose, float)
+        desired = np.asarray(desired, float)
+        wheels = np.asarray(wheels, float)
+        measured = self._measured(t, pose)
+        if goal_reached or measured is None or not (np.all(np.isfinite(desired))
+                                                    and np.all(np.isfinite(wheels))):
+            self._since = None
+            return None
+        held = self.conditions(desired, wheels, measured)
+        if not held:
+            self._since = None
+            return None
+        if self._since is None:
+            self._since = t
+        duration = t - self._since
+        if duration < self.settings.tau_replan:
+            return None
+        self._since = None
+        name, distance = obstacle_in_contact(pose, robot_size, obstacles,
+                                             self.settings.contact_distance)
+        return MonitorEvent(t, held[0], duration, name, distance)
+
+    def _measured(self, t: float, pose: FloatArray) -> FloatArray | None:
+        """Body-frame velocity from the last two poses; ``None`` on the first sample."""
+        last, last_t = self._last_pose, self._last_t
+        self._last_pose, self._last_t = pose.copy(), t
+        if last is None or last_t is None or t <= last_t:
+            return None
+        dt = t - last_t
+        dx, dy = (pose[:2] - last[:2]) / dt
+        c, s = math.cos(pose[2]), math.sin(pose[2])
+        dyaw = (pose[2] - last[2] + math.pi) % (2 * math.pi) - math.pi
+        return np.array([c * dx + s * dy, -s * dx + c * dy, dyaw / dt])
+
+
+def obstacle_in_contact(pose: FloatArray, robot_size: tuple[float, float],
+                        obstacles: Sequence[BoxObstacle], contact_distance: float
+                        ) -> tuple[str | None, float | None]:
+    """
+    Return the obstacle the robot is pushing, and its distance [m].
+
+    That is the nearest obstacle that is not static within ``contact_distance`` of the
+    robot's footprint; (None, None) if there is none.
+    """
+    robot = Polygon(box_corners(pose[0], pose[1], pose[2], robot_size[0], robot_size[1]))
+    best: tuple[str | None, float | None] = (None, None)
+    for o in obstacles:
+        if o.static or o.mass is None:
+            continue
+        d = robot.distance(Polygon(obstacle_corners(o)))
+        if d <= contact_distance and (best[1] is None or d < best[1]):
+            best = (o.name, float(d))
+    return best

@@ -1,0 +1,106 @@
+# Copyright 2026 The svg_mppi_ros authors
+# SPDX-License-Identifier: Apache-2.0
+"""The movability monitor against scripted signal sequences (paper Sec. III-C)."""
+
+import numpy as np
+import pytest
+from svg_mppi_ros.monitor import MonitorSettings, MovabilityMonitor, obstacle_in_contact
+from svg_mppi_ros.world import BoxObstacle, Pose2D
+
+DT = 0.08
+FORWARD = np.array([0.3, 0.0, 0.0])
+
+
+def box(name, x, y=0.0, static=False, mass=10.0):
+    return BoxObstacle(name=name, size=(0.6, 0.6, 0.5), pose=Pose2D(x, y, 0.0),
+                       mass=None if static else mass, static=static)
+
+
+def run(monitor, samples, obstacles=(), start=0.0):
+    """Feed (desired, wheels, speed) per step; the pose advances by the given speed."""
+    pose = np.zeros(3)
+    events = []
+    for k, (desired, wheels, speed) in enumerate(samples):
+        pose = pose + np.array([speed * DT, 0.0, 0.0])
+        event = monitor.update(start + k * DT, desired, wheels, pose, obstacles)
+        if event is not None:
+            events.append(event)
+    return events
+
+
+def steps(seconds):
+    return int(round(seconds / DT))
+
+
+@pytest.mark.parametrize('wheels, speed, condition', [
+    (np.zeros(3), 0.0, 'stalled'),                 # asked to move, wheels stopped
+    (FORWARD, 0.05, 'deviating'),                  # wheels turn, robot crawls at 0.05
+    (np.array([0.3, 0.0, 0.0]), 0.0, 'deviating'),  # slipping also deviates
+])
+def test_each_condition_fires_after_tau(wheels, speed, condition):
+    monitor = MovabilityMonitor(MonitorSettings(tau_replan=2.0))
+    events = run(monitor, [(FORWARD, wheels, speed)] * steps(2.5))
+    assert len(events) == 1
+    assert events[0].condition == condition
+    assert events[0].held_s == pytest.approx(2.0, abs=DT + 1e-9)
+    # It fired between 2.0 and 2.0 + one step after the condition began (t = 0.08).
+    assert 2.0 <= events[0].t - DT <= 2.0 + DT + 1e-9
+
+
+def test_slipping_alone_is_detected():
+    monitor = MovabilityMonitor()
+    # Wheels spin at 0.2 m/s, the robot does not move, the command asks for nothing.
+    held = monitor.conditions(np.zeros(3), np.array([0.2, 0.0, 0.0]), np.zeros(3))
+    assert held == ['slipping']
+    assert monitor.conditions(FORWARD, FORWARD, FORWARD) == []
+
+
+def test_deviation_threshold_is_three_quarters_of_the_command():
+    monitor = MovabilityMonitor()
+    fast = np.array([0.5, 0.0, 0.0])
+    # |0.5 - 0.13| = 0.37 < 0.375 = 0.75 * 0.5; |0.5 - 0.12| = 0.38 > 0.375 (and 0.12 m/s
+    # is still above mu, so it is not slipping).
+    assert monitor.conditions(fast, fast, np.array([0.13, 0.0, 0.0])) == []
+    assert monitor.conditions(fast, fast, np.array([0.12, 0.0, 0.0])) == ['deviating']
+
+
+def test_timer_resets_when_the_condition_clears():
+    monitor = MovabilityMonitor(MonitorSettings(tau_replan=2.0))
+    stuck = (FORWARD, np.zeros(3), 0.0)
+    free = (FORWARD, FORWARD, 0.3)
+    # 1.5 s stuck, one good step, 1.5 s stuck: never 2 s in a row, no event.
+    events = run(monitor, [stuck] * steps(1.5) + [free] * 2 + [stuck] * steps(1.5))
+    assert events == []
+    assert monitor.timer_s == pytest.approx(1.5 - DT, abs=DT + 1e-9)
+
+
+def test_no_firing_while_following_the_path_or_at_the_goal():
+    monitor = MovabilityMonitor(MonitorSettings(tau_replan=1.0))
+    assert run(monitor, [(FORWARD, FORWARD, 0.3)] * steps(5.0)) == []
+    # A standing robot told to stand (the goal) is not stalled either.
+    assert run(monitor, [(np.zeros(3), np.zeros(3), 0.0)] * steps(5.0), start=10.0) == []
+    at_goal = MovabilityMonitor(MonitorSettings(tau_replan=1.0))
+    pose = np.zeros(3)
+    fired = [at_goal.update(k * DT, FORWARD, np.zeros(3), pose, [], goal_reached=True)
+             for k in range(steps(3.0))]
+    assert fired == [None] * len(fired)
+
+
+def test_event_names_the_nearest_movable_obstacle_in_contact():
+    # Robot at the origin (0.517 m square), boxes 0.6 m: faces at 0.2585 and x - 0.3.
+    obstacles = [box('wall', -0.6, static=True), box('far', 0.0, 2.0),
+                 box('touching', 0.6 + 0.02), box('near', 0.0, -0.6 - 0.05)]
+    name, distance = obstacle_in_contact(np.zeros(3), (0.517, 0.517), obstacles, 0.1)
+    assert name == 'touching'
+    assert distance == pytest.approx(0.6 + 0.02 - 0.3 - 0.2585)
+    monitor = MovabilityMonitor(MonitorSettings(tau_replan=1.0))
+    events = run(monitor, [(FORWARD, np.zeros(3), 0.0)] * steps(1.5), obstacles)
+    assert events[0].obstacle == 'touching'
+    nothing = obstacle_in_contact(np.zeros(3), (0.517, 0.517), [box('wall', 0.6, static=True)],
+                                  0.1)
+    assert nothing == (None, None)
+
+
+def test_bad_settings_are_refused():
+    with pytest.raises(ValueError, match='tau_replan'):
+        MonitorSettings(tau_replan=0.0)
