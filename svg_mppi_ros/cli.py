@@ -121,6 +121,23 @@ def _cmd_bench_planners(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_run(args: argparse.Namespace) -> int:
+    from svg_mppi_ros.mppi.optimizer import MPPISettings
+    from svg_mppi_ros.runner import run_closed_loop, RunSettings, with_tau
+    world = load_world(args.world)
+    settings = RunSettings(method=args.method, replan=not args.no_replan,
+                           timeout_s=args.timeout, seed=args.seed,
+                           mppi=MPPISettings(samples=args.samples, seed=args.seed))
+    settings = with_tau(settings, args.tau_replan)
+    result = run_closed_loop(world, settings)
+    if args.png:
+        from svg_mppi_ros.bench.figures import save_run_figure
+        save_run_figure(args.png, world, result, PlannerSettings())
+        print(f'wrote {args.png}', file=sys.stderr)
+    print(json.dumps(result.summary()))
+    return 0 if result.reached else 1
+
+
 def _cmd_bench_mppi(args: argparse.Namespace) -> int:
     from svg_mppi_ros.bench.mppi import benchmark_mppi, markdown_table
     from svg_mppi_ros.bench.planners import load_benchmark_worlds
@@ -159,6 +176,19 @@ def build_parser() -> argparse.ArgumentParser:
     scenario.add_argument('--out', required=True, help='world YAML file to write')
     scenario.add_argument('--png', help='also draw it, with the SVG plan')
     scenario.set_defaults(func=_cmd_scenario)
+
+    run = sub.add_parser('run', help='closed loop: plan, control, simulate, replan')
+    run.add_argument('world', help='world YAML file')
+    run.add_argument('--method', default='svg-mppi',
+                     choices=('svg-mppi', 'nvg-mppi', 'bvg-mppi', 'rrt-mppi'))
+    run.add_argument('--no-replan', action='store_true', help='ignore the movability monitor')
+    run.add_argument('--tau-replan', type=float, default=30.0,
+                     help='seconds a condition must hold before replanning (default 30)')
+    run.add_argument('--timeout', type=float, default=300.0, help='simulated seconds')
+    run.add_argument('--seed', type=int, default=0)
+    run.add_argument('--samples', type=int, default=32, help='MPPI samples K (default 32)')
+    run.add_argument('--png', help='picture of the run')
+    run.set_defaults(func=_cmd_run)
 
     check = sub.add_parser('check', help='validate world files')
     check.add_argument('worlds', nargs='+')

@@ -20,14 +20,15 @@ from svg_mppi_ros.geometry import inflate_box, obstacle_corners  # noqa: E402
 from svg_mppi_ros.planning.roadmap import NodeKind, Plan, PlannerSettings, RoadMap  # noqa: E402
 from svg_mppi_ros.world import World  # noqa: E402
 
-__all__ = ['draw_world', 'plot_plan', 'save_plan_figure', 'save_planner_bench_figure']
+__all__ = ['draw_world', 'plot_plan', 'save_plan_figure', 'save_planner_bench_figure',
+           'save_run_figure']
 
 _MASS_CMAP = plt.get_cmap('YlOrBr')
 _COST_CMAP = plt.get_cmap('plasma')
 
 
 def draw_world(ax: plt.Axes, world: World, settings: PlannerSettings,
-               show_margins: bool = True, label: bool = True) -> None:
+               show_margins: bool = True, label: bool = True, obstacles: bool = True) -> None:
     """
     Draw the room, the obstacles shaded by believed mass and their inflated margins.
 
@@ -38,7 +39,7 @@ def draw_world(ax: plt.Axes, world: World, settings: PlannerSettings,
     ax.add_patch(mpatches.Rectangle((b.x_min, b.y_min), b.width, b.height, fill=False,
                                     lw=1.0, ec='0.3', ls='--'))
     norm = colors.Normalize(vmin=0.0, vmax=max(settings.mass_threshold * 1.2, 1.0))
-    for obstacle in world.obstacles:
+    for obstacle in world.obstacles if obstacles else ():
         corners = obstacle_corners(obstacle)
         if show_margins:
             ax.add_patch(mpatches.Polygon(inflate_box(corners, settings.safety_margin),
@@ -147,6 +148,41 @@ def save_planner_bench_figure(path: str | Path, summary: dict) -> None:
     margin = summary.get('settings', {}).get('safety_margin')
     where = f', safety margin r = {margin:.2f} m' if margin is not None else ''
     fig.suptitle(f'Planner benchmark over {n} rooms{where}', fontsize=9)
+    fig.tight_layout()
+    target = Path(path)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(target)
+    plt.close(fig)
+
+
+def save_run_figure(path: str | Path, world: World, result, settings: PlannerSettings) -> None:
+    """
+    Draw a closed-loop run as the paper's Fig. 3 and 5 do.
+
+    Obstacles at their start poses (dashed outline) and end poses (filled), every planned
+    path (the first solid, replans dotted), and the executed trajectory.
+    """
+    from svg_mppi_ros.geometry import box_corners
+    aspect = world.bounds.height / max(world.bounds.width, 1e-9)
+    fig, ax = plt.subplots(figsize=(10, max(3.0, 10 * aspect) + 0.8), dpi=110)
+    draw_world(ax, world, settings, obstacles=False)
+    for o, start, end in zip(world.obstacles, result.obstacles_start, result.obstacles_end):
+        w, h = o.size[0], o.size[1]
+        ax.add_patch(mpatches.Polygon(box_corners(*start, w, h), closed=True, fill=False,
+                                      ec='0.4', ls='--', lw=0.8))
+        face = '0.25' if o.static or o.mass is None else _MASS_CMAP(
+            min(1.0, (o.mass or 0.0) / (settings.mass_threshold * 1.2)))
+        ax.add_patch(mpatches.Polygon(box_corners(*end, w, h), closed=True, fc=face, ec='0.1',
+                                      lw=0.8, alpha=0.9))
+    for k, planned in enumerate(result.paths):
+        ax.plot(planned[:, 0], planned[:, 1], color='tab:green', lw=1.6,
+                ls='-' if k == 0 else ':', label='plan' if k == 0 else f'replan {k}')
+    traj = result.trajectory
+    ax.plot(traj[:, 0], traj[:, 1], color='tab:blue', lw=2.0, label='robot')
+    ax.legend(loc='upper left', fontsize=7, framealpha=0.85)
+    state = 'reached' if result.reached else result.reason
+    ax.set_title(f'{world.name}: {result.method}, {state} in {result.exec_time_s:.1f} s, '
+                 f'{result.cumulative_force_kN:.1f} kN, {result.replans} replans', fontsize=9)
     fig.tight_layout()
     target = Path(path)
     target.parent.mkdir(parents=True, exist_ok=True)

@@ -1,0 +1,203 @@
+# Copyright 2026 The svg_mppi_ros authors
+# SPDX-License-Identifier: Apache-2.0
+"""The closed loop: planner, controller, simulator and movability monitor in lockstep."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+import logging
+import math
+import time
+
+import numpy as np
+
+from svg_mppi_ros.controller import Controller, ControllerSettings
+from svg_mppi_ros.geometry import FloatArray
+from svg_mppi_ros.monitor import MonitorEvent, MonitorSettings, MovabilityMonitor
+from svg_mppi_ros.mppi.batch import RobotState
+from svg_mppi_ros.mppi.optimizer import MPPISettings
+from svg_mppi_ros.mppi.policy import ClonePolicy
+from svg_mppi_ros.mppi.rollout import PhysicsRollouts, RolloutEngine
+from svg_mppi_ros.planning import make_planner, Plan
+from svg_mppi_ros.sim import SimSettings, Simulator
+from svg_mppi_ros.world import Pose2D, World
+
+__all__ = ['METHODS', 'RunResult', 'RunSettings', 'run_closed_loop']
+
+log = logging.getLogger(__name__)
+
+# Each method of the paper's Table I: its planner and the movability its clones see.
+METHODS = {
+    'svg-mppi': ('svg', ClonePolicy.CONTINUOUS),
+    'nvg-mppi': ('nvg', ClonePolicy.NONE),
+    'bvg-mppi': ('bvg', ClonePolicy.BINARY),
+    'rrt-mppi': ('rrt', ClonePolicy.BINARY),
+}
+
+
+@dataclass(frozen=True, slots=True)
+class RunSettings:
+    """
+    One closed-loop run.
+
+    :param replan: act on the movability monitor (mark the obstacle, plan again).
+    :param timeout_s: simulated time limit [s].
+    :param stuck_s: end early when the distance to the goal has not shrunk by 0.1 m for
+        this long [s] (the run counts as failed, labelled ``stuck``).
+    :param non_movable_mass: believed mass given to an obstacle the monitor names [kg].
+    """
+
+    method: str = 'svg-mppi'
+    replan: bool = True
+    monitor: MonitorSettings = field(default_factory=MonitorSettings)
+    timeout_s: float = 300.0
+    stuck_s: float = 90.0
+    seed: int = 0
+    mppi: MPPISettings = field(default_factory=lambda: MPPISettings(samples=32))
+    sim: SimSettings = field(default_factory=SimSettings)
+    non_movable_mass: float = 1000.0
+    goal_tolerance: float = 0.30
+
+    def __post_init__(self) -> None:
+        if self.method not in METHODS:
+            raise ValueError(f'unknown method {self.method!r}; expected one of '
+                             f'{", ".join(METHODS)}')
+
+
+@dataclass(frozen=True, slots=True)
+class RunResult:
+    """
+    What a run did (JSON-friendly via :meth:`summary`).
+
+    :param trajectory: robot poses (N, 3), one per control step, start included.
+    :param obstacles_start: obstacle poses at the start (M, 3); ``obstacles_end`` at the end.
+    :param paths: every path planned (the first, then one per replan).
+    """
+
+    world: str
+    method: str
+    path_found: bool
+    planner_time_s: float
+    reached: bool
+    exec_time_s: float
+    cumulative_force_kN: float
+    replans: int
+    pushes: dict[str, float]
+    reason: str
+    trajectory: FloatArray
+    obstacles_start: FloatArray
+    obstacles_end: FloatArray
+    paths: tuple[FloatArray, ...] = ()
+    events: tuple[MonitorEvent, ...] = ()
+
+    def summary(self) -> dict[str, object]:
+        """Return the result without its arrays (for JSON)."""
+        return {'world': self.world, 'method': self.method, 'path_found': self.path_found,
+                'planner_time_s': self.planner_time_s, 'reached': self.reached,
+                'exec_time_s': self.exec_time_s,
+                'cumulative_force_kN': self.cumulative_force_kN, 'replans': self.replans,
+                'pushes': self.pushes, 'reason': self.reason,
+                'events': [{'t': e.t, 'condition': e.condition, 'held_s': e.held_s,
+                            'obstacle': e.obstacle} for e in self.events]}
+
+
+def _plan(world: World, name: str, seed: int, start: FloatArray) -> tuple[Plan | None, float]:
+    planner = make_planner(name, seed=seed)
+    t0 = time.perf_counter()
+    plan = planner.plan(world, start=(float(start[0]), float(start[1])))
+    return plan, time.perf_counter() - t0
+
+
+def run_closed_loop(world: World, settings: RunSettings = RunSettings(),
+                    engine: RolloutEngine | None = None) -> RunResult:
+    """
+    Drive the simulated robot to the goal with the chosen method.
+
+    Plans once at the start and again whenever the monitor fires (if ``replan``), from
+    the current poses, after setting the named obstacle's believed mass to
+    ``non_movable_mass``. Stops at the goal, at the timeout, when no path exists, or
+    when the robot makes no progress for ``stuck_s``. Simulated time throughout.
+    """
+    planner_name, policy = METHODS[settings.method]
+    sim = Simulator(world, settings.sim)
+    belief = world
+    state = sim.state
+    start_obstacles = state.obstacles.copy()
+    names = [o.name for o in world.obstacles]
+    plan, planner_time = _plan(belief, planner_name, settings.seed, state.robot)
+    if plan is None:
+        sim.close()
+        return RunResult(world.name, settings.method, False, planner_time, False, 0.0, 0.0, 0,
+                         {}, 'no path', state.robot[None].copy(), start_obstacles,
+                         start_obstacles.copy())
+    own_engine = engine is None
+    engine = engine or PhysicsRollouts(settings.mppi.samples, settings.mppi.horizon,
+                                       settings.mppi.dt)
+    controller = Controller(ControllerSettings(mppi=settings.mppi, policy=policy,
+                                               goal_tolerance=settings.goal_tolerance), engine)
+    monitor = MovabilityMonitor(settings.monitor)
+    trajectory = [state.robot.copy()]
+    paths = [plan.path]
+    events: list[MonitorEvent] = []
+    force = 0.0
+    reason = 'timeout'
+    reached = False
+    best_distance = math.inf
+    best_t = 0.0
+    steps = int(round(settings.timeout_s / settings.mppi.dt))
+    try:
+        for _ in range(steps):
+            obstacles = belief.with_obstacle_poses(
+                {n: Pose2D(*state.obstacles[j]) for j, n in enumerate(names)}).obstacles
+            command = controller.update(RobotState(state.robot, state.velocity), obstacles,
+                                        plan.waypoints)
+            if controller.last.reason == 'goal reached':
+                reached, reason = True, 'goal reached'
+                break
+            state = sim.step(command)
+            trajectory.append(state.robot.copy())
+            force += state.contact_force_norm
+            distance = float(np.linalg.norm(state.robot[:2] - np.asarray(world.goal)))
+            if distance < best_distance - 0.1:
+                best_distance, best_t = distance, state.t
+            elif state.t - best_t > settings.stuck_s:
+                reason = 'stuck'
+                break
+            event = monitor.update(state.t, command, state.wheel_velocity, state.robot,
+                                   obstacles, world.robot.size[:2])
+            if event is None or not settings.replan:
+                continue
+            events.append(event)
+            if event.obstacle is not None:
+                log.info('t=%.1f s: %s for %.1f s, %s is not movable (%.1f -> %.1f kg)',
+                         event.t, event.condition, event.held_s, event.obstacle,
+                         belief.obstacle(event.obstacle).mass or math.nan,
+                         settings.non_movable_mass)
+                belief = belief.with_obstacle_mass(event.obstacle, settings.non_movable_mass)
+            new_plan, dt_plan = _plan(belief.with_obstacle_poses(
+                {n: Pose2D(*state.obstacles[j]) for j, n in enumerate(names)}),
+                planner_name, settings.seed, state.robot)
+            planner_time += dt_plan
+            if new_plan is None:
+                reason = 'no path after replanning'
+                break
+            plan = new_plan
+            paths.append(plan.path)
+            controller.mppi.reset()
+            monitor.reset()
+            best_distance, best_t = math.inf, state.t
+    finally:
+        if own_engine:
+            controller.close()
+        sim.close()
+    end = state.obstacles.copy()
+    pushes = {n: float(np.linalg.norm(end[j, :2] - start_obstacles[j, :2]))
+              for j, n in enumerate(names) if not world.obstacles[j].static}
+    return RunResult(world.name, settings.method, True, planner_time, reached, state.t,
+                     force / 1000.0, len(paths) - 1, pushes, reason, np.array(trajectory),
+                     start_obstacles, end, tuple(paths), tuple(events))
+
+
+def with_tau(settings: RunSettings, tau_replan: float) -> RunSettings:
+    """Return ``settings`` with another replan timer."""
+    return replace(settings, monitor=replace(settings.monitor, tau_replan=tau_replan))

@@ -1,0 +1,66 @@
+# Copyright 2026 The svg_mppi_ros authors
+# SPDX-License-Identifier: Apache-2.0
+"""The closed loop on worlds whose outcome is known."""
+
+from dataclasses import replace
+import json
+
+from conftest import WORLDS
+import pytest
+from svg_mppi_ros.cli import main
+from svg_mppi_ros.runner import run_closed_loop, RunSettings, with_tau
+from svg_mppi_ros.world import load_world
+
+QUICK = RunSettings(timeout_s=80.0, stuck_s=20.0)
+
+
+def test_empty_room_is_crossed_without_contact():
+    result = run_closed_loop(load_world(WORLDS / 'empty.yaml'), QUICK)
+    assert result.reached and result.reason == 'goal reached'
+    assert result.cumulative_force_kN == pytest.approx(0.0, abs=1e-6)
+    assert result.replans == 0
+    # 6.7 m to within 0.3 m of the goal; per-axis limits of 0.4 m/s allow 0.57 m/s
+    # diagonally in the body frame, so at least 11.8 s of simulated time.
+    assert 11.8 <= result.exec_time_s <= 30.0
+
+
+def test_lp1_is_solved_by_pushing_the_box():
+    result = run_closed_loop(load_world(WORLDS / 'lp1.yaml'), QUICK)
+    assert result.reached
+    assert result.pushes['box'] > 0.2
+    assert result.cumulative_force_kN > 0.5
+
+
+def test_replan_world_needs_the_replan():
+    world = load_world(WORLDS / 'replan.yaml')
+    settings = with_tau(QUICK, 3.0)
+    result = run_closed_loop(world, settings)
+    assert result.reached and result.replans >= 1
+    assert result.events[0].obstacle == 'upper_box'
+    assert result.pushes['upper_box'] < 0.05            # 300 kg: it never moved
+    assert result.trajectory[:, 1].min() < -0.8          # it went round below
+    stubborn = run_closed_loop(world, replace(settings, replan=False))
+    assert not stubborn.reached and stubborn.replans == 0
+    assert stubborn.reason in ('stuck', 'timeout')
+
+
+def test_no_path_is_reported():
+    heavy = load_world(WORLDS / 'lp1.yaml').with_obstacle_mass('box', 100.0)
+    result = run_closed_loop(heavy, QUICK)
+    assert not result.path_found and result.reason == 'no path'
+
+
+def test_run_command_prints_json_last(tmp_path, capsys):
+    png = tmp_path / 'run.png'
+    rc = main(['run', str(WORLDS / 'empty.yaml'), '--timeout', '60', '--png', str(png)])
+    assert rc == 0
+    result = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert result['reached'] is True and result['method'] == 'svg-mppi'
+    assert {'path_found', 'planner_time_s', 'exec_time_s', 'cumulative_force_kN', 'replans',
+            'pushes'} <= set(result)
+    assert png.read_bytes()[:4] == b'\x89PNG'
+
+
+def test_unknown_method_is_refused():
+    with pytest.raises(ValueError, match='unknown method'):
+        RunSettings(method='prm-mppi')
