@@ -138,6 +138,32 @@ def _cmd_run(args: argparse.Namespace) -> int:
     return 0 if result.reached else 1
 
 
+def _cmd_bench_closed_loop(args: argparse.Namespace) -> int:
+    from svg_mppi_ros.bench.closed_loop import (benchmark_closed_loop, jobs_for, markdown_tables,
+                                                settings_for)
+    from svg_mppi_ros.bench.figures import save_closed_loop_figure
+    from svg_mppi_ros.runner import METHODS
+    methods = [m.strip() for m in args.methods.split(',') if m.strip()]
+    for method in methods:
+        if method not in METHODS:
+            raise SystemExit(f'svg-mppi bench closed-loop: unknown method {method!r}; '
+                             f'expected some of {",".join(METHODS)}')
+    if args.random is not None:
+        worlds = [(f'random_{args.seed + k}', args.seed + k, None) for k in range(args.random)]
+    else:
+        files = sorted(Path(args.worlds).glob('*.yaml'))
+        if not files:
+            raise SystemExit(f'{args.worlds}: no *.yaml world files in this folder')
+        worlds = [(load_world(f).name, None, str(f)) for f in files]
+    settings = settings_for(args.samples, args.timeout, args.tau_replan)
+    summary = benchmark_closed_loop(jobs_for(worlds, methods), settings, args.out,
+                                    workers=args.workers)
+    save_closed_loop_figure(Path(args.out) / 'summary.png', summary)
+    print(markdown_tables(summary))
+    print(f'results in {args.out}/results.csv, summary.json, summary.png', file=sys.stderr)
+    return 0
+
+
 def _cmd_bench_mppi(args: argparse.Namespace) -> int:
     from svg_mppi_ros.bench.mppi import benchmark_mppi, markdown_table
     from svg_mppi_ros.bench.planners import load_benchmark_worlds
@@ -205,6 +231,19 @@ def build_parser() -> argparse.ArgumentParser:
     planners.add_argument('--out', required=True, help='output folder')
     _add_settings(planners)
     planners.set_defaults(func=_cmd_bench_planners)
+
+    loop = bench_sub.add_parser('closed-loop', help="the paper's Table I in closed loop")
+    source = loop.add_mutually_exclusive_group(required=True)
+    source.add_argument('--random', type=int, help='number of random rooms')
+    source.add_argument('--worlds', help='folder of world YAML files')
+    loop.add_argument('--seed', type=int, default=0, help='first room seed')
+    loop.add_argument('--methods', default='nvg-mppi,bvg-mppi,rrt-mppi,svg-mppi')
+    loop.add_argument('--workers', type=int, default=2, help='runs in parallel')
+    loop.add_argument('--samples', type=int, default=32, help='MPPI samples K per run')
+    loop.add_argument('--timeout', type=float, default=300.0, help='simulated seconds per run')
+    loop.add_argument('--tau-replan', type=float, default=30.0, help='replan timer [s]')
+    loop.add_argument('--out', required=True, help='output folder (resumable)')
+    loop.set_defaults(func=_cmd_bench_closed_loop)
 
     mppi = bench_sub.add_parser('mppi', help='time MPPI updates in closed-loop runs')
     source = mppi.add_mutually_exclusive_group(required=True)

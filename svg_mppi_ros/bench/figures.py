@@ -21,7 +21,7 @@ from svg_mppi_ros.planning.roadmap import NodeKind, Plan, PlannerSettings, RoadM
 from svg_mppi_ros.world import World  # noqa: E402
 
 __all__ = ['draw_world', 'plot_plan', 'save_plan_figure', 'save_planner_bench_figure',
-           'save_run_figure']
+           'save_closed_loop_figure', 'save_run_figure']
 
 _MASS_CMAP = plt.get_cmap('YlOrBr')
 _COST_CMAP = plt.get_cmap('plasma')
@@ -183,6 +183,38 @@ def save_run_figure(path: str | Path, world: World, result, settings: PlannerSet
     state = 'reached' if result.reached else result.reason
     ax.set_title(f'{world.name}: {result.method}, {state} in {result.exec_time_s:.1f} s, '
                  f'{result.cumulative_force_kN:.1f} kN, {result.replans} replans', fontsize=9)
+    fig.tight_layout()
+    target = Path(path)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(target)
+    plt.close(fig)
+
+
+def save_closed_loop_figure(path: str | Path, summary: dict) -> None:
+    """Bars per method: execution success, execution time and force (mean with SE)."""
+    names = list(summary['methods'])
+    rows = [summary['methods'][n] for n in names]
+    x = np.arange(len(names))
+    labels = [n.upper() for n in names]
+    fig, axes = plt.subplots(1, 3, figsize=(11, 3.4), dpi=110)
+
+    def val(r, key):
+        v = r.get(key)
+        return 0.0 if v is None or not np.isfinite(v) else v
+
+    axes[0].bar(x, [100 * val(r, 'exec_success_rate') for r in rows], color='tab:green')
+    axes[0].set_ylabel('execution success [%]')
+    axes[0].set_ylim(0, 105)
+    axes[1].bar(x, [val(r, 'exec_time_mean_s') for r in rows],
+                yerr=[val(r, 'exec_time_se_s') for r in rows], color='tab:blue', capsize=4)
+    axes[1].set_ylabel('execution time [s] (successful runs)')
+    axes[2].bar(x, [val(r, 'force_kN_mean') for r in rows],
+                yerr=[val(r, 'force_kN_se') for r in rows], color='tab:red', capsize=4)
+    axes[2].set_ylabel('cumulative force [kN] (successful runs)')
+    for ax in axes:
+        ax.set_xticks(x, labels, fontsize=7)
+    n = rows[0]['n'] if rows else 0
+    fig.suptitle(f'Closed loop over {n} worlds (mean ± SE)', fontsize=9)
     fig.tight_layout()
     target = Path(path)
     target.parent.mkdir(parents=True, exist_ok=True)
