@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Iterable, Sequence
 
 from svg_mppi_ros.bench.progress import Progress
-from svg_mppi_ros.bench.stats import mean_se
+from svg_mppi_ros.bench.stats import finite_json, mean_se
 from svg_mppi_ros.runner import RunSettings, with_tau
 
 __all__ = ['CSV_FIELDS', 'Job', 'benchmark_closed_loop', 'markdown_tables', 'read_results',
@@ -110,7 +110,7 @@ def benchmark_closed_loop(jobs: Sequence[Job], settings: RunSettings, out_dir: s
     methods = list(dict.fromkeys(j.method for j in jobs))
     wanted = {(j.world, j.method) for j in jobs}
     summary = summarise([r for r in done if (r['world'], r['method']) in wanted], methods)
-    (out / 'summary.json').write_text(json.dumps(_finite(summary), indent=2) + '\n',
+    (out / 'summary.json').write_text(json.dumps(finite_json(summary), indent=2) + '\n',
                                       encoding='utf-8')
     return summary
 
@@ -168,14 +168,6 @@ def _count(reasons: Iterable[object]) -> dict[str, int]:
     for reason in reasons:
         out[str(reason)] = out.get(str(reason), 0) + 1
     return out
-
-
-def _finite(value: object) -> object:
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if isinstance(value, dict):
-        return {k: _finite(v) for k, v in value.items()}
-    return value
 
 
 def markdown_tables(summary: dict[str, object]) -> str:

@@ -15,7 +15,7 @@ import time
 from typing import Iterable, Sequence
 
 from svg_mppi_ros.bench.progress import Progress
-from svg_mppi_ros.bench.stats import mean_se
+from svg_mppi_ros.bench.stats import finite_json, mean_se
 from svg_mppi_ros.planning import make_planner, PlannerSettings
 from svg_mppi_ros.planning.visibility import plan_on_roadmap
 from svg_mppi_ros.scenario import random_room
@@ -138,20 +138,9 @@ def benchmark_planners(worlds: Sequence[World], planners: Iterable[str], out_dir
     summary['settings'] = {f: getattr(settings, f) for f in settings.__slots__}
     summary['machine'] = {'python': platform.python_version(), 'machine': platform.machine(),
                           'processor': platform.processor()}
-    (out / 'summary.json').write_text(json.dumps(_finite(summary), indent=2) + '\n',
+    (out / 'summary.json').write_text(json.dumps(finite_json(summary), indent=2) + '\n',
                                       encoding='utf-8')
     return summary
-
-
-def _finite(value: object) -> object:
-    """Replace NaN and infinities by None, so the file is strict JSON."""
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if isinstance(value, dict):
-        return {k: _finite(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_finite(v) for v in value]
-    return value
 
 
 def summarise(results: Sequence[PlannerResult], names: Sequence[str]) -> dict[str, object]:
