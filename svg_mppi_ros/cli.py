@@ -134,6 +134,10 @@ def _cmd_run(args: argparse.Namespace) -> int:
         from svg_mppi_ros.bench.figures import save_run_figure
         save_run_figure(args.png, world, result, PlannerSettings())
         print(f'wrote {args.png}', file=sys.stderr)
+    if args.gif:
+        from svg_mppi_ros.bench.figures import save_run_animation
+        save_run_animation(args.gif, world, result, PlannerSettings())
+        print(f'wrote {args.gif}', file=sys.stderr)
     print(json.dumps(result.summary()))
     return 0 if result.reached else 1
 
@@ -214,6 +218,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument('--seed', type=int, default=0)
     run.add_argument('--samples', type=int, default=32, help='MPPI samples K (default 32)')
     run.add_argument('--png', help='picture of the run')
+    run.add_argument('--gif', help='animation of the run')
     run.set_defaults(func=_cmd_run)
 
     check = sub.add_parser('check', help='validate world files')

@@ -71,6 +71,7 @@ class RunResult:
 
     :param trajectory: robot poses (N, 3), one per control step, start included.
     :param obstacles_start: obstacle poses at the start (M, 3); ``obstacles_end`` at the end.
+    :param obstacle_trajectory: obstacle poses at every step (N, M, 3), for animations.
     :param paths: every path planned (the first, then one per replan).
     """
 
@@ -89,6 +90,7 @@ class RunResult:
     obstacles_end: FloatArray
     paths: tuple[FloatArray, ...] = ()
     events: tuple[MonitorEvent, ...] = ()
+    obstacle_trajectory: FloatArray | None = None
 
     def summary(self) -> dict[str, object]:
         """Return the result without its arrays (for JSON)."""
@@ -137,6 +139,7 @@ def run_closed_loop(world: World, settings: RunSettings = RunSettings(),
                                                goal_tolerance=settings.goal_tolerance), engine)
     monitor = MovabilityMonitor(settings.monitor)
     trajectory = [state.robot.copy()]
+    obstacle_trajectory = [state.obstacles.copy()]
     paths = [plan.path]
     events: list[MonitorEvent] = []
     force = 0.0
@@ -156,6 +159,7 @@ def run_closed_loop(world: World, settings: RunSettings = RunSettings(),
                 break
             state = sim.step(command)
             trajectory.append(state.robot.copy())
+            obstacle_trajectory.append(state.obstacles.copy())
             force += state.contact_force_norm
             distance = float(np.linalg.norm(state.robot[:2] - np.asarray(world.goal)))
             if distance < best_distance - 0.1:
@@ -195,7 +199,8 @@ def run_closed_loop(world: World, settings: RunSettings = RunSettings(),
               for j, n in enumerate(names) if not world.obstacles[j].static}
     return RunResult(world.name, settings.method, True, planner_time, reached, state.t,
                      force / 1000.0, len(paths) - 1, pushes, reason, np.array(trajectory),
-                     start_obstacles, end, tuple(paths), tuple(events))
+                     start_obstacles, end, tuple(paths), tuple(events),
+                     np.array(obstacle_trajectory))
 
 
 def with_tau(settings: RunSettings, tau_replan: float) -> RunSettings:

@@ -51,14 +51,16 @@ def test_no_path_is_reported():
 
 
 def test_run_command_prints_json_last(tmp_path, capsys):
-    png = tmp_path / 'run.png'
-    rc = main(['run', str(WORLDS / 'empty.yaml'), '--timeout', '60', '--png', str(png)])
+    png, gif = tmp_path / 'run.png', tmp_path / 'run.gif'
+    rc = main(['run', str(WORLDS / 'empty.yaml'), '--timeout', '60', '--png', str(png),
+               '--gif', str(gif)])
     assert rc == 0
     result = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     assert result['reached'] is True and result['method'] == 'svg-mppi'
     assert {'path_found', 'planner_time_s', 'exec_time_s', 'cumulative_force_kN', 'replans',
             'pushes'} <= set(result)
     assert png.read_bytes()[:4] == b'\x89PNG'
+    assert gif.read_bytes()[:6] == b'GIF89a'
 
 
 def test_unknown_method_is_refused():

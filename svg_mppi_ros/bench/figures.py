@@ -21,7 +21,7 @@ from svg_mppi_ros.planning.roadmap import NodeKind, Plan, PlannerSettings, RoadM
 from svg_mppi_ros.world import World  # noqa: E402
 
 __all__ = ['draw_world', 'plot_plan', 'save_plan_figure', 'save_planner_bench_figure',
-           'save_closed_loop_figure', 'save_run_figure']
+           'save_closed_loop_figure', 'save_run_animation', 'save_run_figure']
 
 _MASS_CMAP = plt.get_cmap('YlOrBr')
 _COST_CMAP = plt.get_cmap('plasma')
@@ -219,4 +219,49 @@ def save_closed_loop_figure(path: str | Path, summary: dict) -> None:
     target = Path(path)
     target.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(target)
+    plt.close(fig)
+
+
+def save_run_animation(path: str | Path, world: World, result, settings: PlannerSettings,
+                       frame_step_s: float = 0.8, dt: float = 0.08) -> None:
+    """Write a GIF of a run: obstacles, robot and its trail, one frame per ``frame_step_s``."""
+    from matplotlib.animation import FuncAnimation, PillowWriter
+    from svg_mppi_ros.geometry import box_corners
+    traj = result.trajectory
+    poses = result.obstacle_trajectory
+    if poses is None:
+        raise ValueError('the run has no obstacle trajectory to animate')
+    every = max(1, int(round(frame_step_s / dt)))
+    frames = list(range(0, len(traj), every))
+    if frames[-1] != len(traj) - 1:
+        frames.append(len(traj) - 1)
+    aspect = world.bounds.height / max(world.bounds.width, 1e-9)
+    fig, ax = plt.subplots(figsize=(8, max(2.5, 8 * aspect) + 0.6), dpi=80)
+    draw_world(ax, world, settings, obstacles=False)
+    for planned in result.paths:
+        ax.plot(planned[:, 0], planned[:, 1], color='tab:green', lw=1.0, ls=':')
+    boxes = []
+    for o in world.obstacles:
+        face = '0.25' if o.static or o.mass is None else _MASS_CMAP(
+            min(1.0, (o.mass or 0.0) / (settings.mass_threshold * 1.2)))
+        patch = mpatches.Polygon(np.zeros((4, 2)), closed=True, fc=face, ec='0.1', lw=0.8)
+        ax.add_patch(patch)
+        boxes.append((o, patch))
+    robot = mpatches.Polygon(np.zeros((4, 2)), closed=True, fc='tab:blue', ec='k', alpha=0.8)
+    ax.add_patch(robot)
+    trail, = ax.plot([], [], color='tab:blue', lw=1.5)
+    title = ax.set_title('', fontsize=9)
+
+    def draw(k: int):
+        for j, (o, patch) in enumerate(boxes):
+            patch.set_xy(box_corners(*poses[k, j], o.size[0], o.size[1]))
+        robot.set_xy(box_corners(*traj[k], world.robot.size[0], world.robot.size[1]))
+        trail.set_data(traj[:k + 1, 0], traj[:k + 1, 1])
+        title.set_text(f'{world.name}: {result.method}, t = {k * dt:.1f} s')
+        return [robot, trail, title] + [p for _, p in boxes]
+
+    animation = FuncAnimation(fig, draw, frames=frames, blit=False)
+    target = Path(path)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    animation.save(str(target), writer=PillowWriter(fps=int(round(1.0 / frame_step_s * 4))))
     plt.close(fig)
