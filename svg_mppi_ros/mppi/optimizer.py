@@ -58,6 +58,9 @@ class MPPISettings:
         only adds force, control and lag cost. ``inf`` simulates every rollout.
     :param physics_max: at most this fraction of the batch is simulated (best first):
         a bound on the update's compute time whatever the scene.
+    :param waypoint_window: how many waypoints ahead of the robot the critics look for a
+        rollout's nearest one (4 x 0.5 m covers the 1.1 m a 2 s horizon can travel, with
+        room to spare); ``None`` searches the whole rest of the path.
     """
 
     samples: int = 64
@@ -71,6 +74,7 @@ class MPPISettings:
     null_action: bool = True
     physics_margin: float = 0.5
     physics_max: float = 0.25
+    waypoint_window: int | None = 4
     seed: int = 0
     weights: CostWeights = field(default_factory=CostWeights)
 
@@ -176,7 +180,7 @@ class MPPI:
     def score(self, batch: RolloutBatch, waypoints: FloatArray) -> dict[str, FloatArray]:
         """Weighted cost per critic (stage + terminal, no discount)."""
         u_abs = np.maximum(np.abs(self.u_min), np.abs(self.u_max))
-        data = CriticData.build(batch, waypoints, u_abs)
+        data = CriticData.build(batch, waypoints, u_abs, self.settings.waypoint_window)
         return {critic.name: critic(data) for critic in self.critics}
 
     def weigh(self, total: FloatArray) -> FloatArray:

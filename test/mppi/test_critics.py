@@ -108,3 +108,17 @@ def test_waypoint_search_starts_at_the_robot():
     d = CriticData.build(RolloutBatch(b.controls, states, b.velocities, b.forces,
                                       b.physics_steps), loop, U_MAX)
     assert d.terminal_index.tolist() == [3, 2, 3]
+
+
+def test_waypoint_window_stops_shortcuts_across_a_bend():
+    # A U-shaped path: out along y = 0, back along y = 0.6. A rollout from the start that
+    # ends at (0.5, 0.6) is nearest to the far leg's waypoint, which a window of 3 hides.
+    u_path = np.array([[0.0, 0.0], [0.5, 0.0], [1.0, 0.0], [1.5, 0.0], [1.5, 0.6],
+                       [1.0, 0.6], [0.5, 0.6]])
+    b = batch()
+    states = b.states.copy()
+    states[:, 2, :2] = [0.5, 0.6]
+    cut = RolloutBatch(b.controls, states, b.velocities, b.forces, b.physics_steps)
+    assert CriticData.build(cut, u_path, U_MAX).terminal_index.tolist() == [6, 6, 6]
+    windowed = CriticData.build(cut, u_path, U_MAX, window=3)
+    assert windowed.terminal_index.tolist() == [1, 1, 1]

@@ -35,17 +35,20 @@ class CriticData:
     u_max: FloatArray
 
     @classmethod
-    def build(cls, batch: RolloutBatch, waypoints: FloatArray, u_max: FloatArray) -> CriticData:
+    def build(cls, batch: RolloutBatch, waypoints: FloatArray, u_max: FloatArray,
+              window: int | None = None) -> CriticData:
         """
         Find each rollout's nearest waypoint at t = T (paper Eq. 5-6).
 
         The search starts at the waypoint nearest to the start pose, so a path that
-        passes close to itself cannot pull rollouts back to an earlier stretch.
+        passes close to itself cannot pull rollouts back to an earlier stretch; with
+        ``window`` it also stops that many waypoints ahead, so a rollout that cuts across
+        a bend of the path (through boxes the path goes round) does not count as progress.
         """
         waypoints = np.asarray(waypoints, float).reshape(-1, 2)
         start = batch.states[0, 0, :2]
         first = int(np.argmin(np.linalg.norm(waypoints - start, axis=1)))
-        ahead = waypoints[first:]
+        ahead = waypoints[first:] if window is None else waypoints[first:first + window]
         terminal = batch.states[:, -1, :2]
         d = np.linalg.norm(terminal[:, None, :] - ahead[None], axis=2)     # (K, n - first)
         index = first + np.argmin(d, axis=1)
