@@ -9,12 +9,11 @@ from typing import Sequence
 
 import numpy as np
 from numpy.typing import NDArray
-from shapely.geometry import Polygon
 
 from svg_mppi_ros.world import BoxObstacle
 
 __all__ = [
-    'ConvexSet', 'FloatArray', 'box_corners', 'footprint', 'inflate_box', 'obstacle_corners',
+    'ConvexSet', 'FloatArray', 'box_corners', 'inflate_box', 'obstacle_corners',
 ]
 
 FloatArray = NDArray[np.float64]
@@ -39,11 +38,6 @@ def obstacle_corners(obstacle: BoxObstacle) -> FloatArray:
     """Return the obstacle's footprint corners, shape (4, 2), counter-clockwise."""
     p = obstacle.pose
     return box_corners(p.x, p.y, p.yaw, obstacle.size[0], obstacle.size[1])
-
-
-def footprint(obstacle: BoxObstacle) -> Polygon:
-    """Return the obstacle's footprint as a shapely polygon (yaw applied)."""
-    return Polygon(obstacle_corners(obstacle))
 
 
 def inflate_box(corners: FloatArray, margin: float) -> FloatArray:
