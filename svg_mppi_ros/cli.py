@@ -29,6 +29,16 @@ def _settings(args: argparse.Namespace) -> PlannerSettings:
                            waypoint_spacing=args.waypoint_spacing)
 
 
+def _names(text: str, allowed: Sequence[str], command: str, what: str) -> list[str]:
+    """Split a comma-separated list and refuse names not in ``allowed``."""
+    names = [n.strip() for n in text.split(',') if n.strip()]
+    for name in names:
+        if name not in allowed:
+            raise SystemExit(f'svg-mppi {command}: unknown {what} {name!r}; '
+                             f'expected some of {",".join(allowed)}')
+    return names
+
+
 def _add_settings(parser: argparse.ArgumentParser) -> None:
     defaults = PlannerSettings()
     parser.add_argument('--safety-margin', type=float, default=defaults.safety_margin,
@@ -105,11 +115,7 @@ def _cmd_bench_planners(args: argparse.Namespace) -> int:
     from svg_mppi_ros.bench.figures import save_planner_bench_figure
     from svg_mppi_ros.bench.planners import (benchmark_planners, load_benchmark_worlds,
                                              markdown_table)
-    names = [n.strip() for n in args.planners.split(',') if n.strip()]
-    for name in names:
-        if name not in PLANNER_NAMES:
-            raise SystemExit(f'svg-mppi bench planners: unknown planner {name!r}; '
-                             f'expected some of {",".join(PLANNER_NAMES)}')
+    names = _names(args.planners, PLANNER_NAMES, 'bench planners', 'planner')
     worlds = load_benchmark_worlds(args.random, args.seed, args.worlds)
     summary = benchmark_planners(worlds, names, args.out, _settings(args), seed=args.seed)
     save_planner_bench_figure(Path(args.out) / 'summary.png', summary)
@@ -147,11 +153,7 @@ def _cmd_bench_closed_loop(args: argparse.Namespace) -> int:
                                                 settings_for)
     from svg_mppi_ros.bench.figures import save_closed_loop_figure
     from svg_mppi_ros.runner import METHODS
-    methods = [m.strip() for m in args.methods.split(',') if m.strip()]
-    for method in methods:
-        if method not in METHODS:
-            raise SystemExit(f'svg-mppi bench closed-loop: unknown method {method!r}; '
-                             f'expected some of {",".join(METHODS)}')
+    methods = _names(args.methods, list(METHODS), 'bench closed-loop', 'method')
     if args.random is not None:
         worlds = [(f'random_{args.seed + k}', args.seed + k, None) for k in range(args.random)]
     else:

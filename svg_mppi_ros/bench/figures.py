@@ -74,6 +74,13 @@ def draw_world(ax: plt.Axes, world: World, settings: PlannerSettings,
     bar.ax.axhline(settings.mass_threshold, color='k', lw=1.0)
 
 
+def _face(obstacle, settings: PlannerSettings):
+    """Fill colour of an obstacle: dark grey if static, else shaded by believed mass."""
+    if obstacle.static or obstacle.mass is None:
+        return '0.25'
+    return _MASS_CMAP(min(1.0, obstacle.mass / (settings.mass_threshold * 1.2)))
+
+
 def draw_roadmap(ax: plt.Axes, roadmap: RoadMap) -> None:
     """Draw the roadmap's edges and nodes; passage nodes coloured by their node cost."""
     if len(roadmap.edges):
@@ -170,10 +177,8 @@ def save_run_figure(path: str | Path, world: World, result, settings: PlannerSet
         w, h = o.size[0], o.size[1]
         ax.add_patch(mpatches.Polygon(box_corners(*start, w, h), closed=True, fill=False,
                                       ec='0.4', ls='--', lw=0.8))
-        face = '0.25' if o.static or o.mass is None else _MASS_CMAP(
-            min(1.0, (o.mass or 0.0) / (settings.mass_threshold * 1.2)))
-        ax.add_patch(mpatches.Polygon(box_corners(*end, w, h), closed=True, fc=face, ec='0.1',
-                                      lw=0.8, alpha=0.9))
+        ax.add_patch(mpatches.Polygon(box_corners(*end, w, h), closed=True,
+                                      fc=_face(o, settings), ec='0.1', lw=0.8, alpha=0.9))
     for k, planned in enumerate(result.paths):
         ax.plot(planned[:, 0], planned[:, 1], color='tab:green', lw=1.6,
                 ls='-' if k == 0 else ':', label='plan' if k == 0 else f'replan {k}')
@@ -242,9 +247,8 @@ def save_run_animation(path: str | Path, world: World, result, settings: Planner
         ax.plot(planned[:, 0], planned[:, 1], color='tab:green', lw=1.0, ls=':')
     boxes = []
     for o in world.obstacles:
-        face = '0.25' if o.static or o.mass is None else _MASS_CMAP(
-            min(1.0, (o.mass or 0.0) / (settings.mass_threshold * 1.2)))
-        patch = mpatches.Polygon(np.zeros((4, 2)), closed=True, fc=face, ec='0.1', lw=0.8)
+        patch = mpatches.Polygon(np.zeros((4, 2)), closed=True, fc=_face(o, settings),
+                                 ec='0.1', lw=0.8)
         ax.add_patch(patch)
         boxes.append((o, patch))
     robot = mpatches.Polygon(np.zeros((4, 2)), closed=True, fc='tab:blue', ec='k', alpha=0.8)
