@@ -39,6 +39,14 @@ def _names(text: str, allowed: Sequence[str], command: str, what: str) -> list[s
     return names
 
 
+def _add_world_source(parser: argparse.ArgumentParser) -> None:
+    """Add the benchmarks' world arguments: ``--random N --seed S`` or ``--worlds DIR``."""
+    source = parser.add_mutually_exclusive_group(required=True)
+    source.add_argument('--random', type=int, help='number of random rooms')
+    source.add_argument('--worlds', help='folder of world YAML files')
+    parser.add_argument('--seed', type=int, default=0, help='first room seed')
+
+
 def _add_settings(parser: argparse.ArgumentParser) -> None:
     defaults = PlannerSettings()
     parser.add_argument('--safety-margin', type=float, default=defaults.safety_margin,
@@ -230,20 +238,14 @@ def build_parser() -> argparse.ArgumentParser:
     bench = sub.add_parser('bench', help='benchmarks')
     bench_sub = bench.add_subparsers(dest='bench', required=True)
     planners = bench_sub.add_parser('planners', help="the paper's planner table")
-    source = planners.add_mutually_exclusive_group(required=True)
-    source.add_argument('--random', type=int, help='number of random rooms')
-    source.add_argument('--worlds', help='folder of world YAML files')
-    planners.add_argument('--seed', type=int, default=0, help='first room seed')
+    _add_world_source(planners)
     planners.add_argument('--planners', default=','.join(PLANNER_NAMES))
     planners.add_argument('--out', required=True, help='output folder')
     _add_settings(planners)
     planners.set_defaults(func=_cmd_bench_planners)
 
     loop = bench_sub.add_parser('closed-loop', help="the paper's Table I in closed loop")
-    source = loop.add_mutually_exclusive_group(required=True)
-    source.add_argument('--random', type=int, help='number of random rooms')
-    source.add_argument('--worlds', help='folder of world YAML files')
-    loop.add_argument('--seed', type=int, default=0, help='first room seed')
+    _add_world_source(loop)
     loop.add_argument('--methods', default='nvg-mppi,bvg-mppi,rrt-mppi,svg-mppi')
     loop.add_argument('--workers', type=int, default=2, help='runs in parallel')
     loop.add_argument('--samples', type=int, default=32, help='MPPI samples K per run')
@@ -253,10 +255,7 @@ def build_parser() -> argparse.ArgumentParser:
     loop.set_defaults(func=_cmd_bench_closed_loop)
 
     mppi = bench_sub.add_parser('mppi', help='time MPPI updates in closed-loop runs')
-    source = mppi.add_mutually_exclusive_group(required=True)
-    source.add_argument('--random', type=int, help='number of random rooms')
-    source.add_argument('--worlds', help='folder of world YAML files')
-    mppi.add_argument('--seed', type=int, default=0, help='first room seed')
+    _add_world_source(mppi)
     mppi.add_argument('--samples', default='64,128,256', help='sample counts K, comma separated')
     mppi.add_argument('--cycles', type=int, default=100, help='control cycles per world')
     mppi.add_argument('--workers', type=int, default=2, help='physics worker processes')

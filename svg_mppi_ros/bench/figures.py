@@ -74,6 +74,14 @@ def draw_world(ax: plt.Axes, world: World, settings: PlannerSettings,
     bar.ax.axhline(settings.mass_threshold, color='k', lw=1.0)
 
 
+def _save(fig: plt.Figure, path: str | Path) -> None:
+    """Write ``fig`` to ``path`` (parent folders created) and release it."""
+    target = Path(path)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(target)
+    plt.close(fig)
+
+
 def _face(obstacle, settings: PlannerSettings):
     """Fill colour of an obstacle: dark grey if static, else shaded by believed mass."""
     if obstacle.static or obstacle.mass is None:
@@ -124,11 +132,7 @@ def plot_plan(world: World, roadmap: RoadMap, plan: Plan | None, settings: Plann
 def save_plan_figure(path: str | Path, world: World, roadmap: RoadMap, plan: Plan | None,
                      settings: PlannerSettings, title: str = '') -> None:
     """Write :func:`plot_plan` to ``path`` (PNG)."""
-    target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fig = plot_plan(world, roadmap, plan, settings, title)
-    fig.savefig(target)
-    plt.close(fig)
+    _save(plot_plan(world, roadmap, plan, settings, title), path)
 
 
 def save_planner_bench_figure(path: str | Path, summary: dict) -> None:
@@ -156,10 +160,7 @@ def save_planner_bench_figure(path: str | Path, summary: dict) -> None:
     where = f', safety margin r = {margin:.2f} m' if margin is not None else ''
     fig.suptitle(f'Planner benchmark over {n} rooms{where}', fontsize=9)
     fig.tight_layout()
-    target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(target)
-    plt.close(fig)
+    _save(fig, path)
 
 
 def save_run_figure(path: str | Path, world: World, result, settings: PlannerSettings) -> None:
@@ -189,10 +190,7 @@ def save_run_figure(path: str | Path, world: World, result, settings: PlannerSet
     ax.set_title(f'{world.name}: {result.method}, {state} in {result.exec_time_s:.1f} s, '
                  f'{result.cumulative_force_kN:.1f} kN, {result.replans} replans', fontsize=9)
     fig.tight_layout()
-    target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(target)
-    plt.close(fig)
+    _save(fig, path)
 
 
 def save_closed_loop_figure(path: str | Path, summary: dict) -> None:
@@ -221,10 +219,7 @@ def save_closed_loop_figure(path: str | Path, summary: dict) -> None:
     n = rows[0]['n'] if rows else 0
     fig.suptitle(f'Closed loop over {n} worlds (mean ± SE)', fontsize=9)
     fig.tight_layout()
-    target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(target)
-    plt.close(fig)
+    _save(fig, path)
 
 
 def save_run_animation(path: str | Path, world: World, result, settings: PlannerSettings,

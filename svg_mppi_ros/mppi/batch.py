@@ -112,11 +112,15 @@ class PhysicsBudget:
     :param priority: each rollout's contact-free cost (K,); lower is more promising.
     :param margin: rollouts costing more than the best plus this are not simulated.
     :param most: at most this many rollouts are simulated (best first).
+    :param free: the contact-free prediction the priority was scored on, as returned by
+        :func:`integrate_kinematic` for the same controls; the engine starts from it
+        instead of integrating again (and may overwrite it).
     """
 
     priority: FloatArray
     margin: float
     most: int
+    free: tuple[FloatArray, FloatArray] | None = None
 
 
 def select_for_physics(first: NDArray[np.intp], horizon: int, budget: PhysicsBudget | None

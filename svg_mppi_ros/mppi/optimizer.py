@@ -203,11 +203,13 @@ class MPPI:
         if not np.isfinite(margin):
             return None
         k = len(controls)
-        free = integrate_kinematic(state.pose, controls, self.settings.dt)[0]
+        free, world = integrate_kinematic(state.pose, controls, self.settings.dt)
         batch = RolloutBatch(controls, free, controls.copy(), np.zeros(controls.shape[:2]),
                              np.zeros(k))
         total = sum(self.score(batch, waypoints).values())
-        return PhysicsBudget(total, margin, max(1, int(self.settings.physics_max * k)))
+        # Scoring is done with them: the engine may continue these arrays in place.
+        return PhysicsBudget(total, margin, max(1, int(self.settings.physics_max * k)),
+                             (free, world))
 
     def step(self, state: RobotState, waypoints: FloatArray,
              scene: Sequence[SceneBody] = ()) -> MPPIResult:

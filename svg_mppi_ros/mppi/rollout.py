@@ -44,6 +44,15 @@ class RolloutEngine(Protocol):
     def close(self) -> None: ...
 
 
+def _kinematic(start: RobotState, controls: FloatArray, dt: float,
+               budget: PhysicsBudget | None) -> tuple[FloatArray, FloatArray]:
+    """Return the contact-free prediction: the budget's if it brought one, else a new one."""
+    if budget is not None and budget.free is not None and \
+            budget.free[0].shape[:2] == (controls.shape[0], controls.shape[1] + 1):
+        return budget.free
+    return integrate_kinematic(start.pose, controls, dt)
+
+
 def _world_to_body(poses: FloatArray, world: FloatArray) -> FloatArray:
     yaw = poses[..., 2]
     c, s = np.cos(yaw), np.sin(yaw)
@@ -247,7 +256,7 @@ class PhysicsRollouts:
     def rollout(self, start: RobotState, controls: FloatArray, scene: Sequence[SceneBody],
                 budget: PhysicsBudget | None = None) -> RolloutBatch:
         near = near_bodies(scene, start.pose, self.reach)
-        states, world = integrate_kinematic(start.pose, controls, self.dt)
+        states, world = _kinematic(start, controls, self.dt, budget)
         first, touched = self.screen.first_contact(states, near)
         contact, valid = select_for_physics(first, self.horizon, budget)
         held = self.selector.select(near, touched[contact])
@@ -471,7 +480,7 @@ class ParallelRollouts:
         n = len(controls)
         if n > self.samples:
             raise ValueError(f'{n} rollouts for an engine of {self.samples}')
-        states, world = integrate_kinematic(start.pose, controls, self.dt)
+        states, world = _kinematic(start, controls, self.dt, budget)
         first, touched = self.screen.first_contact(states, near)
         contact, valid = select_for_physics(first, self.horizon, budget)
         held = self.selector.select(near, touched[contact])
