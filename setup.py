@@ -15,9 +15,11 @@ setup(
         ('share/' + package_name, ['package.xml']),
         ('share/' + package_name + '/config', glob('config/*.yaml')),
         ('share/' + package_name + '/config/worlds', glob('config/worlds/*.yaml')),
+        ('share/' + package_name + '/config', glob('config/*.rviz')),
+        ('share/' + package_name + '/launch', glob('launch/*.launch.py')),
     ],
     install_requires=['setuptools', 'numpy', 'shapely>=2.0', 'networkx', 'pyyaml',
-                      'matplotlib', 'pybullet'],
+                      'matplotlib', 'pybullet', 'rosbags>=0.10'],
     zip_safe=True,
     maintainer='svg_mppi_ros maintainers',
     maintainer_email='svg-mppi@example.org',
@@ -27,6 +29,10 @@ setup(
     entry_points={
         'console_scripts': [
             'svg-mppi = svg_mppi_ros.cli:main',
+            'global_planner = svg_mppi_ros.nodes.global_planner:main',
+            'controller = svg_mppi_ros.nodes.controller:main',
+            'movability_monitor = svg_mppi_ros.nodes.movability_monitor:main',
+            'mock_vicon = svg_mppi_ros.nodes.mock_vicon:main',
         ],
     },
 )

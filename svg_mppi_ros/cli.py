@@ -5,8 +5,10 @@
 from __future__ import annotations
 
 import argparse
+from dataclasses import replace
 import json
 import logging
+import math
 import os
 from pathlib import Path
 import sys
@@ -26,7 +28,58 @@ __all__ = ['main']
 
 def _settings(args: argparse.Namespace) -> PlannerSettings:
     return PlannerSettings(safety_margin=args.safety_margin, mass_threshold=args.mass_threshold,
-                           waypoint_spacing=args.waypoint_spacing)
+                           waypoint_spacing=args.waypoint_spacing,
+                           fallback_margin=getattr(args, 'fallback_margin', None) or None)
+
+
+WEIGHT_NAMES = {'control': 'control', 'distance': 'waypoint_distance', 'progress': 'progress',
+                'rotation': 'rotation', 'force': 'contact_force'}
+
+
+def _weights(text: str):
+    """Parse ``force=2,progress=3`` into :class:`CostWeights` (others at their defaults)."""
+    from svg_mppi_ros.mppi.optimizer import CostWeights
+    values = {}
+    for item in (t.strip() for t in text.split(',') if t.strip()):
+        name, sep, value = item.partition('=')
+        if not sep or name.strip() not in WEIGHT_NAMES:
+            raise SystemExit(f'--weights: {item!r} is not NAME=VALUE with NAME one of '
+                             f'{", ".join(WEIGHT_NAMES)}')
+        try:
+            number = float(value)
+        except ValueError:
+            raise SystemExit(f'--weights: {item!r}: {value!r} is not a number') from None
+        if not (math.isfinite(number) and number >= 0.0):
+            raise SystemExit(f'--weights: {item!r}: expected a finite number >= 0')
+        values[WEIGHT_NAMES[name.strip()]] = number
+    return CostWeights(**values)
+
+
+def _run_settings(args: argparse.Namespace, seed: int):
+    """Closed-loop settings from the shared ``run`` / ``bench closed-loop`` options."""
+    from svg_mppi_ros.mppi.optimizer import MPPISettings
+    from svg_mppi_ros.runner import RunSettings, with_tau
+    settings = RunSettings(timeout_s=args.timeout, seed=seed, planner=_settings(args),
+                           mppi=MPPISettings(samples=args.samples, seed=seed,
+                                             weights=_weights(args.weights)))
+    return with_tau(settings, args.tau_replan)
+
+
+def _add_run_settings(parser: argparse.ArgumentParser) -> None:
+    from svg_mppi_ros.mppi.optimizer import MPPISettings
+    _add_settings(parser)
+    parser.add_argument('--fallback-margin', type=float, default=0.26,
+                        help='plan at this smaller r when r finds no path; 0 = never '
+                        '(default %(default)s: half the robot width + 1.5 mm)')
+    parser.add_argument('--samples', type=int, default=MPPISettings().samples,
+                        help="MPPI samples K (default %(default)s, the controller's)")
+    parser.add_argument('--timeout', type=float, default=300.0,
+                        help='simulated seconds per run (default %(default)s)')
+    parser.add_argument('--tau-replan', type=float, default=30.0,
+                        help='seconds a condition must hold before replanning (default 30)')
+    parser.add_argument('--weights', default='',
+                        help='MPPI cost weights NAME=VALUE,... with NAME in '
+                        f'{", ".join(WEIGHT_NAMES)}')
 
 
 def _names(text: str, allowed: Sequence[str], command: str, what: str) -> list[str]:
@@ -136,13 +189,10 @@ def _cmd_bench_planners(args: argparse.Namespace) -> int:
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
-    from svg_mppi_ros.mppi.optimizer import MPPISettings
-    from svg_mppi_ros.runner import run_closed_loop, RunSettings, with_tau
+    from svg_mppi_ros.runner import run_closed_loop
     world = load_world(args.world)
-    settings = RunSettings(method=args.method, replan=not args.no_replan,
-                           timeout_s=args.timeout, seed=args.seed,
-                           mppi=MPPISettings(samples=args.samples, seed=args.seed))
-    settings = with_tau(settings, args.tau_replan)
+    settings = replace(_run_settings(args, args.seed), method=args.method,
+                       replan=not args.no_replan)
     result = run_closed_loop(world, settings)
     if args.png:
         from svg_mppi_ros.bench.figures import save_run_figure
@@ -157,8 +207,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 
 def _cmd_bench_closed_loop(args: argparse.Namespace) -> int:
-    from svg_mppi_ros.bench.closed_loop import (benchmark_closed_loop, jobs_for, markdown_tables,
-                                                settings_for)
+    from svg_mppi_ros.bench.closed_loop import benchmark_closed_loop, jobs_for, markdown_tables
     from svg_mppi_ros.bench.figures import save_closed_loop_figure
     from svg_mppi_ros.runner import METHODS
     methods = _names(args.methods, list(METHODS), 'bench closed-loop', 'method')
@@ -169,7 +218,7 @@ def _cmd_bench_closed_loop(args: argparse.Namespace) -> int:
         if not files:
             raise SystemExit(f'{args.worlds}: no *.yaml world files in this folder')
         worlds = [(load_world(f).name, None, str(f)) for f in files]
-    settings = settings_for(args.samples, args.timeout, args.tau_replan)
+    settings = _run_settings(args, 0)
     summary = benchmark_closed_loop(jobs_for(worlds, methods), settings, args.out,
                                     workers=args.workers)
     save_closed_loop_figure(Path(args.out) / 'summary.png', summary)
@@ -222,11 +271,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument('--method', default='svg-mppi',
                      choices=('svg-mppi', 'nvg-mppi', 'bvg-mppi', 'rrt-mppi'))
     run.add_argument('--no-replan', action='store_true', help='ignore the movability monitor')
-    run.add_argument('--tau-replan', type=float, default=30.0,
-                     help='seconds a condition must hold before replanning (default 30)')
-    run.add_argument('--timeout', type=float, default=300.0, help='simulated seconds')
     run.add_argument('--seed', type=int, default=0)
-    run.add_argument('--samples', type=int, default=32, help='MPPI samples K (default 32)')
+    _add_run_settings(run)
     run.add_argument('--png', help='picture of the run')
     run.add_argument('--gif', help='animation of the run')
     run.set_defaults(func=_cmd_run)
@@ -248,9 +294,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_world_source(loop)
     loop.add_argument('--methods', default='nvg-mppi,bvg-mppi,rrt-mppi,svg-mppi')
     loop.add_argument('--workers', type=int, default=2, help='runs in parallel')
-    loop.add_argument('--samples', type=int, default=32, help='MPPI samples K per run')
-    loop.add_argument('--timeout', type=float, default=300.0, help='simulated seconds per run')
-    loop.add_argument('--tau-replan', type=float, default=30.0, help='replan timer [s]')
+    _add_run_settings(loop)
     loop.add_argument('--out', required=True, help='output folder (resumable)')
     loop.set_defaults(func=_cmd_bench_closed_loop)
 

@@ -18,7 +18,7 @@ from svg_mppi_ros.mppi.batch import RobotState
 from svg_mppi_ros.mppi.optimizer import MPPISettings
 from svg_mppi_ros.mppi.policy import ClonePolicy
 from svg_mppi_ros.mppi.rollout import PhysicsRollouts, RolloutEngine
-from svg_mppi_ros.planning import make_planner, Plan
+from svg_mppi_ros.planning import make_planner, Plan, PlannerSettings
 from svg_mppi_ros.sim import SimSettings, Simulator
 from svg_mppi_ros.world import Pose2D, World
 
@@ -45,6 +45,7 @@ class RunSettings:
     :param stuck_s: end early when the distance to the goal has not shrunk by 0.1 m for
         this long [s] (the run counts as failed, labelled ``stuck``).
     :param non_movable_mass: believed mass given to an obstacle the monitor names [kg].
+    :param planner: the global planner's numbers (r, threshold, fallback margin).
     """
 
     method: str = 'svg-mppi'
@@ -53,10 +54,11 @@ class RunSettings:
     timeout_s: float = 300.0
     stuck_s: float = 90.0
     seed: int = 0
-    mppi: MPPISettings = field(default_factory=lambda: MPPISettings(samples=32))
+    mppi: MPPISettings = field(default_factory=MPPISettings)
     sim: SimSettings = field(default_factory=SimSettings)
     non_movable_mass: float = 1000.0
     goal_tolerance: float = 0.30
+    planner: PlannerSettings = field(default_factory=PlannerSettings)
 
     def __post_init__(self) -> None:
         if self.method not in METHODS:
@@ -103,8 +105,9 @@ class RunResult:
                             'obstacle': e.obstacle} for e in self.events]}
 
 
-def _plan(world: World, name: str, seed: int, start: FloatArray) -> tuple[Plan | None, float]:
-    planner = make_planner(name, seed=seed)
+def _plan(world: World, name: str, settings: PlannerSettings, seed: int,
+          start: FloatArray) -> tuple[Plan | None, float]:
+    planner = make_planner(name, settings, seed=seed)
     t0 = time.perf_counter()
     plan = planner.plan(world, start=(float(start[0]), float(start[1])))
     return plan, time.perf_counter() - t0
@@ -126,7 +129,7 @@ def run_closed_loop(world: World, settings: RunSettings = RunSettings(),
     state = sim.state
     start_obstacles = state.obstacles.copy()
     names = [o.name for o in world.obstacles]
-    plan, planner_time = _plan(belief, planner_name, settings.seed, state.robot)
+    plan, planner_time = _plan(belief, planner_name, settings.planner, settings.seed, state.robot)
     if plan is None:
         sim.close()
         return RunResult(world.name, settings.method, False, planner_time, False, 0.0, 0.0, 0,
@@ -180,7 +183,7 @@ def run_closed_loop(world: World, settings: RunSettings = RunSettings(),
                 belief = belief.with_obstacle_mass(event.obstacle, settings.non_movable_mass)
             new_plan, dt_plan = _plan(belief.with_obstacle_poses(
                 {n: Pose2D(*state.obstacles[j]) for j, n in enumerate(names)}),
-                planner_name, settings.seed, state.robot)
+                planner_name, settings.planner, settings.seed, state.robot)
             planner_time += dt_plan
             if new_plan is None:
                 reason = 'no path after replanning'

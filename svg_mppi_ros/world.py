@@ -151,6 +151,29 @@ class World:
         obstacles = tuple(replace(o, mass=mass) if o.name == name else o for o in self.obstacles)
         return replace(self, obstacles=obstacles)
 
+    def goal_problem(self, x: float, y: float) -> str | None:
+        """
+        Return why (x, y) cannot be a goal, or ``None``.
+
+        A goal must be finite, inside the bounds and outside every static obstacle's
+        footprint (movable ones may be pushed off it).
+        """
+        if not (math.isfinite(x) and math.isfinite(y)):
+            return f'goal ({x}, {y}) is not finite'
+        if not self.bounds.contains(x, y):
+            b = self.bounds
+            return (f'goal ({x:.2f}, {y:.2f}) is outside the room: x in [{b.x_min:g}, '
+                    f'{b.x_max:g}], y in [{b.y_min:g}, {b.y_max:g}]')
+        for o in self.obstacles:
+            if not o.static:
+                continue
+            c, s = math.cos(o.pose.yaw), math.sin(o.pose.yaw)
+            dx, dy = x - o.pose.x, y - o.pose.y
+            if (abs(c * dx + s * dy) < o.size[0] / 2
+                    and abs(-s * dx + c * dy) < o.size[1] / 2):
+                return f'goal ({x:.2f}, {y:.2f}) is inside static obstacle {o.name}'
+        return None
+
     def with_obstacle_poses(self, poses: Mapping[str, Pose2D]) -> World:
         """Return a copy with some obstacles moved to new poses (e.g. from Vicon)."""
         obstacles = tuple(replace(o, pose=poses[o.name]) if o.name in poses else o

@@ -5,7 +5,7 @@
 from __future__ import annotations
 
 import csv
-from dataclasses import dataclass, replace
+from dataclasses import asdict, dataclass, replace
 import json
 import math
 import multiprocessing as mp
@@ -87,6 +87,7 @@ def benchmark_closed_loop(jobs: Sequence[Job], settings: RunSettings, out_dir: s
     """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
+    _check_settings(out / 'settings.json', settings)
     results_path = out / 'results.csv'
     done = read_results(results_path)
     # Rewrite the file without any partial row before appending to it.
@@ -113,6 +114,23 @@ def benchmark_closed_loop(jobs: Sequence[Job], settings: RunSettings, out_dir: s
     (out / 'summary.json').write_text(json.dumps(finite_json(summary), indent=2) + '\n',
                                       encoding='utf-8')
     return summary
+
+
+def _check_settings(path: Path, settings: RunSettings) -> None:
+    """
+    Record the run settings next to the results; refuse to resume with other settings.
+
+    :raises ValueError: if ``path`` holds settings other than ``settings``.
+    """
+    # The method varies per job; everything else must match for rows to be comparable.
+    record = finite_json(asdict(replace(settings, method='svg-mppi')))
+    text = json.dumps(record, indent=2, sort_keys=True) + '\n'
+    if path.exists():
+        if json.loads(path.read_text(encoding='utf-8')) != json.loads(text):
+            raise ValueError(f'{path}: these results were computed with other settings; '
+                             'use another --out folder (or delete it) to run with these')
+        return
+    path.write_text(text, encoding='utf-8')
 
 
 def _execute(jobs: Sequence[Job], settings: RunSettings, workers: int

@@ -4,6 +4,7 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Protocol
 
 from svg_mppi_ros.planning.roadmap import NodeKind, PassageNode, Plan, PlannerSettings, RoadMap
@@ -12,8 +13,9 @@ from svg_mppi_ros.planning.visibility import Movability, VisibilityGraphPlanner
 from svg_mppi_ros.world import World
 
 __all__ = [
-    'PLANNER_NAMES', 'BinaryRRTPlanner', 'Movability', 'NodeKind', 'PassageNode', 'Plan',
-    'Planner', 'PlannerSettings', 'RoadMap', 'VisibilityGraphPlanner', 'make_planner',
+    'PLANNER_NAMES', 'BinaryRRTPlanner', 'MarginFallback', 'Movability', 'NodeKind',
+    'PassageNode', 'Plan', 'Planner', 'PlannerSettings', 'RoadMap', 'VisibilityGraphPlanner',
+    'make_planner',
 ]
 
 PLANNER_NAMES = ('svg', 'nvg', 'bvg', 'rrt')
@@ -32,14 +34,57 @@ class Planner(Protocol):
              goal: tuple[float, float] | None = None) -> Plan | None: ...
 
 
+class MarginFallback:
+    """
+    A planner that, finding no path at its safety margin r, tries again at a smaller one.
+
+    r (0.30 m) keeps a 0.517 m robot 4 cm clear of every side it passes; many rooms of
+    the paper's protocol connect start and goal only through gaps the robot fits through
+    with less. Rather than report no path, plan again with ``fallback_margin`` (default
+    0.26 m: the robot's half-width plus 1.5 mm). The plan's ``planner`` name gets the
+    margin it was found at, e.g. ``svg@0.26``.
+    """
+
+    def __init__(self, inner: Planner, fallback: Planner) -> None:
+        self.inner = inner
+        self.fallback = fallback
+        self.name = inner.name
+        self.settings = inner.settings
+
+    def build_roadmap(self, world: World, start: tuple[float, float] | None = None,
+                      goal: tuple[float, float] | None = None) -> RoadMap:
+        """Build the roadmap at the primary margin (what pictures show)."""
+        return self.inner.build_roadmap(world, start, goal)
+
+    def plan(self, world: World, start: tuple[float, float] | None = None,
+             goal: tuple[float, float] | None = None) -> Plan | None:
+        """Plan at r; if no path exists, at the fallback margin."""
+        plan = self.inner.plan(world, start, goal)
+        if plan is not None:
+            return plan
+        plan = self.fallback.plan(world, start, goal)
+        if plan is None:
+            return None
+        return replace(plan, planner=f'{plan.planner}@{self.fallback.settings.safety_margin:g}')
+
+
 def make_planner(name: str, settings: PlannerSettings = PlannerSettings(),
                  seed: int = 0) -> Planner:
     """
     Return the planner called ``name``: one of ``svg``, ``nvg``, ``bvg``, ``rrt``.
 
+    With ``settings.fallback_margin`` set, the planner is wrapped in
+    :class:`MarginFallback`.
+
     :param seed: seed of B-RRT's sampler (ignored by the graph planners).
     :raises ValueError: for an unknown name.
     """
+    if settings.fallback_margin is not None:
+        primary = replace(settings, fallback_margin=None)
+        fallback = replace(primary, safety_margin=settings.fallback_margin,
+                           rrt_margin=min(primary.rrt_margin, settings.fallback_margin / 2))
+        return MarginFallback(make_planner(name, primary, seed),
+                              make_planner(name, fallback, seed))
     if name == 'svg':
         return VisibilityGraphPlanner('svg', Movability.CONTINUOUS, settings)
     if name == 'bvg':

@@ -37,6 +37,8 @@ class PlannerSettings:
     :param rrt_step: B-RRT extension step [m].
     :param rrt_goal_bias: probability of sampling the goal in B-RRT.
     :param rrt_max_iterations: B-RRT sample budget before giving up.
+    :param fallback_margin: if set, a smaller r to plan with when r finds no path
+        (see :class:`svg_mppi_ros.planning.MarginFallback`) [m].
     """
 
     safety_margin: float = 0.30
@@ -46,6 +48,7 @@ class PlannerSettings:
     rrt_step: float = 0.5
     rrt_goal_bias: float = 0.05
     rrt_max_iterations: int = 5000
+    fallback_margin: float | None = None
 
     def __post_init__(self) -> None:
         for name in ('safety_margin', 'mass_threshold', 'waypoint_spacing', 'rrt_step'):
@@ -59,6 +62,11 @@ class PlannerSettings:
         if not 0.0 <= self.rrt_goal_bias <= 1.0:
             raise ValueError(f'PlannerSettings.rrt_goal_bias must be in [0, 1], '
                              f'got {self.rrt_goal_bias!r}')
+        if self.fallback_margin is not None and not (
+                np.isfinite(self.fallback_margin)
+                and 0.0 < self.fallback_margin < self.safety_margin):
+            raise ValueError('PlannerSettings.fallback_margin must be in (0, safety_margin) '
+                             f'or None, got {self.fallback_margin!r}')
         if self.rrt_max_iterations < 1:
             raise ValueError('PlannerSettings.rrt_max_iterations must be at least 1')
 

@@ -1,0 +1,89 @@
+# Copyright 2026 The svg_mppi_ros authors
+# SPDX-License-Identifier: Apache-2.0
+"""What every node shares: loading the world file, tracking poses, the main loop."""
+
+from __future__ import annotations
+
+import sys
+from typing import Callable
+
+from geometry_msgs.msg import PoseStamped
+import rclpy
+from rclpy.callback_groups import CallbackGroup
+from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+
+from svg_mppi_ros.nodes import qos
+from svg_mppi_ros.nodes.conversions import pose_from_message, stamp_seconds
+from svg_mppi_ros.poses import PoseBook
+from svg_mppi_ros.world import load_world, World, WorldFileError
+
+__all__ = ['NodeStartError', 'load_world_parameter', 'now_seconds', 'run_node',
+           'subscribe_poses']
+
+
+class NodeStartError(RuntimeError):
+    """The node cannot start (bad parameter or world file); the message says why."""
+
+
+def load_world_parameter(node: Node) -> World:
+    """
+    Load the world named by the ``world_file`` parameter.
+
+    :raises NodeStartError: if the parameter is empty or the file breaks the schema.
+    """
+    path = node.get_parameter('world_file').value
+    if not path:
+        raise NodeStartError('parameter world_file is empty: give the world YAML file, e.g. '
+                             '--ros-args -p world_file:=config/worlds/hallway.yaml')
+    try:
+        return load_world(path)
+    except WorldFileError as error:
+        raise NodeStartError(str(error)) from error
+
+
+def now_seconds(node: Node) -> float:
+    """Return the node's clock (ROS time under use_sim_time) in seconds."""
+    return node.get_clock().now().nanoseconds * 1e-9
+
+
+def subscribe_poses(node: Node, world: World, book: PoseBook,
+                    group: CallbackGroup | None = None) -> None:
+    """Subscribe to the robot's and every obstacle's PoseStamped topic into ``book``."""
+    bodies = [(world.robot.name, world.robot.topic)]
+    bodies += [(o.name, o.topic) for o in world.obstacles]
+    for name, topic in bodies:
+        def store(msg: PoseStamped, name: str = name) -> None:
+            book.update(name, pose_from_message(msg), stamp_seconds(msg.header.stamp),
+                        msg.header.frame_id)
+        node.create_subscription(PoseStamped, topic, store, qos.POSES, callback_group=group)
+
+
+def run_node(make: Callable[[], Node],
+             make_executor: Callable[[], Executor] = SingleThreadedExecutor) -> int:
+    """
+    Run a node until Ctrl-C or shutdown; return the process exit code.
+
+    A :class:`NodeStartError` while constructing prints its reason and returns 2.
+    """
+    rclpy.init(args=sys.argv)
+    node = None
+    try:
+        try:
+            node = make()
+        except NodeStartError as error:
+            print(f'error: {error}', file=sys.stderr)
+            return 2
+        executor = make_executor()
+        executor.add_node(node)
+        executor.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            close = getattr(node, 'close', None)
+            if close is not None:
+                close()
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0

@@ -1,0 +1,254 @@
+# Copyright 2026 The svg_mppi_ros authors
+# SPDX-License-Identifier: Apache-2.0
+"""``controller``: MPPI over pybullet clones, /cmd_vel from a fixed 12.5 Hz timer."""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass, replace
+import threading
+import time
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import Twist
+from nav_msgs.msg import Path
+import numpy as np
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
+from rclpy.executors import MultiThreadedExecutor
+from rclpy.node import Node
+from std_msgs.msg import String
+from svg_mppi_ros.controller import Controller, ControllerSettings, make_engine
+from svg_mppi_ros.geometry import FloatArray
+from svg_mppi_ros.mppi.batch import RobotState
+from svg_mppi_ros.mppi.policy import ClonePolicy
+from svg_mppi_ros.nodes import params, qos
+from svg_mppi_ros.nodes.common import load_world_parameter, now_seconds, run_node, \
+    subscribe_poses
+from svg_mppi_ros.nodes.conversions import rollout_markers, twist, waypoints_from_path
+from svg_mppi_ros.poses import PoseBook
+from svg_mppi_ros.world import Pose2D, World
+from visualization_msgs.msg import MarkerArray
+
+__all__ = ['ControllerNode', 'main']
+
+
+@dataclass(frozen=True, slots=True)
+class Decision:
+    """The latest MPPI update: its control sequence from ``stamp`` on, every ``dt``."""
+
+    stamp: float
+    plan: FloatArray
+    reason: str
+
+
+class ControllerNode(Node):
+    """
+    Publishes ``/cmd_vel`` every period; MPPI runs beside it on the latest snapshot.
+
+    The publishing timer and the MPPI update are in separate mutually exclusive callback
+    groups on a multi-threaded executor, so a slow update never delays a command: the
+    timer sends the element of the latest MPPI plan that is due now, or zero when the
+    path is missing, a pose is stale, NaN or in the wrong frame, the goal is reached, or
+    the plan has run out.
+    """
+
+    def __init__(self) -> None:
+        super().__init__('controller')
+        params.declare(self, params.CONTROLLER)
+        self.world: World = load_world_parameter(self)
+        self.values = params.read(self, params.CONTROLLER)
+        self.settings = self._settings(self.values)
+        capacity = max(int(self.values['max_samples']), self.settings.mppi.samples)
+        engine = make_engine(replace(self.settings.mppi, samples=capacity),
+                             workers=int(self.values['workers']))
+        self.core = Controller(self.settings, engine)
+        self.period = 1.0 / float(self.values['control_rate'])
+        self.book = PoseBook([self.world.robot.name] + [o.name for o in self.world.obstacles],
+                             self.world.frame_id)
+        self.beliefs = self.world
+        self.lock = threading.Lock()
+        self.waypoints: FloatArray | None = None
+        self.decision: Decision | None = None
+        self.pending: ControllerSettings | None = None
+        self.loop_times: deque[float] = deque(maxlen=500)
+        self.last_reason = ''
+        self.last_rollouts = 0.0
+        self.add_on_set_parameters_callback(self._check_parameters)
+        self.add_post_set_parameters_callback(self._apply_parameters)
+
+        inputs = ReentrantCallbackGroup()
+        self.cmd_pub = self.create_publisher(Twist, '/cmd_vel', qos.COMMAND)
+        self.rollouts_pub = self.create_publisher(MarkerArray, '/svg_mppi/rollouts',
+                                                  qos.MARKERS)
+        self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        subscribe_poses(self, self.world, self.book, inputs)
+        self.create_subscription(Path, '/svg_mppi/path', self._on_path, qos.LATCHED_PATH,
+                                 callback_group=inputs)
+        self.create_subscription(String, '/svg_mppi/non_movable', self._on_non_movable,
+                                 qos.LATCHED_NAMES, callback_group=inputs)
+        self.create_timer(self.period, self._publish,
+                          callback_group=MutuallyExclusiveCallbackGroup())
+        self.create_timer(self.period, self._update,
+                          callback_group=MutuallyExclusiveCallbackGroup())
+        self.create_timer(float(self.values['diagnostics_period']), self._diagnose,
+                          callback_group=MutuallyExclusiveCallbackGroup())
+        self.get_logger().info(
+            f'world {self.world.name}; MPPI K={self.settings.mppi.samples} '
+            f'(clones for {capacity}), T={self.settings.mppi.horizon}, '
+            f'{self.values["control_rate"]} Hz, {self.values["workers"]} workers')
+
+    # -- parameters ---------------------------------------------------------------------
+
+    def _settings(self, values) -> ControllerSettings:
+        mppi = params.mppi_settings(values)
+        return ControllerSettings(mppi=mppi, goal_tolerance=float(values['goal_tolerance']),
+                                  policy=ClonePolicy(values['movability']),
+                                  mass_threshold=float(values['mass_threshold']),
+                                  nominal_mass=float(values['nominal_mass']))
+
+    def _check_parameters(self, changes) -> SetParametersResult:
+        problem = params.validate(params.CONTROLLER, {p.name: p.value for p in changes})
+        values = dict(self.values, **{p.name: p.value for p in changes})
+        if problem is None and int(values['samples']) > self.core.engine.samples:
+            problem = (f'samples {values["samples"]} exceeds the {self.core.engine.samples} '
+                       'clones built at start (max_samples)')
+        if problem is None:
+            try:
+                self._settings(values)
+            except ValueError as error:
+                problem = str(error)
+        return SetParametersResult(successful=problem is None, reason=problem or '')
+
+    def _apply_parameters(self, changes) -> None:
+        values = params.read(self, params.CONTROLLER)
+        with self.lock:
+            self.values = values
+            self.pending = self._settings(values)
+        self.get_logger().info('parameters changed: ' + ', '.join(
+            f'{p.name}={p.value}' for p in changes) + '; used from the next cycle')
+
+    # -- inputs -------------------------------------------------------------------------
+
+    def _on_path(self, msg: Path) -> None:
+        waypoints = waypoints_from_path(msg)
+        if msg.header.frame_id != self.world.frame_id and len(waypoints):
+            self.get_logger().error(f'path refused: frame {msg.header.frame_id!r}, expected '
+                                    f'{self.world.frame_id!r}')
+            waypoints = np.zeros((0, 2))
+        with self.lock:
+            self.waypoints = waypoints
+        self.get_logger().info(f'new path: {len(waypoints)} waypoints')
+
+    def _on_non_movable(self, msg: String) -> None:
+        try:
+            before = self.beliefs.obstacle(msg.data).mass
+        except KeyError:
+            self.get_logger().warning(f'non_movable: no obstacle named {msg.data!r}; ignored')
+            return
+        mass = float(self.values['non_movable_mass'])
+        with self.lock:
+            self.beliefs = self.beliefs.with_obstacle_mass(msg.data, mass)
+        self.get_logger().info(f'{msg.data} is not movable: mass {before} -> {mass} kg in the '
+                               'clones')
+
+    # -- the two loops ------------------------------------------------------------------
+
+    def _problem(self, now: float) -> str | None:
+        """Return why no command may be sent now, or ``None``."""
+        if self.waypoints is None:
+            return 'no path yet'
+        if len(self.waypoints) == 0:
+            return 'the planner found no path'
+        return self.book.problem(now, float(self.values['pose_timeout']))
+
+    def _publish(self) -> None:
+        now = now_seconds(self)
+        with self.lock:
+            problem = self._problem(now)
+            decision = self.decision
+        command = np.zeros(3)
+        if problem is None and decision is not None:
+            step = int((now - decision.stamp) / self.period + 1e-6)
+            if decision.reason != 'tracking':
+                problem = decision.reason
+            elif 0 <= step < len(decision.plan) // 2:
+                command = decision.plan[step]
+            else:
+                problem = f'the latest MPPI plan is {now - decision.stamp:.2f} s old'
+        elif problem is None:
+            problem = 'MPPI has not run yet'
+        self.cmd_pub.publish(twist(command))
+        reason = problem or 'tracking'
+        if reason != self.last_reason:
+            self.get_logger().info(f'/cmd_vel: {reason}')
+            self.last_reason = reason
+
+    def _update(self) -> None:
+        now = now_seconds(self)
+        with self.lock:
+            if self._problem(now) is not None:
+                return
+            waypoints = self.waypoints
+            beliefs = self.beliefs
+            pending, self.pending = self.pending, None
+        if pending is not None:
+            self.core.configure(pending)
+        robot = self.book.latest(self.world.robot.name)
+        poses = self.book.poses()
+        obstacles = beliefs.with_obstacle_poses(
+            {n: Pose2D(*map(float, p)) for n, p in poses.items()
+             if n != self.world.robot.name}).obstacles
+        state = RobotState(robot.pose.copy(), self.book.velocity(self.world.robot.name))
+        t0 = time.perf_counter()
+        self.core.update(state, obstacles, waypoints)
+        self.loop_times.append(time.perf_counter() - t0)
+        out = self.core.last
+        plan = out.result.plan if out.result is not None else np.zeros((1, 3))
+        with self.lock:
+            self.decision = Decision(now, plan, out.reason)
+        self._publish_rollouts(now, out)
+
+    def _publish_rollouts(self, now: float, out) -> None:
+        if (out.result is None or self.rollouts_pub.get_subscription_count() == 0
+                or now - self.last_rollouts < float(self.values['rollouts_period'])):
+            return
+        self.last_rollouts = now
+        self.rollouts_pub.publish(rollout_markers(
+            out.sampled_rollouts, out.best_rollout, self.world.frame_id,
+            self.get_clock().now().to_msg(), int(self.values['rollouts_shown'])))
+
+    def _diagnose(self) -> None:
+        times = np.array(self.loop_times, float) * 1e3
+        status = DiagnosticStatus(name='svg_mppi: controller', hardware_id=self.world.robot.name)
+        if len(times) == 0:
+            status.level = DiagnosticStatus.WARN
+            status.message = f'MPPI idle: {self.last_reason or "waiting"}'
+        else:
+            median, p95 = float(np.median(times)), float(np.percentile(times, 95))
+            late = median > 1e3 * self.period
+            status.level = DiagnosticStatus.WARN if late else DiagnosticStatus.OK
+            status.message = (f'MPPI loop {median:.1f} ms median, {p95:.1f} ms p95 over '
+                              f'{len(times)} updates; /cmd_vel: {self.last_reason}')
+            status.values = [KeyValue(key='loop_ms_median', value=f'{median:.2f}'),
+                             KeyValue(key='loop_ms_p95', value=f'{p95:.2f}'),
+                             KeyValue(key='loop_ms_max', value=f'{float(times.max()):.2f}'),
+                             KeyValue(key='updates', value=str(len(times))),
+                             KeyValue(key='samples', value=str(self.core.settings.mppi.samples)),
+                             KeyValue(key='command', value=self.last_reason)]
+        msg = DiagnosticArray(status=[status])
+        msg.header.stamp = self.get_clock().now().to_msg()
+        self.diag_pub.publish(msg)
+
+    def close(self) -> None:
+        """Stop the rollout workers."""
+        self.core.close()
+
+
+def main() -> int:
+    """Run the controller (``ros2 run svg_mppi_ros controller``)."""
+    return run_node(ControllerNode, lambda: MultiThreadedExecutor(num_threads=4))
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

@@ -1,0 +1,189 @@
+# Copyright 2026 The svg_mppi_ros authors
+# SPDX-License-Identifier: Apache-2.0
+"""``global_planner``: SVG (or a baseline) from the live poses to the goal, as a Path."""
+
+from __future__ import annotations
+
+import time
+
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import Path
+import numpy as np
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.node import Node
+from std_msgs.msg import String
+from std_srvs.srv import Trigger
+from svg_mppi_ros.nodes import params, qos
+from svg_mppi_ros.nodes.common import load_world_parameter, run_node, subscribe_poses
+from svg_mppi_ros.nodes.conversions import graph_markers, obstacle_markers, path_message, \
+    pose_from_message
+from svg_mppi_ros.planning import make_planner, Planner
+from svg_mppi_ros.poses import PoseBook
+from svg_mppi_ros.world import Pose2D, World
+from visualization_msgs.msg import MarkerArray
+
+__all__ = ['GlobalPlanner', 'main']
+
+
+class GlobalPlanner(Node):
+    """
+    Plans once every pose has arrived, again on a new goal, a replan call or new beliefs.
+
+    Publishes ``/svg_mppi/path`` (latched), ``/svg_mppi/graph`` (the roadmap: nodes,
+    passage nodes coloured by their Eq. 2 cost, edges) and ``/svg_mppi/obstacles``.
+    """
+
+    def __init__(self) -> None:
+        super().__init__('global_planner')
+        params.declare(self, params.PLANNER)
+        self.world: World = load_world_parameter(self)
+        self.values = params.read(self, params.PLANNER)
+        self.planner: Planner = self._make_planner()
+        self.beliefs = self.world
+        self.goal = self.world.goal
+        self.book = PoseBook([self.world.robot.name] + [o.name for o in self.world.obstacles],
+                             self.world.frame_id)
+        self.waiting = True
+        self.planned_once = False
+        self.add_on_set_parameters_callback(self._check_parameters)
+        self.add_post_set_parameters_callback(self._apply_parameters)
+        self.path_pub = self.create_publisher(Path, '/svg_mppi/path', qos.LATCHED_PATH)
+        self.graph_pub = self.create_publisher(MarkerArray, '/svg_mppi/graph', qos.latched(1))
+        self.obstacles_pub = self.create_publisher(MarkerArray, '/svg_mppi/obstacles',
+                                                   qos.MARKERS)
+        subscribe_poses(self, self.world, self.book)
+        self.create_subscription(PoseStamped, '/goal_pose', self._on_goal, 10)
+        self.create_subscription(String, '/svg_mppi/non_movable', self._on_non_movable,
+                                 qos.LATCHED_NAMES)
+        self.create_service(Trigger, '/svg_mppi/replan', self._on_replan)
+        self.create_timer(0.1, self._wait_for_poses)
+        self.create_timer(float(self.values['markers_period']), self._publish_obstacles)
+        self.get_logger().info(
+            f'world {self.world.name} ({self.world.source}); planner {self.planner.name}; '
+            f'waiting for the first pose of {len(self.book.names)} bodies')
+
+    # -- parameters ---------------------------------------------------------------------
+
+    def _make_planner(self) -> Planner:
+        return make_planner(str(self.values['planner']), params.planner_settings(self.values),
+                            seed=int(self.values['rrt_seed']))
+
+    def _check_parameters(self, changes) -> SetParametersResult:
+        problem = params.validate(params.PLANNER, {p.name: p.value for p in changes})
+        values = dict(self.values, **{p.name: p.value for p in changes})
+        if problem is None:
+            try:
+                params.planner_settings(values)
+            except ValueError as error:
+                problem = str(error)
+        return SetParametersResult(successful=problem is None, reason=problem or '')
+
+    def _apply_parameters(self, changes) -> None:
+        self.values = params.read(self, params.PLANNER)
+        self.planner = self._make_planner()
+        self.get_logger().info('parameters changed: ' + ', '.join(
+            f'{p.name}={p.value}' for p in changes) + '; planning again')
+        self.plan('parameters changed')
+
+    # -- inputs -------------------------------------------------------------------------
+
+    def _wait_for_poses(self) -> None:
+        if not self.waiting:
+            return
+        missing = self.book.missing()
+        if missing:
+            self.get_logger().info(f'waiting for poses of {", ".join(missing)}',
+                                   throttle_duration_sec=5.0)
+            return
+        self.waiting = False
+        self.plan('all poses arrived')
+
+    def _on_goal(self, msg: PoseStamped) -> None:
+        x, y, _ = pose_from_message(msg)
+        if msg.header.frame_id != self.world.frame_id:
+            self.get_logger().error(f'goal refused: frame {msg.header.frame_id!r}, expected '
+                                    f'{self.world.frame_id!r}; the previous path stays')
+            return
+        problem = self.world.goal_problem(float(x), float(y))
+        if problem:
+            self.get_logger().error(f'goal refused: {problem}; the previous path stays')
+            return
+        self.goal = (float(x), float(y))
+        self.get_logger().info(f'new goal ({x:.2f}, {y:.2f})')
+        self.plan('new goal')
+
+    def _on_non_movable(self, msg: String) -> None:
+        name = msg.data
+        try:
+            before = self.beliefs.obstacle(name).mass
+        except KeyError:
+            self.get_logger().warning(f'non_movable: no obstacle named {name!r}; ignored')
+            return
+        mass = float(self.values['non_movable_mass'])
+        if before == mass:
+            return
+        self.beliefs = self.beliefs.with_obstacle_mass(name, mass)
+        self.get_logger().info(f'{name} is not movable: believed mass {before} -> {mass} kg')
+        self.plan(f'{name} marked non-movable')
+
+    def _on_replan(self, request: Trigger.Request, response: Trigger.Response
+                   ) -> Trigger.Response:
+        ok, message = self.plan('replan requested')
+        response.success = ok
+        response.message = message
+        return response
+
+    # -- planning -----------------------------------------------------------------------
+
+    def current_world(self) -> World:
+        """Return the beliefs with every obstacle at its latest measured pose."""
+        poses = self.book.poses()
+        return self.beliefs.with_obstacle_poses(
+            {n: Pose2D(*map(float, p)) for n, p in poses.items()
+             if n != self.world.robot.name and np.all(np.isfinite(p))})
+
+    def plan(self, why: str) -> tuple[bool, str]:
+        """Plan from the robot's latest pose; publish the path (empty if there is none)."""
+        if self.waiting:
+            missing = ', '.join(self.book.missing())
+            return False, f'not planned: waiting for poses of {missing}'
+        robot = self.book.latest(self.world.robot.name)
+        if robot is None or not np.all(np.isfinite(robot.pose)):
+            return False, 'not planned: the robot pose is not finite'
+        world = self.current_world()
+        t0 = time.perf_counter()
+        plan = self.planner.plan(world, start=(float(robot.pose[0]), float(robot.pose[1])),
+                                 goal=self.goal)
+        elapsed = time.perf_counter() - t0
+        stamp = self.get_clock().now().to_msg()
+        if plan is None:
+            self.path_pub.publish(path_message(np.zeros((0, 2)), self.world.frame_id, stamp))
+            message = (f'{why}: no path from ({robot.pose[0]:.2f}, {robot.pose[1]:.2f}) to '
+                       f'({self.goal[0]:.2f}, {self.goal[1]:.2f}) ({elapsed * 1e3:.0f} ms); '
+                       'published an empty path, the robot stops')
+            self.get_logger().error(message)
+            return False, message
+        self.path_pub.publish(path_message(plan.waypoints, self.world.frame_id, stamp))
+        self.graph_pub.publish(graph_markers(plan.roadmap, self.world.frame_id, stamp))
+        self.planned_once = True
+        message = (f'{why}: {plan.planner} path of {plan.length_m:.2f} m, '
+                   f'{len(plan.waypoints)} waypoints, {len(plan.passage_ids)} passage nodes, '
+                   f'{elapsed * 1e3:.0f} ms')
+        self.get_logger().info(message)
+        return True, message
+
+    def _publish_obstacles(self) -> None:
+        if self.obstacles_pub.get_subscription_count() == 0 or self.waiting:
+            return
+        self.obstacles_pub.publish(obstacle_markers(
+            self.current_world().obstacles, self.world.frame_id,
+            self.get_clock().now().to_msg(), float(self.values['mass_threshold'])))
+
+
+def main() -> int:
+    """Run the global planner (``ros2 run svg_mppi_ros global_planner``)."""
+    return run_node(GlobalPlanner)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

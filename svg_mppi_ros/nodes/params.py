@@ -1,0 +1,235 @@
+# Copyright 2026 The svg_mppi_ros authors
+# SPDX-License-Identifier: Apache-2.0
+"""Every node parameter, declared from one table with a description, unit and range."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import Any, Mapping, Sequence
+
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.node import Node
+
+from svg_mppi_ros.monitor import MonitorSettings
+from svg_mppi_ros.mppi.optimizer import CostWeights, MPPISettings
+from svg_mppi_ros.planning import PLANNER_NAMES, PlannerSettings
+
+__all__ = [
+    'CONTROLLER', 'MOCK_VICON', 'MONITOR', 'PLANNER', 'Param', 'cost_weights', 'declare',
+    'monitor_settings', 'mppi_settings', 'planner_settings', 'read', 'validate',
+]
+
+Value = float | int | str | bool
+
+
+@dataclass(frozen=True, slots=True)
+class Param:
+    """
+    One declared parameter.
+
+    :param default: its value and, by its Python type, its ROS type (0.3, never 0).
+    :param low: inclusive lower bound of a number; ``high`` the upper one.
+    :param choices: the allowed values of a string.
+    :param read_only: cannot change while the node runs.
+    """
+
+    name: str
+    default: Value
+    description: str
+    low: float | None = None
+    high: float | None = None
+    choices: tuple[str, ...] = ()
+    read_only: bool = False
+
+    def descriptor(self) -> ParameterDescriptor:
+        """Return the ROS descriptor: description, range, read-only flag."""
+        text = self.description
+        if self.choices:
+            text += f' One of: {", ".join(self.choices)}.'
+        d = ParameterDescriptor(name=self.name, description=text, read_only=self.read_only)
+        if self.low is not None and self.high is not None:
+            if isinstance(self.default, bool):
+                pass
+            elif isinstance(self.default, int):
+                d.integer_range = [IntegerRange(from_value=int(self.low),
+                                                to_value=int(self.high), step=1)]
+            elif isinstance(self.default, float):
+                d.floating_point_range = [FloatingPointRange(
+                    from_value=float(self.low), to_value=float(self.high), step=0.0)]
+        return d
+
+    def check(self, value: Any) -> str | None:
+        """Return why ``value`` is not acceptable, or ``None``."""
+        if self.choices and value not in self.choices:
+            return f'{self.name}: {value!r} is not one of {", ".join(self.choices)}'
+        if isinstance(value, (int, float)) and not isinstance(value, bool):
+            if self.low is not None and value < self.low:
+                return f'{self.name}: {value!r} is below {self.low}'
+            if self.high is not None and value > self.high:
+                return f'{self.name}: {value!r} is above {self.high}'
+        return None
+
+
+WORLD_FILE = Param('world_file', '', 'World YAML file (DESIGN.md schema): robot, obstacles, '
+                   'topics, goal, frame.', read_only=True)
+POSE_TIMEOUT = Param('pose_timeout', 0.5, 'A pose older than this (by header.stamp) counts '
+                     'as missing [s].', 0.01, 10.0)
+NON_MOVABLE_MASS = Param('non_movable_mass', 1000.0, 'Believed mass given to an obstacle '
+                         'the monitor names non-movable [kg].', 30.0, 1e6)
+MASS_THRESHOLD = Param('mass_threshold', 30.0, 'Max pushable mass: at or above it an '
+                       'obstacle is immovable [kg].', 0.1, 1000.0)
+GOAL_TOLERANCE = Param('goal_tolerance', 0.30, 'Distance to the goal that counts as '
+                       'arrived [m].', 0.01, 2.0)
+
+_P = PlannerSettings()
+PLANNER: tuple[Param, ...] = (
+    WORLD_FILE, POSE_TIMEOUT, NON_MOVABLE_MASS, MASS_THRESHOLD,
+    Param('planner', 'svg', 'Global planner (Sec. III-A; baselines Sec. IV-B).',
+          choices=PLANNER_NAMES),
+    Param('safety_margin', _P.safety_margin, 'Obstacle inflation r [m].', 0.01, 2.0),
+    Param('fallback_margin', 0.26, 'Smaller r tried when r finds no path; 0 = never [m].',
+          0.0, 2.0),
+    Param('waypoint_spacing', _P.waypoint_spacing, 'Waypoint interval of the path [m].',
+          0.05, 5.0),
+    Param('rrt_seed', 0, 'Seed of the B-RRT sampler.', 0, 2**31 - 1),
+    Param('markers_period', 1.0, 'Obstacle markers are republished this often [s].',
+          0.05, 60.0),
+)
+
+_M = MPPISettings()
+_W = CostWeights()
+CONTROLLER: tuple[Param, ...] = (
+    WORLD_FILE, POSE_TIMEOUT, NON_MOVABLE_MASS, MASS_THRESHOLD, GOAL_TOLERANCE,
+    Param('control_rate', 12.5, 'Rate of /cmd_vel; its period must equal the MPPI step '
+          'dt [Hz].', 1.0, 100.0, read_only=True),
+    Param('samples', _M.samples, 'MPPI rollouts K per update (up to max_samples).', 2, 4096),
+    Param('max_samples', 128, 'Clones built at start: the most samples can be raised to '
+          'while running.', 2, 4096, read_only=True),
+    Param('horizon', _M.horizon, 'MPPI steps T per rollout.', 1, 200, read_only=True),
+    Param('temperature', _M.temperature, 'Softmax temperature lambda of the MPPI '
+          'weights.', 1e-6, 100.0),
+    Param('noise_sigma_vx', _M.noise_sigma[0], 'Sampling std of vx [m/s].', 0.0, 2.0),
+    Param('noise_sigma_vy', _M.noise_sigma[1], 'Sampling std of vy [m/s].', 0.0, 2.0),
+    Param('noise_sigma_wz', _M.noise_sigma[2], 'Sampling std of wz [rad/s].', 0.0, 4.0),
+    Param('sampler', _M.sampler, 'How control noise is drawn.',
+          choices=('halton-spline', 'gaussian')),
+    Param('physics_margin', _M.physics_margin, 'Rollouts whose contact-free cost is within '
+          'this of the best are simulated in pybullet.', 0.0, 1e9),
+    Param('physics_max', _M.physics_max, 'At most this fraction of the batch is simulated.',
+          0.0, 1.0),
+    Param('control.weight', _W.control, 'Weight of the control cost (Eq. 4).', 0.0, 1e6),
+    Param('waypoint_distance.weight', _W.waypoint_distance, 'Weight of the distance to the '
+          'next waypoint (Eq. 5).', 0.0, 1e6),
+    Param('progress.weight', _W.progress, 'Weight of the progress cost (Eq. 6).', 0.0, 1e6),
+    Param('rotation.weight', _W.rotation, 'Weight of the rotation cost (Eq. 7).', 0.0, 1e6),
+    Param('contact_force.weight', _W.contact_force, 'Weight of the contact force cost '
+          '(Eq. 8).', 0.0, 1e6),
+    Param('movability', 'continuous', 'Masses in the clones: continuous (SVG-MPPI), binary '
+          '(BVG/B-RRT-MPPI), none (NVG-MPPI).', choices=('continuous', 'binary', 'none')),
+    Param('nominal_mass', 20.0, 'Mass of every movable box under the binary policy [kg].',
+          0.1, 1000.0),
+    Param('workers', 2, 'Processes stepping the pybullet clones (1: in the node).', 1, 64,
+          read_only=True),
+    Param('rollouts_period', 0.5, '/svg_mppi/rollouts is published at most this often [s].',
+          0.05, 60.0),
+    Param('rollouts_shown', 16, 'Sampled rollouts drawn on /svg_mppi/rollouts.', 0, 4096),
+    Param('diagnostics_period', 1.0, 'Loop-time figures on /diagnostics this often [s].',
+          0.1, 60.0),
+    Param('seed', 0, 'Seed of the MPPI sampler.', 0, 2**31 - 1, read_only=True),
+)
+
+_S = MonitorSettings()
+MONITOR: tuple[Param, ...] = (
+    WORLD_FILE, POSE_TIMEOUT, NON_MOVABLE_MASS, GOAL_TOLERANCE,
+    Param('epsilon', _S.epsilon, 'Stalled: wheel speed below epsilon while asked to move '
+          '[m/s] (Sec. III-C).', 1e-4, 10.0),
+    Param('deviation', _S.deviation, 'Deviating: |measured - desired| above lambda '
+          '|desired| (Sec. III-C).', 1e-3, 10.0),
+    Param('slip', _S.slip, 'Slipping: wheels faster than mu while the robot stands still '
+          '[m/s] (Sec. III-C).', 1e-4, 10.0),
+    Param('tau_replan', _S.tau_replan, 'A condition must hold this long before replanning '
+          '[s].', 0.01, 3600.0),
+    Param('contact_distance', _S.contact_distance, 'An obstacle this close to the robot '
+          'footprint is the one being pushed [m].', 0.0, 2.0),
+    Param('rate', 12.5, 'Rate at which the conditions are judged [Hz].', 0.5, 200.0,
+          read_only=True),
+    Param('retry_period', 1.0, 'An unanswered or absent /svg_mppi/replan is retried this '
+          'often [s].', 0.05, 60.0),
+)
+
+MOCK_VICON: tuple[Param, ...] = (
+    WORLD_FILE,
+    Param('rate', 100.0, 'Rate of the PoseStamped topics [Hz].', 1.0, 1000.0, read_only=True),
+    Param('sim_dt', 0.08, 'Physics step of the simulated world [s] (the box-pushing set-up '
+          'of PHYSICS.md is measured at 0.08).', 0.001, 0.2, read_only=True),
+    Param('iterations', 20, 'Solver iterations of the simulated world.', 1, 500,
+          read_only=True),
+    Param('cmd_timeout', 0.5, 'Watchdog: zero velocity when /cmd_vel is silent this long '
+          '[s].', 0.01, 10.0),
+    Param('publish_clock', False, 'Publish /clock with the simulated time (for '
+          'use_sim_time).', read_only=True),
+    Param('odom_frame', 'odom', 'frame_id of /odom.', read_only=True),
+    Param('base_frame', 'base_link', 'child_frame_id of /odom.', read_only=True),
+)
+
+
+def declare(node: Node, params: Sequence[Param]) -> None:
+    """Declare every parameter of the table on ``node``."""
+    for p in params:
+        node.declare_parameter(p.name, p.default, p.descriptor())
+
+
+def read(node: Node, params: Sequence[Param]) -> dict[str, Value]:
+    """Return the current value of every parameter of the table."""
+    return {p.name: node.get_parameter(p.name).value for p in params}
+
+
+def validate(params: Sequence[Param], changes: Mapping[str, Any]) -> str | None:
+    """Return why a set of changes must be refused (first problem), or ``None``."""
+    table = {p.name: p for p in params}
+    for name, value in changes.items():
+        if name in table:
+            problem = table[name].check(value)
+            if problem:
+                return problem
+    return None
+
+
+def planner_settings(values: Mapping[str, Value]) -> PlannerSettings:
+    """Return the planner's settings from its parameter values."""
+    return PlannerSettings(safety_margin=float(values['safety_margin']),
+                           mass_threshold=float(values['mass_threshold']),
+                           waypoint_spacing=float(values['waypoint_spacing']),
+                           fallback_margin=float(values['fallback_margin']) or None)
+
+
+def cost_weights(values: Mapping[str, Value]) -> CostWeights:
+    """Return the MPPI cost weights from the ``<critic>.weight`` parameters."""
+    return CostWeights(control=float(values['control.weight']),
+                       waypoint_distance=float(values['waypoint_distance.weight']),
+                       progress=float(values['progress.weight']),
+                       rotation=float(values['rotation.weight']),
+                       contact_force=float(values['contact_force.weight']))
+
+
+def mppi_settings(values: Mapping[str, Value], base: MPPISettings = MPPISettings()
+                  ) -> MPPISettings:
+    """Return MPPI settings from the controller's parameter values."""
+    return replace(base, samples=int(values['samples']), horizon=int(values['horizon']),
+                   dt=1.0 / float(values['control_rate']),
+                   temperature=float(values['temperature']),
+                   noise_sigma=(float(values['noise_sigma_vx']),
+                                float(values['noise_sigma_vy']),
+                                float(values['noise_sigma_wz'])),
+                   sampler=str(values['sampler']),
+                   physics_margin=float(values['physics_margin']),
+                   physics_max=float(values['physics_max']), seed=int(values['seed']),
+                   weights=cost_weights(values))
+
+
+def monitor_settings(values: Mapping[str, Value]) -> MonitorSettings:
+    """Return the movability monitor's settings from its parameter values."""
+    return MonitorSettings(epsilon=float(values['epsilon']),
+                           deviation=float(values['deviation']), slip=float(values['slip']),
+                           tau_replan=float(values['tau_replan']),
+                           contact_distance=max(1e-6, float(values['contact_distance'])))

@@ -1,0 +1,37 @@
+# Copyright 2026 The svg_mppi_ros authors
+# SPDX-License-Identifier: Apache-2.0
+"""QoS profiles, one per kind of topic, used by publishers and subscribers alike."""
+
+from __future__ import annotations
+
+from rclpy.qos import (DurabilityPolicy, HistoryPolicy, qos_profile_sensor_data, QoSProfile,
+                       ReliabilityPolicy)
+
+__all__ = ['COMMAND', 'LATCHED_NAMES', 'LATCHED_PATH', 'MARKERS', 'POSES', 'POSES_PUBLISHER',
+           'latched']
+
+
+def latched(depth: int) -> QoSProfile:
+    """
+    Return RELIABLE + TRANSIENT_LOCAL with ``depth``: a late joiner gets the last ``depth``.
+
+    Both ends must use it: a volatile publisher and a transient-local subscription are
+    incompatible and deliver nothing.
+    """
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
+                      reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+# /svg_mppi/path: the latest plan, for a controller that starts after the planner.
+LATCHED_PATH = latched(1)
+# /svg_mppi/non_movable: every name so far (more than any room has obstacles).
+LATCHED_NAMES = latched(100)
+# Vicon poses: best effort subscriptions accept reliable and best-effort publishers.
+POSES = qos_profile_sensor_data
+POSES_PUBLISHER = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=5,
+                             reliability=ReliabilityPolicy.RELIABLE)
+COMMAND = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                     reliability=ReliabilityPolicy.RELIABLE)
+MARKERS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                     reliability=ReliabilityPolicy.RELIABLE)
