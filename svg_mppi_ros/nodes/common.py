@@ -4,6 +4,7 @@
 
 from __future__ import annotations
 
+from pathlib import Path
 import sys
 from typing import Callable
 
@@ -18,8 +19,8 @@ from svg_mppi_ros.nodes.conversions import pose_from_message, stamp_seconds
 from svg_mppi_ros.poses import PoseBook
 from svg_mppi_ros.world import load_world, World, WorldFileError
 
-__all__ = ['NodeStartError', 'load_world_parameter', 'now_seconds', 'run_node',
-           'subscribe_poses']
+__all__ = ['NodeStartError', 'load_world_parameter', 'now_seconds', 'package_share',
+           'resolve_world_file', 'run_node', 'subscribe_poses']
 
 
 class NodeStartError(RuntimeError):
@@ -37,9 +38,36 @@ def load_world_parameter(node: Node) -> World:
         raise NodeStartError('parameter world_file is empty: give the world YAML file, e.g. '
                              '--ros-args -p world_file:=config/worlds/hallway.yaml')
     try:
-        return load_world(path)
+        return load_world(resolve_world_file(path))
     except WorldFileError as error:
         raise NodeStartError(str(error)) from error
+
+
+def package_share() -> list[Path]:
+    """Return the folders that may hold the package's config/: its share, or the source."""
+    here = Path(__file__).resolve()
+    # colcon install: <prefix>/lib/pythonX.Y/site-packages/svg_mppi_ros/nodes/common.py
+    share = here.parents[5] / 'share' / 'svg_mppi_ros' if len(here.parents) > 5 else None
+    source = here.parents[2]
+    return [p for p in (share, source) if p is not None and (p / 'config').is_dir()]
+
+
+def resolve_world_file(path: str) -> Path:
+    """
+    Find a world file: as given, else under the package's ``config/worlds`` or ``config``.
+
+    So ``world_file:=hallway.yaml`` works from any folder; a missing file is reported as
+    given (the loader names it).
+    """
+    given = Path(path).expanduser()
+    if given.exists() or given.is_absolute():
+        return given
+    for root in package_share():
+        for candidate in (root / 'config' / 'worlds' / given, root / 'config' / given,
+                          root / given):
+            if candidate.exists():
+                return candidate
+    return given
 
 
 def now_seconds(node: Node) -> float:

@@ -160,7 +160,9 @@ class ControllerNode(Node):
             return 'no path yet'
         if len(self.waypoints) == 0:
             return 'the planner found no path'
-        return self.book.problem(now, float(self.values['pose_timeout']))
+        # The command sent now stays in force for a period: no pose may outgrow
+        # pose_timeout before the next one.
+        return self.book.problem(now + self.period, float(self.values['pose_timeout']))
 
     def _publish(self) -> None:
         now = now_seconds(self)

@@ -1,0 +1,69 @@
+# Parameters of every svg_mppi_ros node (DESIGN.md defaults).
+#   ros2 run svg_mppi_ros controller --ros-args --params-file config/svg_mppi.yaml
+# world_file: a path, or a name under the package's config/worlds/.
+# Descriptions and ranges: ros2 param describe /controller <name>, or nodes/params.py.
+global_planner:
+  ros__parameters:
+    world_file: hallway.yaml
+    pose_timeout: 0.5  # s
+    non_movable_mass: 1000.0  # kg
+    mass_threshold: 30.0  # kg
+    planner: svg
+    safety_margin: 0.3  # m
+    fallback_margin: 0.26  # m
+    waypoint_spacing: 0.5  # m
+    rrt_seed: 0
+    markers_period: 1.0  # s
+controller:
+  ros__parameters:
+    world_file: hallway.yaml
+    pose_timeout: 0.5  # s
+    non_movable_mass: 1000.0  # kg
+    mass_threshold: 30.0  # kg
+    goal_tolerance: 0.3  # m
+    control_rate: 12.5  # Hz
+    samples: 64
+    max_samples: 128
+    horizon: 25
+    temperature: 0.05
+    noise_sigma_vx: 0.25  # m/s
+    noise_sigma_vy: 0.25  # m/s
+    noise_sigma_wz: 0.35  # rad/s
+    sampler: halton-spline
+    physics_margin: 0.5
+    physics_max: 0.25
+    control.weight: 0.05
+    waypoint_distance.weight: 1.0
+    progress.weight: 3.0
+    rotation.weight: 0.3
+    contact_force.weight: 1.0
+    movability: continuous
+    nominal_mass: 20.0  # kg
+    workers: 2
+    rollouts_period: 0.5  # s
+    rollouts_shown: 16
+    diagnostics_period: 1.0  # s
+    seed: 0
+movability_monitor:
+  ros__parameters:
+    world_file: hallway.yaml
+    pose_timeout: 0.5  # s
+    non_movable_mass: 1000.0  # kg
+    goal_tolerance: 0.3  # m
+    epsilon: 0.1  # m/s
+    deviation: 0.75
+    slip: 0.1  # m/s
+    tau_replan: 30.0  # s
+    contact_distance: 0.1  # m
+    rate: 12.5  # Hz
+    retry_period: 1.0  # s
+mock_vicon:
+  ros__parameters:
+    world_file: hallway.yaml
+    rate: 100.0  # Hz
+    sim_dt: 0.08  # s
+    iterations: 20
+    cmd_timeout: 0.5  # s
+    publish_clock: false
+    odom_frame: odom
+    base_frame: base_link

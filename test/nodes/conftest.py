@@ -1,0 +1,206 @@
+# Copyright 2026 The svg_mppi_ros authors
+# SPDX-License-Identifier: Apache-2.0
+"""The ROS graph under test: colcon-installed executables, a probe node, clean teardown."""
+
+from __future__ import annotations
+
+import itertools
+import os
+from pathlib import Path
+import shutil
+import signal
+import subprocess
+import sys
+import threading
+import time
+from typing import Callable
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+
+# Test-unique domains: this pytest process's base plus a counter per test.
+_DOMAINS = itertools.count()
+_BASE_DOMAIN = 30 + (os.getpid() % 10) * 7
+
+
+def next_domain() -> int:
+    """Return a ROS_DOMAIN_ID no other test of this session uses."""
+    return _BASE_DOMAIN + next(_DOMAINS) % 60
+
+
+class Install:
+    """A colcon install of the package: where ``ros2 run`` finds its executables."""
+
+    def __init__(self, root: Path) -> None:
+        self.root = root
+        self.prefix = root / 'svg_mppi_ros'
+        version = f'python{sys.version_info.major}.{sys.version_info.minor}'
+        self.site = self.prefix / 'lib' / version / 'site-packages'
+
+    def executable(self, name: str) -> Path:
+        """Return the path ``ros2 run svg_mppi_ros NAME`` would start."""
+        return self.prefix / 'lib' / 'svg_mppi_ros' / name
+
+    def share(self, *parts: str) -> Path:
+        """Return a path under the package's share folder."""
+        return self.prefix.joinpath('share', 'svg_mppi_ros', *parts)
+
+
+@pytest.fixture(scope='session')
+def install(tmp_path_factory) -> Install:
+    """Build the package once with colcon, as on the robot."""
+    base = tmp_path_factory.mktemp('colcon')
+    colcon = shutil.which('colcon') or str(Path(sys.executable).parent / 'colcon')
+    result = subprocess.run(
+        [colcon, '--log-base', str(base / 'log'), 'build', '--base-paths', str(REPO),
+         '--build-base', str(base / 'build'), '--install-base', str(base / 'install')],
+        cwd=base, capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stdout + result.stderr
+    return Install(base / 'install')
+
+
+class Graph:
+    """
+    Processes of one test's ROS graph, all on one private domain and on loopback.
+
+    Each process's output goes to a log file; :meth:`stop` sends SIGINT (what Ctrl-C and
+    ``ros2 launch`` send), then kills what is left.
+    """
+
+    def __init__(self, install: Install, logs: Path) -> None:
+        self.install = install
+        self.logs = logs
+        self.domain = next_domain()
+        self.env = dict(os.environ, ROS_DOMAIN_ID=str(self.domain),
+                        ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', OPENBLAS_NUM_THREADS='1',
+                        PYTHONUNBUFFERED='1', RCUTILS_LOGGING_BUFFERED_STREAM='0',
+                        PYTHONPATH=os.pathsep.join(
+                            [str(install.site)] + os.environ.get('PYTHONPATH', '').split(
+                                os.pathsep)).rstrip(os.pathsep))
+        self.processes: dict[str, subprocess.Popen] = {}
+
+    def start(self, name: str, *params: str, executable: str | None = None,
+              args: tuple[str, ...] = ()) -> subprocess.Popen:
+        """Start an installed executable with ``-p name:=value`` parameters."""
+        exe = self.install.executable(executable or name)
+        cmd = [str(exe), *args]
+        if params:
+            cmd += ['--ros-args'] + [a for p in params for a in ('-p', p)]
+        log = open(self.logs / f'{name}.log', 'w', encoding='utf-8')
+        proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=self.env,
+                                cwd=self.logs)
+        log.close()
+        self.processes[name] = proc
+        return proc
+
+    def log(self, name: str) -> str:
+        """Return what the process ``name`` has printed so far."""
+        return (self.logs / f'{name}.log').read_text(encoding='utf-8', errors='replace')
+
+    def wait_log(self, name: str, text: str, timeout: float) -> str:
+        """Wait until ``text`` appears in the log of ``name``; return the log."""
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            log = self.log(name)
+            if text in log:
+                return log
+            if self.processes[name].poll() is not None:
+                break
+            time.sleep(0.1)
+        log = self.log(name)
+        assert text in log, f'{name} never logged {text!r} in {timeout} s:\n{log[-3000:]}'
+        return log
+
+    def stop(self) -> None:
+        """Interrupt every process, then kill what does not end."""
+        for proc in self.processes.values():
+            if proc.poll() is None:
+                proc.send_signal(signal.SIGINT)
+        deadline = time.monotonic() + 10.0
+        for proc in self.processes.values():
+            try:
+                proc.wait(max(0.1, deadline - time.monotonic()))
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait(5)
+
+
+@pytest.fixture
+def graph(install, tmp_path):
+    """A fresh graph for one test; stopped afterwards whatever happens."""
+    g = Graph(install, tmp_path)
+    try:
+        yield g
+    finally:
+        g.stop()
+
+
+class Probe:
+    """
+    The test's own node on the graph's domain, spun in a background thread.
+
+    Records every message of the topics it subscribes to with its arrival time.
+    """
+
+    def __init__(self, domain: int) -> None:
+        import rclpy
+        from rclpy.context import Context
+        from rclpy.executors import SingleThreadedExecutor
+        self.context = Context()
+        rclpy.init(context=self.context, domain_id=domain)
+        self.node = rclpy.create_node('probe', context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.lock = threading.Lock()
+        self.received: dict[str, list[tuple[float, object]]] = {}
+        self.running = True
+        self.thread = threading.Thread(target=self._spin, daemon=True)
+        self.thread.start()
+
+    def _spin(self) -> None:
+        while self.running and self.context.ok():
+            self.executor.spin_once(timeout_sec=0.02)
+
+    def subscribe(self, msg_type, topic: str, qos=10) -> None:
+        """Record every message on ``topic``."""
+        self.received[topic] = []
+
+        def store(msg, topic=topic):
+            with self.lock:
+                self.received[topic].append((time.monotonic(), msg))
+        self.node.create_subscription(msg_type, topic, store, qos)
+
+    def messages(self, topic: str) -> list[tuple[float, object]]:
+        """Return (arrival time, message) of everything received on ``topic``."""
+        with self.lock:
+            return list(self.received[topic])
+
+    def wait_for(self, condition: Callable[[], object], timeout: float, what: str):
+        """Wait until ``condition()`` is truthy; return its value or fail naming ``what``."""
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            value = condition()
+            if value:
+                return value
+            time.sleep(0.02)
+        raise AssertionError(f'timed out after {timeout} s waiting for {what}')
+
+    def close(self) -> None:
+        """Stop spinning and leave the graph."""
+        import rclpy
+        self.running = False
+        self.thread.join(5)
+        self.executor.shutdown()
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.context)
+
+
+@pytest.fixture
+def probe(graph):
+    """A probe node on the test graph's domain."""
+    p = Probe(graph.domain)
+    try:
+        yield p
+    finally:
+        p.close()

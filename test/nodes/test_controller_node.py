@@ -1,0 +1,191 @@
+# Copyright 2026 The svg_mppi_ros authors
+# SPDX-License-Identifier: Apache-2.0
+"""controller as ``ros2 run`` starts it: its rate, and when it refuses to drive."""
+
+from pathlib import Path
+import threading
+import time
+
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseStamped, Twist
+import numpy as np
+import pytest
+import yaml
+
+REPO = Path(__file__).resolve().parents[2]
+HALLWAY = REPO / 'config' / 'worlds' / 'hallway.yaml'
+PERIOD = 0.08
+
+
+class FakeVicon:
+    """The test as motion capture: every body of the world at 100 Hz, stamped now."""
+
+    def __init__(self, probe, world_path):
+        from svg_mppi_ros.nodes import qos
+        from svg_mppi_ros.nodes.conversions import pose_message
+        from svg_mppi_ros.world import load_world
+        self.pose_message = pose_message
+        world = load_world(world_path)
+        self.node = probe.node
+        self.bodies = [(world.robot.topic, [*world.robot.start.xy, world.robot.start.yaw])]
+        self.bodies += [(o.topic, [o.pose.x, o.pose.y, o.pose.yaw]) for o in world.obstacles]
+        self.pubs = [self.node.create_publisher(PoseStamped, t, qos.POSES_PUBLISHER)
+                     for t, _ in self.bodies]
+        self.mode = 'live'
+        self.running = True
+        self.thread = threading.Thread(target=self._run, daemon=True)
+        self.thread.start()
+
+    def _run(self):
+        while self.running:
+            if self.mode != 'silent':
+                stamp = self.node.get_clock().now().to_msg()
+                for k, (pub, (_, pose)) in enumerate(zip(self.pubs, self.bodies)):
+                    pose = list(pose)
+                    frame = 'map'
+                    if k == 0 and self.mode == 'nan':
+                        pose[0] = float('nan')
+                    if k == 0 and self.mode == 'odom':
+                        frame = 'odom'
+                    pub.publish(self.pose_message(pose, frame, stamp))
+            time.sleep(0.01)
+
+    def close(self):
+        self.running = False
+        self.thread.join(2)
+
+
+@pytest.fixture
+def vicon(probe):
+    v = FakeVicon(probe, HALLWAY)
+    try:
+        yield v
+    finally:
+        v.close()
+
+
+def speed(msg):
+    return float(np.hypot(msg.linear.x, msg.linear.y) + abs(msg.angular.z))
+
+
+def start_controller_with_planner(graph, probe, *extra):
+    probe.subscribe(Twist, '/cmd_vel')
+    graph.start('global_planner', f'world_file:={HALLWAY}')
+    graph.start('controller', f'world_file:={HALLWAY}', *extra)
+    # Tracking: the robot stands at the start with a path ahead, so MPPI asks to move.
+    probe.wait_for(lambda: any(speed(m) > 0.05 for _, m in probe.messages('/cmd_vel')), 90,
+                   'a non-zero /cmd_vel')
+
+
+def test_rate_holds_while_mppi_runs_and_zero_within_timeout_of_silence(graph, probe, vicon):
+    probe.subscribe(DiagnosticArray, '/diagnostics')
+    start_controller_with_planner(graph, probe)
+    t0 = time.monotonic()
+    time.sleep(20.0)   # the measurement window itself, not a wait for a condition
+    window = [t for t, _ in probe.messages('/cmd_vel') if t0 <= t <= t0 + 20.0]
+    rate = (len(window) - 1) / (window[-1] - window[0])
+    assert 12.5 * 0.9 <= rate <= 12.5 * 1.1, rate
+    gaps = np.diff(window)
+    print(f'/cmd_vel over 20 s: {rate:.2f} Hz, gaps median {1e3 * np.median(gaps):.1f} ms, '
+          f'max {1e3 * gaps.max():.1f} ms')
+    moving = [m for t, m in probe.messages('/cmd_vel') if t0 <= t <= t0 + 20.0]
+    assert np.mean([speed(m) > 0.05 for m in moving]) > 0.9
+    # MPPI really ran at the default K and reported its loop time.
+    _, diag = probe.wait_for(lambda: [
+        (t, d) for t, d in probe.messages('/diagnostics')
+        if d.status and d.status[0].name == 'svg_mppi: controller' and d.status[0].values],
+        10, 'controller diagnostics')[-1]
+    values = {kv.key: kv.value for kv in diag.status[0].values}
+    assert values['samples'] == '64'
+    print(f'MPPI loop: median {values["loop_ms_median"]} ms, p95 {values["loop_ms_p95"]} ms')
+
+    # Motion capture goes silent: zero Twist within pose_timeout (0.5 s) of the last pose.
+    vicon.mode = 'silent'
+    silent_at = time.monotonic()
+    first_zero = probe.wait_for(lambda: next(
+        (t for t, m in probe.messages('/cmd_vel') if t > silent_at and speed(m) == 0.0), None),
+        5, 'a zero /cmd_vel after the poses stopped')
+    assert first_zero - silent_at <= 0.5 + 0.05   # 50 ms for delivery on a busy machine
+    time.sleep(1.0)
+    after = [m for t, m in probe.messages('/cmd_vel') if t > first_zero]
+    assert after and all(speed(m) == 0.0 for m in after)
+    # It keeps publishing at the rate while refusing to drive.
+    assert len(after) >= 10
+    # Poses return: it drives again.
+    vicon.mode = 'live'
+    back = time.monotonic()
+    probe.wait_for(lambda: any(speed(m) > 0.05 for t, m in probe.messages('/cmd_vel')
+                               if t > back), 10, 'non-zero /cmd_vel after the poses returned')
+
+
+@pytest.mark.parametrize('mode, reason', [('nan', 'pose of dingo is not finite'),
+                                          ('odom', "frame 'odom', expected 'map'")])
+def test_nan_or_wrong_frame_poses_give_zero_twist_and_no_crash(graph, probe, vicon, mode,
+                                                                reason):
+    start_controller_with_planner(graph, probe)
+    vicon.mode = mode
+    bad_at = time.monotonic()
+    graph.wait_log('controller', reason, 10)
+    time.sleep(0.3)   # whatever was in flight has arrived
+    settled = time.monotonic()
+    time.sleep(1.0)
+    during = [m for t, m in probe.messages('/cmd_vel') if t > settled]
+    assert len(during) >= 10 and all(speed(m) == 0.0 for m in during)
+    assert graph.processes['controller'].poll() is None   # still running
+    vicon.mode = 'live'
+    probe.wait_for(lambda: any(speed(m) > 0.05 for t, m in probe.messages('/cmd_vel')
+                               if t > bad_at + 1.3), 10, 'driving again')
+
+
+def test_no_path_means_zero_twist(graph, probe, vicon, tmp_path):
+    probe.subscribe(Twist, '/cmd_vel')
+    graph.start('controller', f'world_file:={HALLWAY}')
+    probe.wait_for(lambda: len(probe.messages('/cmd_vel')) >= 20, 60, '20 commands')
+    assert all(speed(m) == 0.0 for _, m in probe.messages('/cmd_vel'))
+    graph.wait_log('controller', '/cmd_vel: no path yet', 5)
+
+
+def test_changing_weights_and_samples_at_run_time_takes_effect(graph, probe, vicon):
+    from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+    from rcl_interfaces.srv import SetParameters
+    probe.subscribe(DiagnosticArray, '/diagnostics')
+    start_controller_with_planner(graph, probe)
+    client = probe.node.create_client(SetParameters, '/controller/set_parameters')
+    probe.wait_for(client.service_is_ready, 10, 'the controller parameter service')
+
+    def set_params(**values):
+        request = SetParameters.Request()
+        for name, value in values.items():
+            name = name.replace('__', '.')
+            if isinstance(value, int):
+                v = ParameterValue(type=ParameterType.PARAMETER_INTEGER, integer_value=value)
+            else:
+                v = ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=value)
+            request.parameters.append(Parameter(name=name, value=v))
+        future = client.call_async(request)
+        return probe.wait_for(lambda: future.done() and future.result(), 10, 'set_parameters')
+
+    result = set_params(samples=32, contact_force__weight=2.0)
+    assert all(r.successful for r in result.results)
+    changed = time.monotonic()
+    probe.wait_for(lambda: any(
+        {kv.key: kv.value for kv in d.status[0].values}.get('samples') == '32'
+        for t, d in probe.messages('/diagnostics')
+        if t > changed and d.status and d.status[0].name == 'svg_mppi: controller'),
+        10, 'diagnostics reporting K = 32')
+    # Past the clones built at start: refused, with the reason.
+    result = set_params(samples=100000)
+    assert not result.results[0].successful
+    result = set_params(samples=4096)
+    assert not result.results[0].successful and 'max_samples' in result.results[0].reason
+    # It kept driving through the change.
+    after = [m for t, m in probe.messages('/cmd_vel') if t > changed + 0.5]
+    assert after and np.mean([speed(m) > 0.05 for m in after]) > 0.8
+
+
+def test_params_file_configures_every_node(install):
+    params = yaml.safe_load(install.share('config', 'svg_mppi.yaml').read_text())
+    for node in ('global_planner', 'controller', 'movability_monitor', 'mock_vicon'):
+        assert params[node]['ros__parameters']['world_file'].endswith('.yaml')
+    assert params['controller']['ros__parameters']['samples'] == 64
+    assert params['controller']['ros__parameters']['control_rate'] == 12.5

@@ -1,0 +1,128 @@
+# Copyright 2026 The svg_mppi_ros authors
+# SPDX-License-Identifier: Apache-2.0
+"""global_planner as ``ros2 run`` starts it, fed by mock_vicon or by the test's poses."""
+
+import math
+from pathlib import Path
+
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import Path as PathMsg
+import numpy as np
+import pytest
+from std_msgs.msg import String
+from visualization_msgs.msg import MarkerArray
+import yaml
+
+REPO = Path(__file__).resolve().parents[2]
+HALLWAY = REPO / 'config' / 'worlds' / 'hallway.yaml'
+
+
+def latched(depth=1):
+    from svg_mppi_ros.nodes import qos
+    return qos.latched(depth)
+
+
+def path_points(msg):
+    return np.array([[p.pose.position.x, p.pose.position.y] for p in msg.poses])
+
+
+def y_at(points, x):
+    """The path's y where it crosses x (linear between its vertices)."""
+    for (x0, y0), (x1, y1) in zip(points[:-1], points[1:]):
+        if min(x0, x1) <= x <= max(x0, x1) and x0 != x1:
+            return y0 + (y1 - y0) * (x - x0) / (x1 - x0)
+    raise AssertionError(f'path never crosses x = {x}')
+
+
+def test_hallway_path_goes_through_the_lighter_gap(graph, probe):
+    probe.subscribe(PathMsg, '/svg_mppi/path', latched())
+    probe.subscribe(MarkerArray, '/svg_mppi/graph', latched())
+    graph.start('mock_vicon', f'world_file:={HALLWAY}')
+    graph.start('global_planner', f'world_file:={HALLWAY}')
+    probe.wait_for(lambda: probe.messages('/svg_mppi/path'), 60, 'a path')
+    _, msg = probe.messages('/svg_mppi/path')[-1]
+    assert msg.header.frame_id == 'map'
+    points = path_points(msg)
+    # Starts at the robot, ends at the goal (hallway.yaml), waypoints 0.5 m apart.
+    assert np.allclose(points[0], [-3.0, 1.5], atol=0.02)
+    assert np.allclose(points[-1], [4.5, 2.0], atol=1e-6)
+    steps = np.linalg.norm(np.diff(points, axis=0), axis=1)
+    assert steps.max() <= 0.5 + 1e-6
+    # The boxes stand at x 1.2-1.6: B (20 kg) spans y 0.80-1.41, C (5 kg) 1.71-2.32, A
+    # (25 kg) 2.42-3.03. The cheapest gap is B-C (25 kg in it, A-C has 30), and Eq. 1 puts
+    # the node nearer the light C: the path crosses x = 1.5 above B's centre, below C's.
+    y = y_at(points, 1.5)
+    assert 1.105 < y < 2.015, y
+    # The roadmap went out too: passage nodes coloured by cost.
+    _, markers = probe.wait_for(lambda: probe.messages('/svg_mppi/graph'), 10, 'graph')[-1]
+    namespaces = {m.ns: m for m in markers.markers}
+    assert namespaces['passages'].points and namespaces['edges'].points
+
+
+def test_planner_replans_around_a_box_named_non_movable(graph, probe, tmp_path):
+    replan = REPO / 'config' / 'worlds' / 'replan.yaml'
+    probe.subscribe(PathMsg, '/svg_mppi/path', latched())
+    graph.start('mock_vicon', f'world_file:={replan}')
+    graph.start('global_planner', f'world_file:={replan}')
+    probe.wait_for(lambda: probe.messages('/svg_mppi/path'), 60, 'a first path')
+    first = path_points(probe.messages('/svg_mppi/path')[-1][1])
+    assert first[:, 1].max() > 0.5    # over the upper box, believed light (test_planners)
+    names = probe.node.create_publisher(String, '/svg_mppi/non_movable', latched(100))
+    names.publish(String(data='upper_box'))
+    probe.wait_for(lambda: len(probe.messages('/svg_mppi/path')) >= 2, 30, 'a second path')
+    second = path_points(probe.messages('/svg_mppi/path')[-1][1])
+    assert second[:, 1].min() < -0.5  # the lower corridor
+    log = graph.wait_log('global_planner', 'upper_box is not movable', 5)
+    assert '-> 1000.0 kg' in log
+
+
+def test_goal_outside_the_room_or_in_a_wall_is_refused(graph, probe):
+    probe.subscribe(PathMsg, '/svg_mppi/path', latched())
+    graph.start('mock_vicon', f'world_file:={HALLWAY}')
+    graph.start('global_planner', f'world_file:={HALLWAY}')
+    probe.wait_for(lambda: probe.messages('/svg_mppi/path'), 60, 'a path')
+    goals = probe.node.create_publisher(PoseStamped, '/goal_pose', 10)
+    probe.wait_for(lambda: goals.get_subscription_count() > 0, 10, 'the planner on /goal_pose')
+
+    def goal(x, y, frame='map'):
+        msg = PoseStamped()
+        msg.header.frame_id = frame
+        msg.pose.position.x, msg.pose.position.y = x, y
+        msg.pose.orientation.w = 1.0
+        goals.publish(msg)
+
+    goal(9.0, 2.0)                       # x beyond the room's 5.0
+    graph.wait_log('global_planner', 'goal refused: goal (9.00, 2.00) is outside the room', 10)
+    goal(0.5, 3.4)                       # the middle of wall_north
+    graph.wait_log('global_planner', 'inside static obstacle wall_north', 10)
+    goal(0.0, 2.0, frame='odom')
+    graph.wait_log('global_planner', "frame 'odom', expected 'map'", 10)
+    assert len(probe.messages('/svg_mppi/path')) == 1   # the previous path stays
+    goal(3.0, 1.2)
+    probe.wait_for(lambda: len(probe.messages('/svg_mppi/path')) == 2, 20, 'the new path')
+    assert np.allclose(path_points(probe.messages('/svg_mppi/path')[-1][1])[-1], [3.0, 1.2])
+
+
+@pytest.mark.parametrize('node', ['global_planner', 'controller', 'movability_monitor',
+                                  'mock_vicon'])
+def test_a_malformed_world_file_stops_the_node_naming_file_and_field(graph, tmp_path, node):
+    doc = yaml.safe_load(HALLWAY.read_text())
+    doc['obstacles'][5]['mass'] = -3.0            # box_b
+    bad = tmp_path / 'bad_world.yaml'
+    bad.write_text(yaml.safe_dump(doc), encoding='utf-8')
+    proc = graph.start(node, f'world_file:={bad}')
+    assert proc.wait(60) != 0
+    log = graph.log(node)
+    assert 'bad_world.yaml' in log and 'obstacles[5].mass' in log, log
+
+
+def test_no_world_file_is_a_clear_error(graph):
+    proc = graph.start('global_planner')
+    assert proc.wait(60) != 0
+    assert 'world_file is empty' in graph.log('global_planner')
+
+
+def test_yaw_of_quaternions_round_trips():
+    from svg_mppi_ros.nodes.conversions import quaternion_from_yaw, yaw_from_quaternion
+    for yaw in (-3.0, -math.pi / 2, 0.0, 0.4, 3.0):
+        assert yaw_from_quaternion(quaternion_from_yaw(yaw)) == pytest.approx(yaw)
