@@ -245,6 +245,38 @@ def _cmd_bench_mppi(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_bag_record(args: argparse.Namespace) -> int:
+    from svg_mppi_ros.nodes.bag import record
+    world = load_world(args.world) if args.world else None
+    counts = record(args.out, duration=args.duration, topics=args.topics,
+                    storage=args.storage, world=world)
+    print(json.dumps({'bag': args.out, 'messages': counts}))
+    return 0
+
+
+def _cmd_bag_play(args: argparse.Namespace) -> int:
+    from svg_mppi_ros.nodes.bag import play
+    count = play(args.bag, rate=args.rate, loop=args.loop, clock=args.clock, topics=args.topics)
+    print(json.dumps({'bag': args.bag, 'published': count}))
+    return 0
+
+
+def _cmd_bag_plot(args: argparse.Namespace) -> int:
+    from svg_mppi_ros.bench.figures import save_run_figure
+    from svg_mppi_ros.nodes.bag import run_from_bag
+    world = load_world(args.world)
+    run = run_from_bag(args.bag, world)
+    save_run_figure(args.png, world, run, PlannerSettings())
+    print(json.dumps(run.summary()))
+    return 0
+
+
+def _cmd_bringup(args: argparse.Namespace) -> int:
+    from svg_mppi_ros.nodes.bringup import run_bringup
+    return run_bringup(args.sim, args.world, args.params_file, args.set, args.record,
+                       args.until_goal, args.timeout, args.png)
+
+
 def build_parser() -> argparse.ArgumentParser:
     """Return the argument parser of ``svg-mppi``."""
     parser = argparse.ArgumentParser(prog='svg-mppi', description=__doc__)
@@ -305,6 +337,42 @@ def build_parser() -> argparse.ArgumentParser:
     mppi.add_argument('--workers', type=int, default=2, help='physics worker processes')
     mppi.add_argument('--out', required=True, help='output folder')
     mppi.set_defaults(func=_cmd_bench_mppi)
+
+    bag = sub.add_parser('bag', help='record and replay topics (rosbag2: MCAP or sqlite3)')
+    bag_sub = bag.add_subparsers(dest='bag', required=True)
+    rec = bag_sub.add_parser('record', help='record topics into a new bag folder')
+    rec.add_argument('out', help='bag folder to create (never overwritten)')
+    rec.add_argument('--duration', type=float, help='seconds to record (default: until Ctrl-C)')
+    rec.add_argument('--topics', nargs='*', default=[], help='only these (default: all)')
+    rec.add_argument('--storage', choices=('mcap', 'sqlite3'), default='mcap')
+    rec.add_argument('--world', help='subscribe to this world\'s topics from the start')
+    rec.set_defaults(func=_cmd_bag_record)
+    ply = bag_sub.add_parser('play', help='publish a bag with its original timing')
+    ply.add_argument('bag', help='bag folder')
+    ply.add_argument('--rate', type=float, default=1.0, help='speed factor (default 1)')
+    ply.add_argument('--loop', action='store_true', help='start again at the end')
+    ply.add_argument('--clock', action='store_true', help='publish /clock from the bag time')
+    ply.add_argument('--topics', nargs='*', default=[], help='only these (default: all)')
+    ply.set_defaults(func=_cmd_bag_play)
+    plot = bag_sub.add_parser('plot', help='picture of a recorded run')
+    plot.add_argument('bag', help='bag folder')
+    plot.add_argument('--world', required=True, help='the world file of the run')
+    plot.add_argument('--png', required=True, help='picture to write')
+    plot.set_defaults(func=_cmd_bag_plot)
+
+    bringup = sub.add_parser('bringup', help='start the nodes, as ros2 launch would')
+    bringup.add_argument('--sim', action='store_true', help='also start mock_vicon')
+    bringup.add_argument('--world', help='world file (default: the params file\'s)')
+    bringup.add_argument('--params-file', help='default: the package\'s config/svg_mppi.yaml')
+    bringup.add_argument('--set', action='append', default=[], metavar='[NODE:]NAME:=VALUE',
+                         help='override a parameter (of one node, or of all)')
+    bringup.add_argument('--record', help='record every topic into this new bag folder')
+    bringup.add_argument('--until-goal', action='store_true',
+                         help='stop when the robot reaches the goal (exit 1 if it does not)')
+    bringup.add_argument('--timeout', type=float, default=170.0,
+                         help='with --until-goal: give up after this many seconds')
+    bringup.add_argument('--png', help='with --record: picture of the executed trajectory')
+    bringup.set_defaults(func=_cmd_bringup)
     return parser
 
 
@@ -317,6 +385,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return args.func(args)
     except WorldFileError as error:
         print(f'svg-mppi: invalid world file: {error}', file=sys.stderr)
+        return 2
+    except (OSError, RuntimeError) as error:
+        print(f'svg-mppi: {error}', file=sys.stderr)
         return 2
     except ValueError as error:
         print(f'svg-mppi: {error}', file=sys.stderr)

@@ -187,8 +187,10 @@ def save_run_figure(path: str | Path, world: World, result, settings: PlannerSet
     ax.plot(traj[:, 0], traj[:, 1], color='tab:blue', lw=2.0, label='robot')
     ax.legend(loc='upper left', fontsize=7, framealpha=0.85)
     state = 'reached' if result.reached else result.reason
+    force = ('' if not np.isfinite(result.cumulative_force_kN)
+             else f'{result.cumulative_force_kN:.1f} kN, ')
     ax.set_title(f'{world.name}: {result.method}, {state} in {result.exec_time_s:.1f} s, '
-                 f'{result.cumulative_force_kN:.1f} kN, {result.replans} replans', fontsize=9)
+                 f'{force}{result.replans} replans', fontsize=9)
     fig.tight_layout()
     _save(fig, path)
 

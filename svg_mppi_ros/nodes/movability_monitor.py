@@ -186,8 +186,11 @@ class MovabilityMonitorNode(Node):
             self.get_logger().warning(f'/svg_mppi/replan failed ({error}); retrying')
             return
         self.replan_pending = None
-        log = self.get_logger().info if response.success else self.get_logger().error
-        log(f'planner answered: {response.message}')
+        # One call site per severity: rclpy refuses to change a call site's severity.
+        if response.success:
+            self.get_logger().info(f'planner answered: {response.message}')
+        else:
+            self.get_logger().error(f'planner answered: {response.message}')
 
 
 def main() -> int:

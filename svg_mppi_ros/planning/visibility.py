@@ -232,10 +232,16 @@ class VisibilityGraphPlanner:
         iu, ju = np.triu_indices(n, k=1)
         a, b = nodes[iu], nodes[ju]
         keep = np.linalg.norm(b - a, axis=1) > 1e-9
-        # Tangency at free-space vertex ends (indices 2 .. 2 + n_free - 1).
+        # Tangency at free-space vertex ends (indices 2 .. 2 + n_free - 1), except from a
+        # start or goal inside a margin: from inside a convex margin no line to its own
+        # vertices is tangent, and those vertices are the way out.
         free_lo, free_hi = 2, 2 + n_free
+        r = self.settings.safety_margin
+        in_margin = np.zeros(n, dtype=bool)
+        if clearance.shape[1]:
+            in_margin[:2] = np.any(clearance[:2] < r, axis=1)
         for end, other in ((iu, ju), (ju, iu)):
-            is_free = (end >= free_lo) & (end < free_hi)
+            is_free = (end >= free_lo) & (end < free_hi) & ~in_margin[other]
             k = np.nonzero(is_free & keep)[0]
             idx = end[k] - free_lo
             d = nodes[other[k]] - nodes[end[k]]
@@ -248,7 +254,6 @@ class VisibilityGraphPlanner:
 
         # Movable box: its margin blocks unless relaxed at an end, its footprint always.
         # Immovable obstacle: the box inflated by the ends' clearance blocks.
-        r = self.settings.safety_margin
         ei, pi = margins.candidate_pairs(a, b)
         # The edge between the entry and exit nodes of one gap is the passage itself: the
         # pair's own obstacles do not block it (the robot pushes through between them).

@@ -186,3 +186,14 @@ def test_nvg_is_the_all_fixed_case_of_the_same_machinery():
     a = make_planner('nvg').build_roadmap(world)
     b = make_planner('svg').build_roadmap(fixed)
     assert np.array_equal(a.nodes, b.nodes) and np.array_equal(a.edges, b.edges)
+
+
+@pytest.mark.parametrize('start', [(-2.6, 0.55), (-2.55, 0.5), (-2.6, 0.45)])
+def test_a_start_inside_an_immovable_margin_leaves_it(start):
+    # Where a replan finds the robot after it rubbed the divider's corner (-2.5, 0.3):
+    # 0.15-0.27 m from it, inside the 0.3 m margin. The way out is over the margin's own
+    # vertices (on the west side, x = -2.5 - 0.3), which no line from inside is tangent to.
+    world = load_world(WORLDS / 'replan.yaml').with_obstacle_mass('upper_box', 1000.0)
+    plan = make_planner('svg').plan(world, start=start)
+    assert plan is not None
+    assert plan.path[1][0] <= -2.6 and plan.path[:, 1].min() < -0.5   # west, then under

@@ -1,6 +1,9 @@
 # Copyright 2026 The svg_mppi_ros authors
 # SPDX-License-Identifier: Apache-2.0
-"""The ROS graph under test: colcon-installed executables, a probe node, clean teardown."""
+"""The ROS graph under test: colcon-installed executables, a probe node, clean teardown.
+
+Its fixtures are imported by conftest.py, so every test folder has them.
+"""
 
 from __future__ import annotations
 
@@ -17,7 +20,7 @@ from typing import Callable
 
 import pytest
 
-REPO = Path(__file__).resolve().parents[2]
+REPO = Path(__file__).resolve().parents[1]
 
 # Test-unique domains: this pytest process's base plus a counter per test.
 _DOMAINS = itertools.count()

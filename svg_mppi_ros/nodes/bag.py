@@ -1,0 +1,372 @@
+# Copyright 2026 The svg_mppi_ros authors
+# SPDX-License-Identifier: Apache-2.0
+"""Record and replay topics as rosbag2 bags (MCAP or sqlite3), for machines without ros2 bag."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import importlib
+from pathlib import Path
+import sys
+import threading
+import time
+from typing import Sequence
+
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+
+__all__ = ['BagError', 'play', 'record', 'run_from_bag', 'trajectory', 'world_topics']
+
+# Graph plumbing that ros2 bag record -a leaves out as well.
+SKIPPED = ('/rosout', '/parameter_events')
+
+
+class BagError(RuntimeError):
+    """A bag cannot be written or read; the message names the path and the problem."""
+
+
+def message_class(msgtype: str):
+    """Return the Python class of ``pkg/msg/Name`` (the type must be installed)."""
+    package, kind, name = msgtype.split('/')
+    try:
+        return getattr(importlib.import_module(f'{package}.{kind}'), name)
+    except (ImportError, AttributeError) as error:
+        raise BagError(f'message type {msgtype} is not installed here') from error
+
+
+def _storage(path: Path, storage: str):
+    from rosbags.rosbag2 import StoragePlugin
+    plugins = {'mcap': StoragePlugin.MCAP, 'sqlite3': StoragePlugin.SQLITE3}
+    if storage not in plugins:
+        raise BagError(f'{path}: storage {storage!r}: expected mcap or sqlite3')
+    return plugins[storage]
+
+
+def _bag_qos(profile: QoSProfile):
+    """Return an rclpy QoS as the Qos record rosbag2 keeps per topic."""
+    from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness,
+                                    QosReliability, QosTime)
+    return Qos(history=QosHistory.KEEP_LAST, depth=max(1, profile.depth),
+               reliability=(QosReliability.RELIABLE
+                            if profile.reliability == ReliabilityPolicy.RELIABLE
+                            else QosReliability.BEST_EFFORT),
+               durability=(QosDurability.TRANSIENT_LOCAL
+                           if profile.durability == DurabilityPolicy.TRANSIENT_LOCAL
+                           else QosDurability.VOLATILE),
+               deadline=QosTime(0, 0), lifespan=QosTime(0, 0),
+               liveliness=QosLiveliness.AUTOMATIC, liveliness_lease_duration=QosTime(0, 0),
+               avoid_ros_namespace_conventions=False)
+
+
+@dataclass
+class _Topic:
+    connection: object
+    count: int = 0
+
+
+class _Recorder(Node):
+    """Subscribes (serialized) to every topic it discovers, or to the ones given."""
+
+    def __init__(self, writer, topics: Sequence[str] | None) -> None:
+        super().__init__('svg_mppi_bag_recorder')
+        from rosbags.typesys import get_typestore, Stores
+        self.writer = writer
+        self.wanted = tuple(topics) if topics else None
+        self.typestore = get_typestore(Stores.ROS2_JAZZY)
+        self.topics: dict[str, _Topic] = {}
+        self.lock = threading.Lock()
+        self.create_timer(0.2, self.discover)
+
+    def expect(self, topics: dict[str, tuple[str, bool]]) -> None:
+        """Subscribe now to topics known in advance: name -> (type, latched)."""
+        for topic, (msgtype, latched) in topics.items():
+            if self.wanted is None or topic in self.wanted:
+                self._subscribe(topic, msgtype, latched, latched, depth=100 if latched else 10)
+
+    def discover(self) -> None:
+        """Subscribe to topics that appeared since the last look."""
+        for topic, types in self.get_topic_names_and_types():
+            if topic in self.topics or topic in SKIPPED or not types:
+                continue
+            if self.wanted is not None and topic not in self.wanted:
+                continue
+            publishers = self.get_publishers_info_by_topic(topic)
+            if not publishers:
+                continue
+            latched = all(p.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL
+                          for p in publishers)
+            reliable = all(p.qos_profile.reliability == ReliabilityPolicy.RELIABLE
+                           for p in publishers)
+            self._subscribe(topic, types[0], latched, reliable,
+                            max(p.qos_profile.depth for p in publishers))
+
+    def _subscribe(self, topic: str, msgtype: str, latched: bool, reliable: bool,
+                   depth: int) -> None:
+        if topic in self.topics:
+            return
+        # Latched topics keep their depth, so a replay latches what the robot did.
+        qos = QoSProfile(history=HistoryPolicy.KEEP_LAST,
+                         depth=max(1, depth) if latched else 100,
+                         reliability=(ReliabilityPolicy.RELIABLE if reliable
+                                      else ReliabilityPolicy.BEST_EFFORT),
+                         durability=(DurabilityPolicy.TRANSIENT_LOCAL if latched
+                                     else DurabilityPolicy.VOLATILE))
+        try:
+            cls = message_class(msgtype)
+        except BagError as error:
+            self.get_logger().warning(f'{topic}: {error}; not recorded')
+            self.topics[topic] = _Topic(None)
+            return
+        with self.lock:
+            connection = self.writer.add_connection(
+                topic, msgtype, typestore=self.typestore,
+                offered_qos_profiles=[_bag_qos(qos)])
+            self.topics[topic] = _Topic(connection)
+        self.create_subscription(cls, topic, lambda data, t=topic: self.store(t, data), qos,
+                                 raw=True)
+        self.get_logger().info(f'recording {topic} [{msgtype}]')
+
+    def store(self, topic: str, data: bytes) -> None:
+        """Write one serialized message, stamped with its arrival on the node's clock."""
+        stamp = self.get_clock().now().nanoseconds
+        with self.lock:
+            entry = self.topics[topic]
+            self.writer.write(entry.connection, stamp, data)
+            entry.count += 1
+
+
+def world_topics(world) -> dict[str, tuple[str, bool]]:
+    """Return the topics a run on ``world`` carries: name -> (type, latched)."""
+    topics = {world.robot.topic: ('geometry_msgs/msg/PoseStamped', False)}
+    topics.update({o.topic: ('geometry_msgs/msg/PoseStamped', False) for o in world.obstacles})
+    topics.update({'/cmd_vel': ('geometry_msgs/msg/Twist', False),
+                   '/odom': ('nav_msgs/msg/Odometry', False),
+                   '/svg_mppi/path': ('nav_msgs/msg/Path', True),
+                   '/svg_mppi/non_movable': ('std_msgs/msg/String', True)})
+    return topics
+
+
+def record(out: str | Path, duration: float | None = None, topics: Sequence[str] = (),
+           storage: str = 'mcap', until=None, world=None) -> dict[str, int]:
+    """
+    Record topics into a new bag folder ``out``; return the message count per topic.
+
+    Records every topic it discovers (like ``ros2 bag record -a``) or only ``topics``,
+    until ``duration`` seconds have passed, ``until()`` is true, or Ctrl-C. With a
+    ``world``, its topics are subscribed before anything is discovered, so the first
+    messages are not lost to discovery. The bag is closed (metadata written) whatever ends
+    it, so nothing received is lost.
+    """
+    from rosbags.rosbag2 import Writer, WriterError
+    out = Path(out)
+    try:
+        writer = Writer(out, version=9, storage_plugin=_storage(out, storage))
+        writer.open()
+    except WriterError as error:
+        raise BagError(f'{out}: {error}') from error
+    context_owned = not rclpy.ok()
+    if context_owned:
+        rclpy.init()
+    recorder = _Recorder(writer, list(topics) or None)
+    if world is not None:
+        recorder.expect(world_topics(world))
+    print(f'bag: recording into {out}', file=sys.stderr, flush=True)
+    executor = SingleThreadedExecutor()
+    executor.add_node(recorder)
+    start = time.monotonic()
+    last_report = start
+    try:
+        while rclpy.ok():
+            executor.spin_once(timeout_sec=0.05)
+            now = time.monotonic()
+            if duration is not None and now - start >= duration:
+                break
+            if until is not None and until():
+                break
+            if now - last_report >= 5.0:
+                last_report = now
+                total = sum(t.count for t in recorder.topics.values())
+                print(f'bag: {now - start:.0f} s, {total} messages on '
+                      f'{len(recorder.topics)} topics', file=sys.stderr)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        with recorder.lock:
+            writer.close()
+        counts = {t: e.count for t, e in recorder.topics.items() if e.connection is not None}
+        executor.shutdown()
+        recorder.destroy_node()
+        if context_owned:
+            rclpy.try_shutdown()
+    return counts
+
+
+def _open_reader(path: Path):
+    from rosbags.rosbag2 import Reader
+    if not (path / 'metadata.yaml').exists():
+        raise BagError(f'{path}: not a rosbag2 folder (no metadata.yaml)')
+    try:
+        reader = Reader(path)
+        reader.open()
+    except Exception as error:  # noqa: B902 - rosbags raises its own errors per storage
+        raise BagError(f'{path}: cannot read the bag: {error}') from error
+    return reader
+
+
+def _replay_qos(connection) -> QoSProfile:
+    from rosbags.interfaces import QosDurability, QosReliability
+    profiles = connection.ext.offered_qos_profiles
+    qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                     reliability=ReliabilityPolicy.RELIABLE)
+    if profiles:
+        p = profiles[0]
+        if getattr(p, 'durability', None) == QosDurability.TRANSIENT_LOCAL:
+            qos.durability = DurabilityPolicy.TRANSIENT_LOCAL
+            qos.depth = max(1, int(p.depth))
+        if getattr(p, 'reliability', None) == QosReliability.BEST_EFFORT:
+            qos.reliability = ReliabilityPolicy.BEST_EFFORT
+    return qos
+
+
+def play(bag: str | Path, rate: float = 1.0, loop: bool = False, clock: bool = False,
+         topics: Sequence[str] = ()) -> int:
+    """
+    Publish a bag's messages with their original timing (scaled by ``rate``).
+
+    Latched topics are published latched again. With ``clock``, ``/clock`` follows the
+    bag's time (for nodes run with ``use_sim_time``). Returns the messages published.
+    """
+    if not rate > 0:
+        raise BagError(f'--rate must be > 0, got {rate}')
+    path = Path(bag)
+    reader = _open_reader(path)
+    context_owned = not rclpy.ok()
+    if context_owned:
+        rclpy.init()
+    node = rclpy.create_node('svg_mppi_bag_player')
+    connections = [c for c in reader.connections if not topics or c.topic in topics]
+    publishers = {}
+    for c in connections:
+        if c.topic not in publishers:
+            publishers[c.topic] = node.create_publisher(message_class(c.msgtype), c.topic,
+                                                        _replay_qos(c))
+    clock_pub = node.create_publisher(Clock, '/clock', 10) if clock else None
+    published = 0
+    try:
+        # Give subscribers a moment to match before the first message.
+        time.sleep(0.5)
+        while True:
+            start_wall = time.monotonic()
+            first = None
+            for connection, stamp, data in reader.messages(connections=connections):
+                first = stamp if first is None else first
+                due = start_wall + (stamp - first) * 1e-9 / rate
+                delay = due - time.monotonic()
+                if delay > 0:
+                    time.sleep(delay)
+                if clock_pub is not None:
+                    msg = Clock()
+                    msg.clock.sec, msg.clock.nanosec = divmod(int(stamp), 1_000_000_000)
+                    clock_pub.publish(msg)
+                publishers[connection.topic].publish(bytes(data))
+                published += 1
+            if not loop:
+                break
+    except KeyboardInterrupt:
+        pass
+    finally:
+        reader.close()
+        node.destroy_node()
+        if context_owned:
+            rclpy.try_shutdown()
+    return published
+
+
+def trajectory(bag: str | Path, topic: str):
+    """Return (times [s], poses (N, 3)) of a PoseStamped topic in a bag."""
+    import numpy as np
+    from rosbags.typesys import get_typestore, Stores
+    from svg_mppi_ros.nodes.conversions import yaw_from_quaternion
+    path = Path(bag)
+    reader = _open_reader(path)
+    typestore = get_typestore(Stores.ROS2_JAZZY)
+    times, poses = [], []
+    try:
+        connections = [c for c in reader.connections if c.topic == topic]
+        if not connections:
+            raise BagError(f'{path}: no topic {topic}; it has '
+                           f'{", ".join(sorted({c.topic for c in reader.connections}))}')
+        for connection, stamp, data in reader.messages(connections=connections):
+            msg = typestore.deserialize_cdr(data, connection.msgtype)
+            p, q = msg.pose.position, msg.pose.orientation
+            times.append(stamp * 1e-9)
+            poses.append((p.x, p.y, yaw_from_quaternion(q)))
+    finally:
+        reader.close()
+    return np.array(times), np.array(poses).reshape(-1, 3)
+
+
+def run_from_bag(bag: str | Path, world, goal_tolerance: float = 0.30):
+    """
+    Return what a recorded run did, as a :class:`RunResult` (for the run picture).
+
+    Trajectory from the robot's pose topic; obstacles' start and end poses from the first
+    and last message of theirs; every path the planner published. The contact force is
+    not observable from topics (NaN).
+    """
+    import math
+
+    import numpy as np
+    from rosbags.typesys import get_typestore, Stores
+    from svg_mppi_ros.nodes.conversions import yaw_from_quaternion
+    from svg_mppi_ros.runner import RunResult
+    path = Path(bag)
+    reader = _open_reader(path)
+    typestore = get_typestore(Stores.ROS2_JAZZY)
+    topics = {world.robot.topic: world.robot.name}
+    topics.update({o.topic: o.name for o in world.obstacles})
+    first: dict[str, tuple[float, float, float]] = {}
+    last: dict[str, tuple[float, float, float]] = {}
+    robot, times, paths = [], [], []
+    try:
+        wanted = [c for c in reader.connections
+                  if c.topic in topics or c.topic == '/svg_mppi/path']
+        for connection, stamp, data in reader.messages(connections=wanted):
+            msg = typestore.deserialize_cdr(data, connection.msgtype)
+            if connection.topic == '/svg_mppi/path':
+                points = np.array([[p.pose.position.x, p.pose.position.y] for p in msg.poses])
+                if len(points):
+                    paths.append(points)
+                continue
+            p, q = msg.pose.position, msg.pose.orientation
+            pose = (p.x, p.y, yaw_from_quaternion(q))
+            name = topics[connection.topic]
+            first.setdefault(name, pose)
+            last[name] = pose
+            if name == world.robot.name:
+                robot.append(pose)
+                times.append(stamp * 1e-9)
+    finally:
+        reader.close()
+    if not robot:
+        raise BagError(f'{path}: no messages on the robot topic {world.robot.topic}')
+    trajectory = np.array(robot)
+    start = np.array([first.get(o.name, (o.pose.x, o.pose.y, o.pose.yaw))
+                      for o in world.obstacles]).reshape(-1, 3)
+    end = np.array([last.get(o.name, (o.pose.x, o.pose.y, o.pose.yaw))
+                    for o in world.obstacles]).reshape(-1, 3)
+    goal = np.asarray(world.goal)
+    distance = np.hypot(*(trajectory[:, :2] - goal).T)
+    reached = bool(np.any(distance <= goal_tolerance))
+    moving = np.nonzero(np.hypot(*(trajectory[:, :2] - trajectory[0, :2]).T) > 0.02)[0]
+    t0 = times[moving[0]] if len(moving) else times[0]
+    t1 = times[int(np.argmax(distance <= goal_tolerance))] if reached else times[-1]
+    pushes = {o.name: float(np.hypot(*(end[k, :2] - start[k, :2])))
+              for k, o in enumerate(world.obstacles) if not o.static}
+    return RunResult(world.name, 'ros graph', bool(paths), math.nan, reached, t1 - t0,
+                     math.nan, max(0, len(paths) - 1), pushes,
+                     'goal reached' if reached else 'not reached', trajectory, start, end,
+                     tuple(paths))

@@ -1,0 +1,146 @@
+# Copyright 2026 The svg_mppi_ros authors
+# SPDX-License-Identifier: Apache-2.0
+"""Recorded topics (rosbag2 via rosbags) and the bring-up without ros2 launch."""
+
+import json
+import os
+from pathlib import Path
+import signal
+import time
+
+from nav_msgs.msg import Path as PathMsg
+import numpy as np
+import pytest
+import yaml
+
+REPO = Path(__file__).resolve().parents[2]
+HALLWAY = REPO / 'config' / 'worlds' / 'hallway.yaml'
+
+
+def path_points(msg):
+    return np.array([[p.pose.position.x, p.pose.position.y] for p in msg.poses])
+
+
+def svg_mppi(graph, name, *args):
+    """Start the installed ``svg-mppi`` with ``args`` in the graph's domain."""
+    return graph.start(name, executable='svg-mppi', args=args)
+
+
+@pytest.mark.parametrize('storage', ['mcap', 'sqlite3'])
+def test_a_bag_of_mock_vicon_replayed_into_the_planner_gives_the_live_path(
+        install, tmp_path, storage):
+    from rosgraph import Graph, Probe
+    from svg_mppi_ros.nodes import qos
+    from svg_mppi_ros.world import load_world
+    world = load_world(HALLWAY)
+    topics = [world.robot.topic] + [o.topic for o in world.obstacles]
+    bag = tmp_path / 'vicon_bag'
+
+    live_dir = tmp_path / 'live'
+    live_dir.mkdir()
+    live = Graph(install, live_dir)
+    probe = Probe(live.domain)
+    try:
+        probe.subscribe(PathMsg, '/svg_mppi/path', qos.LATCHED_PATH)
+        recorder = svg_mppi(live, 'record', 'bag', 'record', str(bag), '--duration', '8',
+                            '--storage', storage, '--world', str(HALLWAY), '--topics', *topics)
+        live.wait_log('record', 'recording into', 30)
+        live.start('mock_vicon', f'world_file:={HALLWAY}')
+        live.start('global_planner', f'world_file:={HALLWAY}')
+        probe.wait_for(lambda: probe.messages('/svg_mppi/path'), 60, 'the live path')
+        assert recorder.wait(60) == 0
+        counts = json.loads(live.log('record').strip().splitlines()[-1])['messages']
+    finally:
+        probe.close()
+        live.stop()
+    live_path = path_points(probe.messages('/svg_mppi/path')[-1][1])
+    assert set(counts) == set(topics) and min(counts.values()) > 50   # 100 Hz for a few s
+    meta = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    assert meta['storage_identifier'] == storage
+    assert sum(t['message_count'] for t in meta['topics_with_message_count']) == sum(
+        counts.values())
+
+    replay_dir = tmp_path / 'replay'
+    replay_dir.mkdir()
+    replay = Graph(install, replay_dir)
+    probe = Probe(replay.domain)
+    try:
+        probe.subscribe(PathMsg, '/svg_mppi/path', qos.LATCHED_PATH)
+        replay.start('global_planner', f'world_file:={HALLWAY}')
+        replay.wait_log('global_planner', 'waiting for the first pose', 30)
+        player = svg_mppi(replay, 'play', 'bag', 'play', str(bag))
+        probe.wait_for(lambda: probe.messages('/svg_mppi/path'), 60, 'the replayed path')
+        assert player.wait(60) == 0
+        assert json.loads(replay.log('play').strip().splitlines()[-1])['published'] == sum(
+            counts.values())
+    finally:
+        probe.close()
+        replay.stop()
+    replayed = path_points(probe.messages('/svg_mppi/path')[-1][1])
+    assert replayed.shape == live_path.shape
+    assert np.allclose(replayed, live_path, atol=1e-9)
+
+
+def test_bag_play_keeps_the_original_timing(install, tmp_path):
+    """Half a second of 100 Hz poses replayed at rate 0.5 takes about a second."""
+    from rosgraph import Graph
+    graph = Graph(install, tmp_path)
+    bag = tmp_path / 'bag'
+    try:
+        graph.start('mock_vicon', f'world_file:={HALLWAY}')
+        recorder = svg_mppi(graph, 'record', 'bag', 'record', str(bag), '--duration', '3',
+                            '--topics', '/vicon/dingo')
+        assert recorder.wait(60) == 0
+        meta = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+        recorded = meta['duration']['nanoseconds'] * 1e-9
+        assert recorded > 1.0
+        t0 = time.monotonic()
+        player = svg_mppi(graph, 'play', 'bag', 'play', str(bag), '--rate', '2.0')
+        assert player.wait(60) == 0
+        elapsed = time.monotonic() - t0
+    finally:
+        graph.stop()
+    # At rate 2 the bag's span takes half as long, plus start-up (imports, 0.5 s matching).
+    assert recorded / 2 <= elapsed <= recorded / 2 + 8.0, (recorded, elapsed)
+
+
+def test_bag_errors_name_the_path(install, tmp_path, graph):
+    missing = svg_mppi(graph, 'play', 'bag', 'play', str(tmp_path / 'nowhere'))
+    assert missing.wait(60) == 2
+    assert 'nowhere: not a rosbag2 folder' in graph.log('play')
+    existing = tmp_path / 'taken'
+    existing.mkdir()
+    again = svg_mppi(graph, 'record', 'bag', 'record', str(existing), '--duration', '1')
+    assert again.wait(60) == 2
+    assert 'taken' in graph.log('record') and 'exists already' in graph.log('record')
+
+
+def test_bringup_starts_every_node_and_stops_them_on_ctrl_c(install, graph):
+    graph.env['AMENT_PREFIX_PATH'] = str(install.prefix)
+    proc = svg_mppi(graph, 'bringup', 'bringup', '--sim', '--world', 'hallway.yaml')
+    log = graph.wait_log('bringup', '/cmd_vel: tracking', 90)
+    # It started the colcon-installed executables with the package's params file.
+    assert 'params ' in log and 'svg_mppi.yaml' in log
+    for name in ('mock_vicon', 'global_planner', 'controller', 'movability_monitor'):
+        assert f'[{name}]' in log
+    proc.send_signal(signal.SIGINT)
+    assert proc.wait(30) == 0
+    summary = json.loads(graph.log('bringup').strip().splitlines()[-1])
+    assert set(summary['exit_codes']) == {'mock_vicon', 'global_planner', 'controller',
+                                          'movability_monitor'}
+    assert all(code is not None for code in summary['exit_codes'].values())
+    for name, pid in summary['pids'].items():
+        with pytest.raises(ProcessLookupError):   # reaped: nothing left running
+            os.kill(pid, 0)
+
+
+def test_launch_files_start_the_documented_nodes(install):
+    """No ros2 launch here: check what the installed launch files would start."""
+    import ast
+    robot = install.share('launch', 'svg_mppi.launch.py').read_text()
+    sim = install.share('launch', 'sim.launch.py').read_text()
+    ast.parse(robot)
+    ast.parse(sim)
+    assert "NODES = ('global_planner', 'controller', 'movability_monitor')" in robot
+    assert "executable='mock_vicon'" in sim and 'svg_mppi.launch.py' in sim
+    assert install.share('config', 'svg_mppi.rviz').exists()

@@ -1,0 +1,94 @@
+# Copyright 2026 The svg_mppi_ros authors
+# SPDX-License-Identifier: Apache-2.0
+"""The whole graph in separate processes over DDS: mock_vicon, planner, controller, monitor."""
+
+from pathlib import Path
+
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import Path as PathMsg
+import numpy as np
+from std_msgs.msg import String
+
+REPO = Path(__file__).resolve().parents[2]
+WORLDS = REPO / 'config' / 'worlds'
+
+
+def start_all(graph, world, *monitor_params):
+    graph.start('mock_vicon', f'world_file:={world}')
+    graph.start('global_planner', f'world_file:={world}')
+    graph.start('controller', f'world_file:={world}')
+    graph.start('movability_monitor', f'world_file:={world}', *monitor_params)
+
+
+def distance_to(goal, probe, topic):
+    def near():
+        msgs = probe.messages(topic)
+        if not msgs:
+            return None
+        p = msgs[-1][1].pose.position
+        return np.hypot(p.x - goal[0], p.y - goal[1]) <= 0.30
+    return near
+
+
+def test_hallway_goal_reached_by_pushing_the_light_box(graph, probe):
+    from svg_mppi_ros.nodes import qos
+    probe.subscribe(PoseStamped, '/vicon/dingo', qos.POSES)
+    probe.subscribe(PoseStamped, '/vicon/movable3', qos.POSES)   # box_c, 5 kg
+    probe.subscribe(PoseStamped, '/vicon/movable2', qos.POSES)   # box_b, 20 kg
+    start_all(graph, WORLDS / 'hallway.yaml')
+    probe.wait_for(distance_to((4.5, 2.0), probe, '/vicon/dingo'), 150, 'the goal')
+    c = probe.messages('/vicon/movable3')[-1][1].pose.position
+    b = probe.messages('/vicon/movable2')[-1][1].pose.position
+    moved_c = np.hypot(c.x - 1.4, c.y - 2.015)
+    moved_b = np.hypot(b.x - 1.6, b.y - 1.105)
+    assert moved_c > 0.1 and moved_c > moved_b, (moved_c, moved_b)
+    graph.wait_log('controller', '/cmd_vel: goal reached', 10)
+
+
+def test_replan_world_monitor_names_the_box_and_the_robot_arrives(graph, probe):
+    from svg_mppi_ros.nodes import qos
+    probe.subscribe(PoseStamped, '/vicon/dingo', qos.POSES)
+    probe.subscribe(PathMsg, '/svg_mppi/path', qos.LATCHED_PATH)
+    probe.subscribe(String, '/svg_mppi/non_movable', qos.LATCHED_NAMES)
+    probe.subscribe(DiagnosticArray, '/diagnostics')
+    world = WORLDS / 'replan.yaml'
+    start_all(graph, world, 'tau_replan:=3.0')
+    names = probe.wait_for(lambda: probe.messages('/svg_mppi/non_movable'), 120,
+                           'a non-movable obstacle')
+    assert names[0][1].data == 'upper_box'
+    paths = probe.wait_for(lambda: len(probe.messages('/svg_mppi/path')) >= 2 and
+                           probe.messages('/svg_mppi/path'), 30, 'a new path')
+    first = np.array([[p.pose.position.x, p.pose.position.y] for p in paths[0][1].poses])
+    last = np.array([[p.pose.position.x, p.pose.position.y] for p in paths[-1][1].poses])
+    assert first[:, 1].max() > 0.5 and last[:, 1].min() < -0.5   # over, then under
+    explained = [d.status[0] for _, d in probe.messages('/diagnostics')
+                 if d.status and d.status[0].name == 'svg_mppi: movability monitor']
+    assert explained, 'the replan was not explained on /diagnostics'
+    values = {kv.key: kv.value for kv in explained[0].values}
+    assert values['obstacle'] == 'upper_box' and float(values['held_s']) >= 3.0
+    assert values['mass_before_kg'] == '5.0' and values['mass_after_kg'] == '1000.0'
+    graph.wait_log('movability_monitor', 'planner answered', 20)
+    probe.wait_for(distance_to((3.5, 0.0), probe, '/vicon/dingo'), 150, 'the goal')
+
+
+def test_monitor_retries_an_absent_planner_without_blocking(graph, probe):
+    """No planner: the monitor fires, logs and retries; it keeps judging meanwhile."""
+    from svg_mppi_ros.nodes import qos
+    from svg_mppi_ros.nodes.conversions import path_message
+    probe.subscribe(String, '/svg_mppi/non_movable', qos.LATCHED_NAMES)
+    world = WORLDS / 'replan.yaml'
+    graph.start('mock_vicon', f'world_file:={world}')
+    graph.start('movability_monitor', f'world_file:={world}', 'tau_replan:=1.0',
+                'retry_period:=0.2')
+    # The test plays the controller: drive +x into the static divider at 0.3 m/s.
+    from geometry_msgs.msg import Twist
+    cmd = probe.node.create_publisher(Twist, '/cmd_vel', qos.COMMAND)
+    path = probe.node.create_publisher(PathMsg, '/svg_mppi/path', qos.LATCHED_PATH)
+    path.publish(path_message(np.array([[-3.0, 0.0], [3.0, 0.0]]), 'map',
+                              probe.node.get_clock().now().to_msg()))
+    twist = Twist()
+    twist.linear.x = 0.3
+    probe.node.create_timer(0.08, lambda: cmd.publish(twist))
+    graph.wait_log('movability_monitor', '/svg_mppi/replan is not available', 120)
+    assert graph.processes['movability_monitor'].poll() is None
