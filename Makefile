@@ -1,5 +1,6 @@
 # Two commands do all the set-up on a fresh machine:
-#   make demo   - the main job (plan and drive through the hallway world; out/demo)
+#   make demo   - the main job: the whole ROS graph (mock_vicon, planner, controller,
+#                 monitor) drives the hallway world; bag, picture and JSON in out/demo
 #   make test   - the whole test suite
 # Each creates .venv/ on first use and installs ROS 2 Jazzy's rclpy and messages from
 # PyPI, the package (editable) and its test tools.
@@ -30,9 +31,10 @@ venv: $(STAMP)
 demo: $(STAMP)
 	mkdir -p out/demo
 	$(BIN)/svg-mppi plan config/worlds/hallway.yaml --planner svg --png out/demo/plan_hallway_svg.png --json | tee out/demo/plan_hallway_svg.json
-	$(BIN)/svg-mppi scenario --seed 7 --out out/demo/random_7.yaml --png out/demo/random_7_svg.png
-	$(BIN)/svg-mppi run config/worlds/hallway.yaml --method svg-mppi --png out/demo/run_hallway.png --gif out/demo/run_hallway.gif | tee out/demo/run_hallway.json
-	@echo "demo: pictures, run and animation in out/demo/"
+	$(BIN)/svg-mppi bringup --sim --world config/worlds/hallway.yaml --until-goal --timeout 150 \
+		--record out/demo/hallway_bag_$(shell date +%Y%m%d_%H%M%S) --png out/demo/run_hallway_ros.png \
+		| tee out/demo/run_hallway_ros.json
+	@echo "demo: the ROS graph drove the hallway; plan, run picture, bag and JSON in out/demo/"
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q test

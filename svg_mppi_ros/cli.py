@@ -345,7 +345,7 @@ def build_parser() -> argparse.ArgumentParser:
     rec.add_argument('--duration', type=float, help='seconds to record (default: until Ctrl-C)')
     rec.add_argument('--topics', nargs='*', default=[], help='only these (default: all)')
     rec.add_argument('--storage', choices=('mcap', 'sqlite3'), default='mcap')
-    rec.add_argument('--world', help='subscribe to this world\'s topics from the start')
+    rec.add_argument('--world', help="subscribe to this world's topics from the start")
     rec.set_defaults(func=_cmd_bag_record)
     ply = bag_sub.add_parser('play', help='publish a bag with its original timing')
     ply.add_argument('bag', help='bag folder')
@@ -362,8 +362,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     bringup = sub.add_parser('bringup', help='start the nodes, as ros2 launch would')
     bringup.add_argument('--sim', action='store_true', help='also start mock_vicon')
-    bringup.add_argument('--world', help='world file (default: the params file\'s)')
-    bringup.add_argument('--params-file', help='default: the package\'s config/svg_mppi.yaml')
+    bringup.add_argument('--world', help="world file (default: the params file's)")
+    bringup.add_argument('--params-file', help="default: the package's config/svg_mppi.yaml")
     bringup.add_argument('--set', action='append', default=[], metavar='[NODE:]NAME:=VALUE',
                          help='override a parameter (of one node, or of all)')
     bringup.add_argument('--record', help='record every topic into this new bag folder')

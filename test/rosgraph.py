@@ -1,9 +1,8 @@
 # Copyright 2026 The svg_mppi_ros authors
 # SPDX-License-Identifier: Apache-2.0
-"""The ROS graph under test: colcon-installed executables, a probe node, clean teardown.
+"""The ROS graph under test: colcon-installed executables, a probe node, clean teardown."""
 
-Its fixtures are imported by conftest.py, so every test folder has them.
-"""
+# conftest.py imports the fixtures, so every test folder has them.
 
 from __future__ import annotations
 
@@ -131,7 +130,7 @@ class Graph:
 
 @pytest.fixture
 def graph(install, tmp_path):
-    """A fresh graph for one test; stopped afterwards whatever happens."""
+    """Give each test a fresh graph, stopped afterwards whatever happens."""
     g = Graph(install, tmp_path)
     try:
         yield g
@@ -201,7 +200,7 @@ class Probe:
 
 @pytest.fixture
 def probe(graph):
-    """A probe node on the test graph's domain."""
+    """Give the test a probe node on its graph's domain."""
     p = Probe(graph.domain)
     try:
         yield p

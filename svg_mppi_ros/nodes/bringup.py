@@ -106,7 +106,6 @@ class Bringup:
         env = dict(os.environ, PYTHONUNBUFFERED='1', RCUTILS_LOGGING_BUFFERED_STREAM='0')
         env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
         env.setdefault('OPENBLAS_NUM_THREADS', '1')
-        commands = {}
         if self.record is not None:
             cmd = [sys.executable, '-m', 'svg_mppi_ros.cli', 'bag', 'record', str(self.record)]
             if self.world_file is not None:

@@ -20,7 +20,7 @@ from svg_mppi_ros.poses import PoseBook
 from svg_mppi_ros.world import load_world, World, WorldFileError
 
 __all__ = ['NodeStartError', 'load_world_parameter', 'now_seconds', 'package_share',
-           'resolve_world_file', 'run_node', 'subscribe_poses']
+           'pose_book', 'resolve_world_file', 'run_node', 'subscribe_poses', 'tracked_bodies']
 
 
 class NodeStartError(RuntimeError):
@@ -75,12 +75,27 @@ def now_seconds(node: Node) -> float:
     return node.get_clock().now().nanoseconds * 1e-9
 
 
+def tracked_bodies(world: World) -> list[tuple[str, str]]:
+    """
+    Return (name, topic) of every body whose pose comes from motion capture.
+
+    The robot and every obstacle that is not static: walls and fixed furniture stay where
+    the world file puts them (a real Vicon does not track walls), so no node waits for,
+    or stops on, a wall's pose.
+    """
+    return [(world.robot.name, world.robot.topic)] + [
+        (o.name, o.topic) for o in world.obstacles if not o.static]
+
+
+def pose_book(world: World) -> PoseBook:
+    """Return an empty :class:`PoseBook` of the world's tracked bodies."""
+    return PoseBook([name for name, _ in tracked_bodies(world)], world.frame_id)
+
+
 def subscribe_poses(node: Node, world: World, book: PoseBook,
                     group: CallbackGroup | None = None) -> None:
-    """Subscribe to the robot's and every obstacle's PoseStamped topic into ``book``."""
-    bodies = [(world.robot.name, world.robot.topic)]
-    bodies += [(o.name, o.topic) for o in world.obstacles]
-    for name, topic in bodies:
+    """Subscribe to the PoseStamped topic of every tracked body into ``book``."""
+    for name, topic in tracked_bodies(world):
         def store(msg: PoseStamped, name: str = name) -> None:
             book.update(name, pose_from_message(msg), stamp_seconds(msg.header.stamp),
                         msg.header.frame_id)
@@ -104,7 +119,13 @@ def run_node(make: Callable[[], Node],
             return 2
         executor = make_executor()
         executor.add_node(node)
-        executor.spin()
+        try:
+            executor.spin()
+        except RuntimeError:
+            # rclpy can fail to take a message while Ctrl-C shuts the context down; that
+            # is the shutdown, not an error. With the context still up it is an error.
+            if rclpy.ok():
+                raise
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:

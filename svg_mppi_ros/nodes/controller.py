@@ -14,8 +14,8 @@ from geometry_msgs.msg import Twist
 from nav_msgs.msg import Path
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
-from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
-from rclpy.executors import MultiThreadedExecutor
+import rclpy
+from rclpy.exceptions import ROSInterruptException
 from rclpy.node import Node
 from std_msgs.msg import String
 from svg_mppi_ros.controller import Controller, ControllerSettings, make_engine
@@ -23,10 +23,9 @@ from svg_mppi_ros.geometry import FloatArray
 from svg_mppi_ros.mppi.batch import RobotState
 from svg_mppi_ros.mppi.policy import ClonePolicy
 from svg_mppi_ros.nodes import params, qos
-from svg_mppi_ros.nodes.common import load_world_parameter, now_seconds, run_node, \
-    subscribe_poses
+from svg_mppi_ros.nodes.common import load_world_parameter, now_seconds, pose_book, \
+    run_node, subscribe_poses
 from svg_mppi_ros.nodes.conversions import rollout_markers, twist, waypoints_from_path
-from svg_mppi_ros.poses import PoseBook
 from svg_mppi_ros.world import Pose2D, World
 from visualization_msgs.msg import MarkerArray
 
@@ -46,11 +45,10 @@ class ControllerNode(Node):
     """
     Publishes ``/cmd_vel`` every period; MPPI runs beside it on the latest snapshot.
 
-    The publishing timer and the MPPI update are in separate mutually exclusive callback
-    groups on a multi-threaded executor, so a slow update never delays a command: the
-    timer sends the element of the latest MPPI plan that is due now, or zero when the
-    path is missing, a pose is stale, NaN or in the wrong frame, the goal is reached, or
-    the plan has run out.
+    The publishing timer runs in the executor, the MPPI update on its own thread, so a
+    slow update never delays a command: the timer sends the element of the latest MPPI
+    plan that is due now, or zero when the path is missing, a pose is stale, NaN or in
+    the wrong frame, the goal is reached, or the plan has run out.
     """
 
     def __init__(self) -> None:
@@ -64,8 +62,7 @@ class ControllerNode(Node):
                              workers=int(self.values['workers']))
         self.core = Controller(self.settings, engine)
         self.period = 1.0 / float(self.values['control_rate'])
-        self.book = PoseBook([self.world.robot.name] + [o.name for o in self.world.obstacles],
-                             self.world.frame_id)
+        self.book = pose_book(self.world)
         self.beliefs = self.world
         self.lock = threading.Lock()
         self.waypoints: FloatArray | None = None
@@ -77,22 +74,24 @@ class ControllerNode(Node):
         self.add_on_set_parameters_callback(self._check_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
 
-        inputs = ReentrantCallbackGroup()
         self.cmd_pub = self.create_publisher(Twist, '/cmd_vel', qos.COMMAND)
         self.rollouts_pub = self.create_publisher(MarkerArray, '/svg_mppi/rollouts',
                                                   qos.MARKERS)
         self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
-        subscribe_poses(self, self.world, self.book, inputs)
-        self.create_subscription(Path, '/svg_mppi/path', self._on_path, qos.LATCHED_PATH,
-                                 callback_group=inputs)
+        subscribe_poses(self, self.world, self.book)
+        self.create_subscription(Path, '/svg_mppi/path', self._on_path, qos.LATCHED_PATH)
         self.create_subscription(String, '/svg_mppi/non_movable', self._on_non_movable,
-                                 qos.LATCHED_NAMES, callback_group=inputs)
-        self.create_timer(self.period, self._publish,
-                          callback_group=MutuallyExclusiveCallbackGroup())
-        self.create_timer(self.period, self._update,
-                          callback_group=MutuallyExclusiveCallbackGroup())
-        self.create_timer(float(self.values['diagnostics_period']), self._diagnose,
-                          callback_group=MutuallyExclusiveCallbackGroup())
+                                 qos.LATCHED_NAMES)
+        self.create_timer(self.period, self._publish)
+        self.create_timer(float(self.values['diagnostics_period']), self._diagnose)
+        # MPPI runs on its own thread, paced by a Rate on the node's clock: the executor
+        # thread only stores messages and publishes, so a slow update never delays a
+        # command (rclpy's multi-threaded executor busy-waits while a callback group is
+        # occupied, which starved both on two cores).
+        self.stopping = threading.Event()
+        self.rate = self.create_rate(1.0 / self.period)
+        self.mppi_thread = threading.Thread(target=self._mppi_loop, name='mppi', daemon=True)
+        self.mppi_thread.start()
         self.get_logger().info(
             f'world {self.world.name}; MPPI K={self.settings.mppi.samples} '
             f'(clones for {capacity}), T={self.settings.mppi.horizon}, '
@@ -186,6 +185,21 @@ class ControllerNode(Node):
             self.get_logger().info(f'/cmd_vel: {reason}')
             self.last_reason = reason
 
+    def _mppi_loop(self) -> None:
+        while not self.stopping.is_set() and rclpy.ok(context=self.context):
+            try:
+                self._update()
+                self.rate.sleep()
+            except ROSInterruptException:
+                return
+            except Exception as error:  # noqa: B902 - log, stop driving, keep the node up
+                self.get_logger().error(f'MPPI update failed: {error!r}',
+                                        throttle_duration_sec=5.0)
+                with self.lock:
+                    self.decision = None
+                self.core.mppi.reset()
+                time.sleep(self.period)
+
     def _update(self) -> None:
         now = now_seconds(self)
         with self.lock:
@@ -243,13 +257,15 @@ class ControllerNode(Node):
         self.diag_pub.publish(msg)
 
     def close(self) -> None:
-        """Stop the rollout workers."""
+        """Stop the MPPI thread, then the rollout workers."""
+        self.stopping.set()
+        self.mppi_thread.join(5.0)
         self.core.close()
 
 
 def main() -> int:
     """Run the controller (``ros2 run svg_mppi_ros controller``)."""
-    return run_node(ControllerNode, lambda: MultiThreadedExecutor(num_threads=4))
+    return run_node(ControllerNode)
 
 
 if __name__ == '__main__':

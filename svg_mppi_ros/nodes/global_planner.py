@@ -14,11 +14,11 @@ from rclpy.node import Node
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 from svg_mppi_ros.nodes import params, qos
-from svg_mppi_ros.nodes.common import load_world_parameter, run_node, subscribe_poses
+from svg_mppi_ros.nodes.common import load_world_parameter, pose_book, run_node, \
+    subscribe_poses
 from svg_mppi_ros.nodes.conversions import graph_markers, obstacle_markers, path_message, \
     pose_from_message
 from svg_mppi_ros.planning import make_planner, Planner
-from svg_mppi_ros.poses import PoseBook
 from svg_mppi_ros.world import Pose2D, World
 from visualization_msgs.msg import MarkerArray
 
@@ -41,8 +41,7 @@ class GlobalPlanner(Node):
         self.planner: Planner = self._make_planner()
         self.beliefs = self.world
         self.goal = self.world.goal
-        self.book = PoseBook([self.world.robot.name] + [o.name for o in self.world.obstacles],
-                             self.world.frame_id)
+        self.book = pose_book(self.world)
         self.waiting = True
         self.planned_once = False
         self.add_on_set_parameters_callback(self._check_parameters)

@@ -15,10 +15,9 @@ from std_srvs.srv import Trigger
 
 from svg_mppi_ros.monitor import MonitorEvent, MovabilityMonitor
 from svg_mppi_ros.nodes import params, qos
-from svg_mppi_ros.nodes.common import load_world_parameter, now_seconds, run_node, \
-    subscribe_poses
+from svg_mppi_ros.nodes.common import load_world_parameter, now_seconds, pose_book, \
+    run_node, subscribe_poses
 from svg_mppi_ros.nodes.conversions import command_from_twist, waypoints_from_path
-from svg_mppi_ros.poses import PoseBook
 from svg_mppi_ros.world import Pose2D, World
 
 __all__ = ['MovabilityMonitorNode', 'main']
@@ -40,8 +39,7 @@ class MovabilityMonitorNode(Node):
         self.world: World = load_world_parameter(self)
         self.values = params.read(self, params.MONITOR)
         self.core = MovabilityMonitor(params.monitor_settings(self.values))
-        self.book = PoseBook([self.world.robot.name] + [o.name for o in self.world.obstacles],
-                             self.world.frame_id)
+        self.book = pose_book(self.world)
         self.beliefs = self.world
         self.desired: tuple[float, np.ndarray] | None = None
         self.wheels: tuple[float, np.ndarray] | None = None

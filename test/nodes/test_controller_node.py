@@ -18,7 +18,7 @@ PERIOD = 0.08
 
 
 class FakeVicon:
-    """The test as motion capture: every body of the world at 100 Hz, stamped now."""
+    """The test as motion capture: every tracked body of the world at 100 Hz, stamped now."""
 
     def __init__(self, probe, world_path):
         from svg_mppi_ros.nodes import qos
@@ -28,7 +28,9 @@ class FakeVicon:
         world = load_world(world_path)
         self.node = probe.node
         self.bodies = [(world.robot.topic, [*world.robot.start.xy, world.robot.start.yaw])]
-        self.bodies += [(o.topic, [o.pose.x, o.pose.y, o.pose.yaw]) for o in world.obstacles]
+        # What a real Vicon tracks: the robot and the movable boxes, not the walls.
+        self.bodies += [(o.topic, [o.pose.x, o.pose.y, o.pose.yaw]) for o in world.obstacles
+                        if not o.static]
         self.pubs = [self.node.create_publisher(PoseStamped, t, qos.POSES_PUBLISHER)
                      for t, _ in self.bodies]
         self.mode = 'live'
@@ -69,7 +71,7 @@ def speed(msg):
 
 
 def start_controller_with_planner(graph, probe, *extra):
-    probe.subscribe(Twist, '/cmd_vel')
+    probe.subscribe(Twist, '/cmd_vel', 100)
     graph.start('global_planner', f'world_file:={HALLWAY}')
     graph.start('controller', f'world_file:={HALLWAY}', *extra)
     # Tracking: the robot stands at the start with a path ahead, so MPPI asks to move.
@@ -121,7 +123,7 @@ def test_rate_holds_while_mppi_runs_and_zero_within_timeout_of_silence(graph, pr
 @pytest.mark.parametrize('mode, reason', [('nan', 'pose of dingo is not finite'),
                                           ('odom', "frame 'odom', expected 'map'")])
 def test_nan_or_wrong_frame_poses_give_zero_twist_and_no_crash(graph, probe, vicon, mode,
-                                                                reason):
+                                                               reason):
     start_controller_with_planner(graph, probe)
     vicon.mode = mode
     bad_at = time.monotonic()

@@ -36,8 +36,19 @@ def test_hallway_goal_reached_by_pushing_the_light_box(graph, probe):
     probe.subscribe(PoseStamped, '/vicon/dingo', qos.POSES)
     probe.subscribe(PoseStamped, '/vicon/movable3', qos.POSES)   # box_c, 5 kg
     probe.subscribe(PoseStamped, '/vicon/movable2', qos.POSES)   # box_b, 20 kg
+    probe.subscribe(DiagnosticArray, '/diagnostics')
+    from geometry_msgs.msg import Twist
+    probe.subscribe(Twist, '/cmd_vel', 100)
     start_all(graph, WORLDS / 'hallway.yaml')
     probe.wait_for(distance_to((4.5, 2.0), probe, '/vicon/dingo'), 150, 'the goal')
+    # The controller's own loop-time figures while it pushed (reported, not judged).
+    loops = [{kv.key: kv.value for kv in d.status[0].values}
+             for _, d in probe.messages('/diagnostics')
+             if d.status and d.status[0].name == 'svg_mppi: controller' and d.status[0].values]
+    times = [t for t, _ in probe.messages('/cmd_vel')]
+    print(f'hallway over DDS: /cmd_vel {(len(times) - 1) / (times[-1] - times[0]):.2f} Hz; '
+          f'MPPI loop median {loops[-1]["loop_ms_median"]} ms, p95 {loops[-1]["loop_ms_p95"]} '
+          f'ms, max {loops[-1]["loop_ms_max"]} ms over {loops[-1]["updates"]} updates')
     c = probe.messages('/vicon/movable3')[-1][1].pose.position
     b = probe.messages('/vicon/movable2')[-1][1].pose.position
     moved_c = np.hypot(c.x - 1.4, c.y - 2.015)

@@ -27,7 +27,7 @@ def path_points(msg):
 
 
 def y_at(points, x):
-    """The path's y where it crosses x (linear between its vertices)."""
+    """Return the path's y where it crosses x (linear between its vertices)."""
     for (x0, y0), (x1, y1) in zip(points[:-1], points[1:]):
         if min(x0, x1) <= x <= max(x0, x1) and x0 != x1:
             return y0 + (y1 - y0) * (x - x0) / (x1 - x0)
