@@ -37,6 +37,7 @@ controller:
     progress.weight: 3.0
     rotation.weight: 0.3
     contact_force.weight: 1.0
+    path_clearance.weight: 1.0
     movability: continuous
     nominal_mass: 20.0  # kg
     workers: 2

@@ -33,7 +33,7 @@ def _settings(args: argparse.Namespace) -> PlannerSettings:
 
 
 WEIGHT_NAMES = {'control': 'control', 'distance': 'waypoint_distance', 'progress': 'progress',
-                'rotation': 'rotation', 'force': 'contact_force'}
+                'rotation': 'rotation', 'force': 'contact_force', 'clearance': 'path_clearance'}
 
 
 def _weights(text: str):

@@ -31,6 +31,24 @@ def test_lp1_is_solved_by_pushing_the_box():
     assert result.cumulative_force_kN > 0.5
 
 
+def test_path_clearance_pushes_the_box_aside_instead_of_down_the_path():
+    # LP1: a 10 kg box stands across the corridor, the path bends through it to the goal
+    # 2.5 m beyond. Without the clearance term MPPI shoves the box ahead of itself along
+    # the path (2.6 m, onto the goal, and then has to get round it); with it the box is
+    # pushed aside, less than half as far, and the robot arrives sooner.
+    from svg_mppi_ros.mppi.optimizer import CostWeights, MPPISettings
+    world = load_world(WORLDS / 'lp1.yaml')
+    runs = {}
+    for weight in (0.0, 1.0):
+        settings = replace(QUICK, stuck_s=60.0, mppi=MPPISettings(
+            weights=CostWeights(path_clearance=weight)))
+        runs[weight] = run_closed_loop(world, settings)
+    off, on = runs[0.0], runs[1.0]
+    assert on.reached
+    assert on.pushes['box'] < 0.6 * off.pushes['box'], (on.pushes, off.pushes)
+    assert not off.reached or on.exec_time_s < off.exec_time_s
+
+
 def test_replan_world_needs_the_replan():
     world = load_world(WORLDS / 'replan.yaml')
     settings = with_tau(QUICK, 3.0)

@@ -11,7 +11,7 @@ from numpy.typing import NDArray
 
 from svg_mppi_ros.geometry import FloatArray
 
-__all__ = ['PhysicsBudget', 'RobotState', 'RolloutBatch', 'body_to_world',
+__all__ = ['BodyOutcome', 'PhysicsBudget', 'RobotState', 'RolloutBatch', 'body_to_world',
            'integrate_kinematic', 'select_for_physics']
 
 
@@ -36,6 +36,26 @@ class RobotState:
 
 
 @dataclass(frozen=True, slots=True)
+class BodyOutcome:
+    """
+    The movable bodies near the robot: where they start and where each rollout leaves them.
+
+    :param start: poses at the start, shape (B, 3).
+    :param end: poses after the horizon per rollout, shape (K, B, 3) (the start pose for a
+        rollout that never touched them).
+    :param radius: circumscribed radius of each footprint [m], shape (B,).
+    """
+
+    start: FloatArray
+    end: FloatArray
+    radius: FloatArray
+
+    def subset(self, index: NDArray[np.intp]) -> BodyOutcome:
+        """Return the outcome of rollouts ``index`` only."""
+        return BodyOutcome(self.start, self.end[index], self.radius)
+
+
+@dataclass(frozen=True, slots=True)
 class RolloutBatch:
     """
     K rollouts of T steps.
@@ -48,6 +68,8 @@ class RolloutBatch:
         (the others were contact-free and integrated exactly in numpy).
     :param valid: whether each rollout was predicted (False: it would touch a body but
         fell outside the physics budget, so its states are contact-free and wrong).
+    :param bodies: where the movable bodies near the robot end up in each rollout, or
+        ``None`` from an engine without physics.
     """
 
     controls: FloatArray
@@ -56,12 +78,14 @@ class RolloutBatch:
     forces: FloatArray
     physics_steps: FloatArray
     valid: NDArray[np.bool_] | None = None
+    bodies: BodyOutcome | None = None
 
     def subset(self, index: NDArray[np.intp]) -> RolloutBatch:
         """Return the rollouts ``index`` only."""
         valid = None if self.valid is None else self.valid[index]
+        bodies = None if self.bodies is None else self.bodies.subset(index)
         return RolloutBatch(self.controls[index], self.states[index], self.velocities[index],
-                            self.forces[index], self.physics_steps[index], valid)
+                            self.forces[index], self.physics_steps[index], valid, bodies)
 
     @property
     def samples(self) -> int:

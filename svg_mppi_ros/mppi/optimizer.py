@@ -13,7 +13,8 @@ from numpy.typing import NDArray
 from svg_mppi_ros.geometry import FloatArray
 from svg_mppi_ros.mppi.batch import integrate_kinematic, PhysicsBudget, RobotState, RolloutBatch
 from svg_mppi_ros.mppi.critics import (ContactForceCritic, ControlCritic, Critic, CriticData,
-                                       ProgressCritic, RotationCritic, WaypointDistanceCritic)
+                                       PathClearanceCritic, ProgressCritic, RotationCritic,
+                                       WaypointDistanceCritic)
 from svg_mppi_ros.mppi.rollout import RolloutEngine, SceneBody
 from svg_mppi_ros.mppi.sampling import make_sampler
 
@@ -36,6 +37,7 @@ class CostWeights:
     progress: float = 3.0
     rotation: float = 0.3
     contact_force: float = 1.0
+    path_clearance: float = 1.0
 
 
 @dataclass(frozen=True, slots=True)
@@ -123,10 +125,11 @@ class MPPIResult:
 
 
 def make_critics(weights: CostWeights) -> list[Critic]:
-    """Return the paper's five cost terms with the given weights."""
+    """Return the paper's five cost terms and the path-clearance term, with their weights."""
     return [ControlCritic(weights.control), WaypointDistanceCritic(weights.waypoint_distance),
             ProgressCritic(weights.progress), RotationCritic(weights.rotation),
-            ContactForceCritic(weights.contact_force)]
+            ContactForceCritic(weights.contact_force),
+            PathClearanceCritic(weights.path_clearance)]
 
 
 class MPPI:

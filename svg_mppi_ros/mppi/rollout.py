@@ -15,8 +15,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from svg_mppi_ros.geometry import box_corners, ConvexSet, FloatArray, inflate_box
-from svg_mppi_ros.mppi.batch import (integrate_kinematic, PhysicsBudget, RobotState,
-                                     RolloutBatch, select_for_physics)
+from svg_mppi_ros.mppi.batch import (BodyOutcome, integrate_kinematic, PhysicsBudget,
+                                     RobotState, RolloutBatch, select_for_physics)
 from svg_mppi_ros.physics.planar import BodySpec, CloneGroups, RobotModel
 
 __all__ = ['BodySelector', 'ContactScreen', 'KinematicRollouts', 'ParallelRollouts',
@@ -262,22 +262,26 @@ class PhysicsRollouts:
         held = self.selector.select(near, touched[contact])
         self.world.sync_bodies([b.spec for b in held])
         forces = np.zeros(controls.shape[:2])
+        ends = np.zeros((len(contact), len(held), 3))
         self.simulate(start, controls, states, world, forces, contact, first[contact], held,
-                      placement(held, near, touched, contact))
+                      placement(held, near, touched, contact), ends)
         velocities = _world_to_body(states[:, :-1], world)
         steps = np.where(np.isin(np.arange(len(first)), contact), self.horizon - first, 0)
-        return RolloutBatch(controls, states, velocities, forces, steps.astype(float), valid)
+        return RolloutBatch(controls, states, velocities, forces, steps.astype(float), valid,
+                            body_outcome(near, held, contact, ends, len(controls)))
 
     def simulate(self, start: RobotState, controls: FloatArray, states: FloatArray,
                  world: FloatArray, forces: FloatArray, rollouts: NDArray[np.intp],
                  first: NDArray[np.intp], bodies: Sequence[SceneBody],
-                 placed: NDArray[np.bool_] | None = None) -> None:
+                 placed: NDArray[np.bool_] | None = None,
+                 ends: FloatArray | None = None) -> None:
         """
         Continue ``rollouts`` in pybullet from step ``first``, writing into the arrays.
 
         ``states`` and ``world`` hold the kinematic prediction on entry and the physical
         one on exit for these rollouts; ``forces`` gets their contact force magnitudes.
-        ``placed`` (rollouts x bodies) says which bodies each clone holds (default: all).
+        ``placed`` (rollouts x bodies) says which bodies each clone holds (default: all);
+        ``ends`` (rollouts x bodies x 3), if given, gets each body's final pose.
         """
         m = len(rollouts)
         self._park(sorted(self._dirty - set(range(m))))
@@ -305,6 +309,11 @@ class PhysicsRollouts:
             states[r, s + 1] = poses
             world[r, s] = vel
             forces[r, s] = np.hypot(force[:, 0], force[:, 1])
+        if ends is not None:
+            for i in range(m):
+                final = self.world.body_poses(i)
+                for j, name in enumerate(names):
+                    ends[i, j] = final[name] if placed[i, j] else poses_of(bodies[j])
 
     def raw_rollout(self, start: RobotState, controls: FloatArray,
                     scene: Sequence[SceneBody]) -> None:
@@ -344,7 +353,7 @@ class _Shared:
         shapes = {'controls': (samples, horizon, 3), 'states': (samples, horizon + 1, 3),
                   'world': (samples, horizon, 3), 'forces': (samples, horizon),
                   'first': (samples,), 'start': (6,), 'poses': (_MAX_BODIES, 3),
-                  'placed': (samples, _MAX_BODIES)}
+                  'placed': (samples, _MAX_BODIES), 'ends': (samples, _MAX_BODIES, 3)}
         self.blocks = {}
         self.arrays = {}
         for key, shape in shapes.items():
@@ -405,11 +414,13 @@ def _worker(conn, names: dict, samples: int, horizon: int, dt: float, robot: Rob
             first = a['first'][idx].astype(np.intp)
             local = np.arange(len(idx))
             placed = a['placed'][idx, :len(specs)] > 0.5
+            ends = np.zeros((len(idx), len(specs), 3))
             engine.simulate(start, a['controls'][idx], states, world, forces, local, first,
-                            near, placed)
+                            near, placed, ends)
             a['states'][idx] = states
             a['world'][idx] = world
             a['forces'][idx] = forces
+            a['ends'][idx, :len(specs)] = ends
             conn.send(('done',))
     finally:
         engine.close()
@@ -508,8 +519,10 @@ class ParallelRollouts:
         world = a['world'][:n].copy()
         velocities = _world_to_body(states[:, :-1], world)
         steps = np.where(np.isin(np.arange(n), contact), self.horizon - first, 0)
+        ends = a['ends'][contact, :len(held)].copy()
         return RolloutBatch(controls.copy(), states, velocities, a['forces'][:n].copy(),
-                            steps.astype(float), valid)
+                            steps.astype(float), valid,
+                            body_outcome(near, held, contact, ends, n))
 
     def raw_rollout(self, start: RobotState, controls: FloatArray,
                     scene: Sequence[SceneBody]) -> None:
@@ -547,6 +560,31 @@ class ParallelRollouts:
 
     def __del__(self) -> None:
         self.close()
+
+
+def poses_of(body: SceneBody) -> FloatArray:
+    """Return a scene body's pose as an array (3,)."""
+    return np.asarray(body.pose, float)
+
+
+def body_outcome(near: Sequence[SceneBody], held: Sequence[SceneBody],
+                 contact: NDArray[np.intp], ends: FloatArray, samples: int) -> BodyOutcome:
+    """
+    Gather where the movable bodies near the robot end up in every rollout.
+
+    :param ends: final poses in the physics rollouts ``contact`` of the ``held`` bodies,
+        shape (len(contact), len(held), 3); every other rollout leaves them in place.
+    """
+    movable = [b for b in near if not b.spec.fixed]
+    start = np.array([b.pose for b in movable], float).reshape(-1, 3)
+    end = np.repeat(start[None], samples, axis=0)
+    column = {b.spec.name: j for j, b in enumerate(held)}
+    for i, body in enumerate(movable):
+        j = column.get(body.spec.name)
+        if j is not None and len(contact):
+            end[contact, i] = ends[:, j]
+    radius = np.array([math.hypot(*b.spec.half_extents[:2]) for b in movable], float)
+    return BodyOutcome(start, end, radius)
 
 
 def placement(bodies: Sequence[SceneBody], near: Sequence[SceneBody], touched: NDArray[np.bool_],

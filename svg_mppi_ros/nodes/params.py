@@ -124,6 +124,8 @@ CONTROLLER: tuple[Param, ...] = (
     Param('rotation.weight', _W.rotation, 'Weight of the rotation cost (Eq. 7).', 0.0, 1e6),
     Param('contact_force.weight', _W.contact_force, 'Weight of the contact force cost '
           '(Eq. 8).', 0.0, 1e6),
+    Param('path_clearance.weight', _W.path_clearance, 'Weight of the path-clearance cost '
+          '(beyond the paper: pushed boxes should end beside the path).', 0.0, 1e6),
     Param('movability', 'continuous', 'Masses in the clones: continuous (SVG-MPPI), binary '
           '(BVG/B-RRT-MPPI), none (NVG-MPPI).', choices=('continuous', 'binary', 'none')),
     Param('nominal_mass', 20.0, 'Mass of every movable box under the binary policy [kg].',
@@ -209,7 +211,8 @@ def cost_weights(values: Mapping[str, Value]) -> CostWeights:
                        waypoint_distance=float(values['waypoint_distance.weight']),
                        progress=float(values['progress.weight']),
                        rotation=float(values['rotation.weight']),
-                       contact_force=float(values['contact_force.weight']))
+                       contact_force=float(values['contact_force.weight']),
+                       path_clearance=float(values['path_clearance.weight']))
 
 
 def mppi_settings(values: Mapping[str, Value], base: MPPISettings = MPPISettings()

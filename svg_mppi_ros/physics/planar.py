@@ -444,6 +444,11 @@ class CloneGroups:
         for group, (_, local) in self._split(clones).items():
             self.worlds[group].hold(local)
 
+    def body_poses(self, clone: int) -> dict[str, tuple[float, float, float]]:
+        """Return every obstacle's pose in one clone (scene frame)."""
+        group, (_, local) = next(iter(self._split([clone]).items()))
+        return self.worlds[group].body_poses(local[0])
+
     def step(self, commands: FloatArray, clones: Sequence[int] | None = None
              ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
         """Step the groups that hold ``clones`` (default all); see :meth:`CloneWorld.step`."""

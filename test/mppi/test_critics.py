@@ -6,9 +6,13 @@ import math
 
 import numpy as np
 import pytest
-from svg_mppi_ros.mppi.batch import RolloutBatch
+from dataclasses import replace
+
+from svg_mppi_ros.mppi.batch import BodyOutcome, RolloutBatch
 from svg_mppi_ros.mppi.critics import (ContactForceCritic, ControlCritic, CriticData,
-                                       ProgressCritic, RotationCritic, WaypointDistanceCritic)
+                                       PathClearanceCritic, ProgressCritic, RotationCritic,
+                                       WaypointDistanceCritic)
+from svg_mppi_ros.mppi.critics.clearance import distance_to_polyline
 
 WAYPOINTS = np.array([[0.0, 0.0], [0.5, 0.0], [1.0, 0.0], [1.5, 0.0]])
 U_MAX = np.array([0.4, 0.4, 0.4])
@@ -122,3 +126,27 @@ def test_waypoint_window_stops_shortcuts_across_a_bend():
     assert CriticData.build(cut, u_path, U_MAX).terminal_index.tolist() == [6, 6, 6]
     windowed = CriticData.build(cut, u_path, U_MAX, window=3)
     assert windowed.terminal_index.tolist() == [1, 1, 1]
+
+
+def test_distance_to_polyline():
+    line = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]])
+    points = np.array([[0.5, 0.3], [2.0, 0.5], [-1.0, 0.0], [1.0, 2.0]])
+    # Above the first segment 0.3; right of the second 1.0; before the start 1.0; beyond
+    # the end 1.0.
+    assert distance_to_polyline(points, line) == pytest.approx([0.3, 1.0, 1.0, 1.0])
+    assert distance_to_polyline(points[:1], line[:1]) == pytest.approx([math.hypot(0.5, 0.3)])
+
+
+def test_path_clearance_cost():
+    # One box, radius 0.3, starting on the path at x = 1.0. Rollout 0 leaves it there
+    # (d = 0: excess 0.3 + 0.2585 = 0.5585), rollout 1 shoves it along to x = 1.4 (d = 0:
+    # the same), rollout 2 pushes it aside to y = 0.4 (excess 0.5585 - 0.4 = 0.1585).
+    start = np.array([[1.0, 0.0, 0.0]])
+    end = np.array([[[1.0, 0.0, 0.0]], [[1.4, 0.0, 0.0]], [[1.0, 0.4, 0.0]]])
+    pushed = replace(batch(), bodies=BodyOutcome(start, end, np.array([0.3])))
+    data = CriticData.build(pushed, WAYPOINTS, U_MAX)
+    cost = PathClearanceCritic(weight=2.0)(data)
+    # Minus the batch minimum (0.1585), over the spread (0.4): [1, 1, 0], times 2.
+    assert cost == pytest.approx([2.0, 2.0, 0.0])
+    # No physics (kinematic engine) or no boxes: nothing to judge.
+    assert PathClearanceCritic()(CriticData.build(batch(), WAYPOINTS, U_MAX)).tolist() == [0, 0, 0]

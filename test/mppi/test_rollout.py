@@ -2,6 +2,8 @@
 # SPDX-License-Identifier: Apache-2.0
 """Rollouts over clones: the kinematic shortcut is exact, clones use beliefs only."""
 
+import math
+
 from conftest import corridor, WORLDS
 import numpy as np
 import pytest
@@ -127,9 +129,35 @@ def test_two_workers_give_the_same_rollouts_as_one_process():
         b = parallel.rollout(start, u, scene)
         assert np.allclose(a.states, b.states, atol=1e-9)
         assert np.allclose(a.forces, b.forces, atol=1e-6)
+        assert np.allclose(a.bodies.end, b.bodies.end, atol=1e-9)
         # Fewer rollouts than the engine was built for are fine (sample count lowered).
         c = parallel.rollout(start, u[:6], scene)
         assert c.states.shape == (6, T + 1, 3)
     finally:
         local.close()
         parallel.close()
+
+
+def test_rollouts_report_where_the_pushed_box_ends():
+    # The box (10 kg, 0.6 m) stands 0.7 m ahead of the robot, 0.4 m beyond its front
+    # (0.7 - 0.3 - 0.2585 = 0.14 m gap): straight at 0.4 m/s for 12 steps (0.38 m) the
+    # robot pushes it about 0.24 m; backing away at 0.2 m/s it never touches it.
+    world = box_world()
+    scene = scene_bodies(world.obstacles, ClonePolicy.CONTINUOUS)
+    start = RobotState(np.array([0.7, 1.0, 0.0]), np.zeros(3))
+    u = np.zeros((2, T, 3))
+    u[0, :, 0] = 0.4
+    u[1, :, 0] = -0.2
+    engine = PhysicsRollouts(2, T)
+    try:
+        out = engine.rollout(start, u, scene)
+    finally:
+        engine.close()
+    bodies = out.bodies
+    assert bodies.start.tolist() == [[1.4, 1.0, 0.0]]          # the walls are fixed: left out
+    assert bodies.radius == pytest.approx([math.hypot(0.3, 0.3)])
+    pushed = bodies.end[0, 0, 0] - 1.4
+    assert 0.1 < pushed < 0.3
+    assert abs(bodies.end[0, 0, 1] - 1.0) < 0.02
+    assert bodies.end[1, 0].tolist() == [1.4, 1.0, 0.0]        # untouched: where it was
+    assert out.subset(np.array([1])).bodies.end.shape == (1, 1, 3)

@@ -122,7 +122,7 @@ def test_bringup_starts_every_node_and_stops_them_on_ctrl_c(install, graph):
     # It started the colcon-installed executables with the package's params file.
     assert 'params ' in log and 'svg_mppi.yaml' in log
     for name in ('mock_vicon', 'global_planner', 'controller', 'movability_monitor'):
-        assert f'[{name}]' in log
+        graph.wait_log('bringup', f'[{name}] [INFO]', 30)
     proc.send_signal(signal.SIGINT)
     assert proc.wait(30) == 0
     summary = json.loads(graph.log('bringup').strip().splitlines()[-1])
