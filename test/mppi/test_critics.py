@@ -2,12 +2,11 @@
 # SPDX-License-Identifier: Apache-2.0
 """Each MPPI cost term against hand-computed values on a three-rollout batch."""
 
+from dataclasses import replace
 import math
 
 import numpy as np
 import pytest
-from dataclasses import replace
-
 from svg_mppi_ros.mppi.batch import BodyOutcome, RolloutBatch
 from svg_mppi_ros.mppi.critics import (ContactForceCritic, ControlCritic, CriticData,
                                        PathClearanceCritic, ProgressCritic, RotationCritic,
