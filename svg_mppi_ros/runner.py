@@ -45,7 +45,8 @@ class RunSettings:
     :param stuck_s: end early when the distance to the goal has not shrunk by 0.1 m for
         this long [s] (the run counts as failed, labelled ``stuck``).
     :param non_movable_mass: believed mass given to an obstacle the monitor names [kg].
-    :param planner: the global planner's numbers (r, threshold, fallback margin).
+    :param planner: the global planner's numbers (r, threshold, and the fallback margin
+        tried where r finds no path, 0.26 m by default as in ``svg-mppi run``).
     """
 
     method: str = 'svg-mppi'
@@ -58,7 +59,8 @@ class RunSettings:
     sim: SimSettings = field(default_factory=SimSettings)
     non_movable_mass: float = 1000.0
     goal_tolerance: float = 0.30
-    planner: PlannerSettings = field(default_factory=PlannerSettings)
+    planner: PlannerSettings = field(
+        default_factory=lambda: PlannerSettings(fallback_margin=0.26))
 
     def __post_init__(self) -> None:
         if self.method not in METHODS:

@@ -126,3 +126,20 @@ def test_yaw_of_quaternions_round_trips():
     from svg_mppi_ros.nodes.conversions import quaternion_from_yaw, yaw_from_quaternion
     for yaw in (-3.0, -math.pi / 2, 0.0, 0.4, 3.0):
         assert yaw_from_quaternion(quaternion_from_yaw(yaw)) == pytest.approx(yaw)
+
+
+def test_mock_vicon_clock_drives_nodes_on_sim_time(graph, probe):
+    from rosgraph_msgs.msg import Clock
+    from svg_mppi_ros.nodes.conversions import stamp_seconds
+    probe.subscribe(Clock, '/clock')
+    probe.subscribe(PathMsg, '/svg_mppi/path', latched())
+    graph.start('mock_vicon', f'world_file:={HALLWAY}', 'publish_clock:=true')
+    graph.start('global_planner', f'world_file:={HALLWAY}', 'use_sim_time:=true')
+    clocks = probe.wait_for(lambda: len(probe.messages('/clock')) >= 20 and
+                            probe.messages('/clock'), 60, '20 /clock messages')
+    times = [stamp_seconds(m.clock) for _, m in clocks]
+    # Simulated time from 0, one physics step (0.08 s) per message.
+    assert times[0] < 30.0 and np.allclose(np.diff(times[:20]), 0.08, atol=1e-6)
+    _, msg = probe.wait_for(lambda: probe.messages('/svg_mppi/path'), 60, 'a path')[-1]
+    # The planner stamped its path on the simulated clock, not the wall clock.
+    assert stamp_seconds(msg.header.stamp) < 60.0
