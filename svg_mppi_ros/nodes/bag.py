@@ -13,7 +13,7 @@ import time
 from typing import Sequence
 
 import rclpy
-from rclpy.executors import SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
@@ -78,6 +78,7 @@ class _Recorder(Node):
         self.typestore = get_typestore(Stores.ROS2_JAZZY)
         self.topics: dict[str, _Topic] = {}
         self.lock = threading.Lock()
+        self.closed = False
         self.create_timer(0.2, self.discover)
 
     def expect(self, topics: dict[str, tuple[str, bool]]) -> None:
@@ -109,7 +110,7 @@ class _Recorder(Node):
             return
         # Latched topics keep their depth, so a replay latches what the robot did.
         qos = QoSProfile(history=HistoryPolicy.KEEP_LAST,
-                         depth=max(1, depth) if latched else 100,
+                         depth=max(1, depth) if latched else 1000,
                          reliability=(ReliabilityPolicy.RELIABLE if reliable
                                       else ReliabilityPolicy.BEST_EFFORT),
                          durability=(DurabilityPolicy.TRANSIENT_LOCAL if latched
@@ -133,6 +134,8 @@ class _Recorder(Node):
         """Write one serialized message, stamped with its arrival on the node's clock."""
         stamp = self.get_clock().now().nanoseconds
         with self.lock:
+            if self.closed:
+                return
             entry = self.topics[topic]
             self.writer.write(entry.connection, stamp, data)
             entry.count += 1
@@ -176,11 +179,15 @@ def record(out: str | Path, duration: float | None = None, topics: Sequence[str]
     print(f'bag: recording into {out}', file=sys.stderr, flush=True)
     executor = SingleThreadedExecutor()
     executor.add_node(recorder)
+    # Spin in a thread of its own (spin_once takes one message per call: too slow for
+    # Vicon rates); this thread only watches the clock.
+    spinner = threading.Thread(target=_spin_quietly, args=(executor,), daemon=True)
+    spinner.start()
     start = time.monotonic()
     last_report = start
     try:
-        while rclpy.ok():
-            executor.spin_once(timeout_sec=0.05)
+        while rclpy.ok() and spinner.is_alive():
+            time.sleep(0.05)
             now = time.monotonic()
             if duration is not None and now - start >= duration:
                 break
@@ -194,14 +201,27 @@ def record(out: str | Path, duration: float | None = None, topics: Sequence[str]
     except KeyboardInterrupt:
         pass
     finally:
+        executor.shutdown()
+        spinner.join(5.0)
         with recorder.lock:
+            recorder.closed = True
             writer.close()
         counts = {t: e.count for t, e in recorder.topics.items() if e.connection is not None}
-        executor.shutdown()
         recorder.destroy_node()
         if context_owned:
             rclpy.try_shutdown()
     return counts
+
+
+def _spin_quietly(executor: SingleThreadedExecutor) -> None:
+    """Spin until the executor or the context shuts down (Ctrl-C included)."""
+    try:
+        executor.spin()
+    except (KeyboardInterrupt, RuntimeError):
+        # rclpy may fail to take a message while the context shuts down: that is the end.
+        pass
+    except ExternalShutdownException:
+        pass
 
 
 def _open_reader(path: Path):
