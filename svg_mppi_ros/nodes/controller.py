@@ -107,17 +107,13 @@ class ControllerNode(Node):
                                   nominal_mass=float(values['nominal_mass']))
 
     def _check_parameters(self, changes) -> SetParametersResult:
-        problem = params.validate(params.CONTROLLER, {p.name: p.value for p in changes})
-        values = dict(self.values, **{p.name: p.value for p in changes})
-        if problem is None and int(values['samples']) > self.core.engine.samples:
-            problem = (f'samples {values["samples"]} exceeds the {self.core.engine.samples} '
-                       'clones built at start (max_samples)')
-        if problem is None:
-            try:
-                self._settings(values)
-            except ValueError as error:
-                problem = str(error)
-        return SetParametersResult(successful=problem is None, reason=problem or '')
+        def build(values):
+            if int(values['samples']) > self.core.engine.samples:
+                raise ValueError(f'samples {values["samples"]} exceeds the '
+                                 f'{self.core.engine.samples} clones built at start '
+                                 '(max_samples)')
+            return self._settings(values)
+        return params.screen(params.CONTROLLER, self.values, changes, build)
 
     def _apply_parameters(self, changes) -> None:
         values = params.read(self, params.CONTROLLER)

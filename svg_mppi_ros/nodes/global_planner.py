@@ -68,14 +68,7 @@ class GlobalPlanner(Node):
                             seed=int(self.values['rrt_seed']))
 
     def _check_parameters(self, changes) -> SetParametersResult:
-        problem = params.validate(params.PLANNER, {p.name: p.value for p in changes})
-        values = dict(self.values, **{p.name: p.value for p in changes})
-        if problem is None:
-            try:
-                params.planner_settings(values)
-            except ValueError as error:
-                problem = str(error)
-        return SetParametersResult(successful=problem is None, reason=problem or '')
+        return params.screen(params.PLANNER, self.values, changes, params.planner_settings)
 
     def _apply_parameters(self, changes) -> None:
         self.values = params.read(self, params.PLANNER)

@@ -66,8 +66,7 @@ class MovabilityMonitorNode(Node):
                                f'{self.core.settings.tau_replan:g} s')
 
     def _check_parameters(self, changes) -> SetParametersResult:
-        problem = params.validate(params.MONITOR, {p.name: p.value for p in changes})
-        return SetParametersResult(successful=problem is None, reason=problem or '')
+        return params.screen(params.MONITOR, self.values, changes, params.monitor_settings)
 
     def _apply_parameters(self, changes) -> None:
         self.values = params.read(self, params.MONITOR)

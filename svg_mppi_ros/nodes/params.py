@@ -5,9 +5,10 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import Any, Mapping, Sequence
+from typing import Any, Callable, Mapping, Sequence
 
-from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
+                                SetParametersResult)
 from rclpy.node import Node
 
 from svg_mppi_ros.monitor import MonitorSettings
@@ -16,7 +17,7 @@ from svg_mppi_ros.planning import PLANNER_NAMES, PlannerSettings
 
 __all__ = [
     'CONTROLLER', 'MOCK_VICON', 'MONITOR', 'PLANNER', 'Param', 'cost_weights', 'declare',
-    'monitor_settings', 'mppi_settings', 'planner_settings', 'read', 'validate',
+    'monitor_settings', 'mppi_settings', 'planner_settings', 'read', 'screen', 'validate',
 ]
 
 Value = float | int | str | bool
@@ -195,6 +196,24 @@ def validate(params: Sequence[Param], changes: Mapping[str, Any]) -> str | None:
             if problem:
                 return problem
     return None
+
+
+def screen(params: Sequence[Param], values: Mapping[str, Value], changes,
+           build: Callable[[dict[str, Value]], object]) -> SetParametersResult:
+    """
+    Decide on a set of parameter changes (an on-set-parameters callback's answer).
+
+    Refused, with the reason, when a value breaks its range or choices, or when ``build``
+    (the node's settings from the would-be values) raises ``ValueError``.
+    """
+    proposed = {p.name: p.value for p in changes}
+    problem = validate(params, proposed)
+    if problem is None:
+        try:
+            build(dict(values, **proposed))
+        except ValueError as error:
+            problem = str(error)
+    return SetParametersResult(successful=problem is None, reason=problem or '')
 
 
 def planner_settings(values: Mapping[str, Value]) -> PlannerSettings:
