@@ -83,12 +83,13 @@ class Graph:
         self.processes: dict[str, subprocess.Popen] = {}
 
     def start(self, name: str, *params: str, executable: str | None = None,
-              args: tuple[str, ...] = ()) -> subprocess.Popen:
-        """Start an installed executable with ``-p name:=value`` parameters."""
+              args: tuple[str, ...] = (), remaps: tuple[str, ...] = ()) -> subprocess.Popen:
+        """Start an installed executable with ``-p name:=value`` parameters and remaps."""
         exe = self.install.executable(executable or name)
         cmd = [str(exe), *args]
-        if params:
+        if params or remaps:
             cmd += ['--ros-args'] + [a for p in params for a in ('-p', p)]
+            cmd += [a for r in remaps for a in ('-r', r)]
         log = open(self.logs / f'{name}.log', 'w', encoding='utf-8')
         proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=self.env,
                                 cwd=self.logs)

@@ -191,3 +191,14 @@ def test_params_file_configures_every_node(install):
         assert params[node]['ros__parameters']['world_file'].endswith('.yaml')
     assert params['controller']['ros__parameters']['samples'] == 64
     assert params['controller']['ros__parameters']['control_rate'] == 12.5
+
+
+def test_topics_can_be_remapped(graph, probe, vicon):
+    probe.subscribe(Twist, '/dingo/cmd_vel', 100)
+    graph.start('global_planner', f'world_file:={HALLWAY}',
+                remaps=('/svg_mppi/path:=/plans/hallway',))
+    graph.start('controller', f'world_file:={HALLWAY}',
+                remaps=('/cmd_vel:=/dingo/cmd_vel', '/svg_mppi/path:=/plans/hallway'))
+    # Only if both remaps hold does the controller get a path and command the base.
+    probe.wait_for(lambda: any(speed(m) > 0.05 for _, m in probe.messages('/dingo/cmd_vel')),
+                   90, 'a non-zero command on /dingo/cmd_vel')
