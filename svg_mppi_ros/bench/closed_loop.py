@@ -196,13 +196,19 @@ def markdown_tables(summary: dict[str, object]) -> str:
     right = ['| Control Strategy | Execution to Goal Success (%) | Execution Time (s) '
              '(Mean ± SE) | Cumulative Force (kN) (Mean ± SE) | n |',
              '| --- | --- | --- | --- | --- |']
+    def pm(mean, se, digits):
+        # No successful run: nothing to average (the paper's table leaves it empty).
+        if mean is None or not math.isfinite(mean):
+            return '-'
+        return f'{mean:.{digits}f} ± {se:.{digits}f}'
+
     for method, r in rows.items():
         planner = method.split('-')[0].upper()
         left.append(f'| {planner} | {100 * r["path_success_rate"]:.1f} | '
-                    f'{r["planner_time_mean_s"]:.4f} ± {r["planner_time_se_s"]:.4f} |')
+                    f'{pm(r["planner_time_mean_s"], r["planner_time_se_s"], 4)} |')
         right.append(f'| {method.upper()} | {100 * r["exec_success_rate"]:.1f} | '
-                     f'{r["exec_time_mean_s"]:.1f} ± {r["exec_time_se_s"]:.1f} | '
-                     f'{r["force_kN_mean"]:.1f} ± {r["force_kN_se"]:.1f} | {r["n"]} |')
+                     f'{pm(r["exec_time_mean_s"], r["exec_time_se_s"], 1)} | '
+                     f'{pm(r["force_kN_mean"], r["force_kN_se"], 1)} | {r["n"]} |')
     return '\n'.join(left) + '\n\n' + '\n'.join(right)
 
 
