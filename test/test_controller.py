@@ -55,8 +55,11 @@ def test_force_term_pushes_less():
                                  goal=[3.9, 1.5]))
     waypoints = np.stack([np.linspace(0.6, 3.9, 8), np.full(8, 1.5)], axis=1)
     results = {}
+    # The paper's five terms only: the path-clearance term (beyond the paper) pays for
+    # pushing this box off the path, which is what the force term is measured against.
     for weight in (1.0, 0.0):
-        mppi = MPPISettings(samples=32, weights=CostWeights(contact_force=weight))
+        mppi = MPPISettings(samples=32, weights=CostWeights(contact_force=weight,
+                                                            path_clearance=0.0))
         state, force, reason = closed_loop(world, waypoints, ControllerSettings(mppi=mppi), 150)
         assert reason == 'goal reached', weight
         results[weight] = force
@@ -116,7 +119,10 @@ def test_where_it_must_push_it_pushes_the_lighter_box(light_first):
     world = parse_world(corridor(boxes, length=4.5, width=2.0, start=[0.6, 1.0, 0.0],
                                  goal=[3.9, 1.0]))
     waypoints = np.stack([np.linspace(0.6, 3.9, 8), np.full(8, 1.0)], axis=1)
-    settings = ControllerSettings(mppi=MPPISettings(samples=32))
+    # The paper's five terms: with the path-clearance term on (the default) the heavy
+    # box is also shoved aside by 0.2-0.4 m here (README, "Closed loop": a known cost).
+    settings = ControllerSettings(mppi=MPPISettings(
+        samples=32, weights=CostWeights(path_clearance=0.0)))
     state, force, reason = closed_loop(world, waypoints, settings, 200)
     assert reason == 'goal reached'
     moved = np.linalg.norm(state.obstacles[4:6, :2] - [[2.0, 0.68], [2.0, 1.32]], axis=1)

@@ -196,6 +196,7 @@ def markdown_tables(summary: dict[str, object]) -> str:
     right = ['| Control Strategy | Execution to Goal Success (%) | Execution Time (s) '
              '(Mean ± SE) | Cumulative Force (kN) (Mean ± SE) | n |',
              '| --- | --- | --- | --- | --- |']
+
     def pm(mean, se, digits):
         # No successful run: nothing to average (the paper's table leaves it empty).
         if mean is None or not math.isfinite(mean):

@@ -7,6 +7,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 import importlib
 from pathlib import Path
+import queue
 import sys
 import threading
 import time
@@ -77,8 +78,7 @@ class _Recorder(Node):
         self.wanted = tuple(topics) if topics else None
         self.typestore = get_typestore(Stores.ROS2_JAZZY)
         self.topics: dict[str, _Topic] = {}
-        self.lock = threading.Lock()
-        self.closed = False
+        self.pending: queue.SimpleQueue = queue.SimpleQueue()
         self.create_timer(0.2, self.discover)
 
     def expect(self, topics: dict[str, tuple[str, bool]]) -> None:
@@ -121,24 +121,37 @@ class _Recorder(Node):
             self.get_logger().warning(f'{topic}: {error}; not recorded')
             self.topics[topic] = _Topic(None)
             return
-        with self.lock:
-            connection = self.writer.add_connection(
-                topic, msgtype, typestore=self.typestore,
-                offered_qos_profiles=[_bag_qos(qos)])
-            self.topics[topic] = _Topic(connection)
+        self.topics[topic] = _Topic(None)
+        self.pending.put(('topic', topic, msgtype, qos))
         self.create_subscription(cls, topic, lambda data, t=topic: self.store(t, data), qos,
                                  raw=True)
         self.get_logger().info(f'recording {topic} [{msgtype}]')
 
     def store(self, topic: str, data: bytes) -> None:
-        """Write one serialized message, stamped with its arrival on the node's clock."""
-        stamp = self.get_clock().now().nanoseconds
-        with self.lock:
-            if self.closed:
+        """Queue one serialized message, stamped with its arrival on the node's clock."""
+        self.pending.put(('message', topic, self.get_clock().now().nanoseconds, data))
+
+    def flush(self) -> None:
+        """
+        Write what the callbacks queued (in the thread that opened the bag).
+
+        The writer stays in one thread: sqlite3 refuses a connection used from another.
+        """
+        while True:
+            try:
+                item = self.pending.get_nowait()
+            except queue.Empty:
                 return
-            entry = self.topics[topic]
-            self.writer.write(entry.connection, stamp, data)
-            entry.count += 1
+            if item[0] == 'topic':
+                _, topic, msgtype, qos = item
+                self.topics[topic].connection = self.writer.add_connection(
+                    topic, msgtype, typestore=self.typestore,
+                    offered_qos_profiles=[_bag_qos(qos)])
+            else:
+                _, topic, stamp, data = item
+                entry = self.topics[topic]
+                self.writer.write(entry.connection, stamp, data)
+                entry.count += 1
 
 
 def world_topics(world) -> dict[str, tuple[str, bool]]:
@@ -188,6 +201,7 @@ def record(out: str | Path, duration: float | None = None, topics: Sequence[str]
     try:
         while rclpy.ok() and spinner.is_alive():
             time.sleep(0.05)
+            recorder.flush()
             now = time.monotonic()
             if duration is not None and now - start >= duration:
                 break
@@ -203,9 +217,8 @@ def record(out: str | Path, duration: float | None = None, topics: Sequence[str]
     finally:
         executor.shutdown()
         spinner.join(5.0)
-        with recorder.lock:
-            recorder.closed = True
-            writer.close()
+        recorder.flush()
+        writer.close()
         counts = {t: e.count for t, e in recorder.topics.items() if e.connection is not None}
         recorder.destroy_node()
         if context_owned:
