@@ -120,8 +120,11 @@ class Bringup:
             self._launch(name, self.command(name), env)
 
     def _launch(self, name: str, cmd: list[str], env: dict[str, str]) -> None:
+        # Each node in a process group of its own: the node and the physics workers it
+        # spawns are stopped together, and a terminal's Ctrl-C reaches them only through
+        # this process (which stops them in order).
         proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                                env=env, text=True, bufsize=1)
+                                env=env, text=True, bufsize=1, start_new_session=True)
         self.processes[name] = proc
         thread = threading.Thread(target=self._echo, args=(name, proc), daemon=True)
         thread.start()
@@ -155,10 +158,18 @@ class Bringup:
                 try:
                     proc.wait(max(0.1, deadline - time.monotonic()))
                 except subprocess.TimeoutExpired:
+                    print(f'bringup: pid {proc.pid} did not stop in {timeout:g} s; killing it',
+                          file=sys.stderr)
                     proc.kill()
                     proc.wait(5)
+            for proc in group:
+                # Whatever the node left behind in its group (physics workers) goes too.
+                try:
+                    os.killpg(proc.pid, signal.SIGKILL)
+                except (ProcessLookupError, PermissionError):
+                    pass
         for thread in self.threads:
-            thread.join(2)
+            thread.join(0.5)
         return {n: p.returncode for n, p in self.processes.items()}
 
 

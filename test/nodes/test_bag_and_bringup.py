@@ -6,6 +6,7 @@ import json
 import os
 from pathlib import Path
 import signal
+import subprocess
 import time
 
 from nav_msgs.msg import Path as PathMsg
@@ -124,7 +125,11 @@ def test_bringup_starts_every_node_and_stops_them_on_ctrl_c(install, graph):
     for name in ('mock_vicon', 'global_planner', 'controller', 'movability_monitor'):
         graph.wait_log('bringup', f'[{name}] [INFO]', 30)
     proc.send_signal(signal.SIGINT)
-    assert proc.wait(30) == 0
+    try:
+        code = proc.wait(60)
+    except subprocess.TimeoutExpired:
+        raise AssertionError('bringup did not stop in 60 s:\n' + graph.log('bringup')[-3000:])
+    assert code == 0, graph.log('bringup')[-3000:]
     summary = json.loads(graph.log('bringup').strip().splitlines()[-1])
     assert set(summary['exit_codes']) == {'mock_vicon', 'global_planner', 'controller',
                                           'movability_monitor'}

@@ -181,8 +181,11 @@ def test_changing_weights_and_samples_at_run_time_takes_effect(graph, probe, vic
     result = set_params(samples=4096)
     assert not result.results[0].successful and 'max_samples' in result.results[0].reason
     # It kept driving through the change.
-    after = [m for t, m in probe.messages('/cmd_vel') if t > changed + 0.5]
-    assert after and np.mean([speed(m) > 0.05 for m in after]) > 0.8
+    def later():
+        msgs = [m for t, m in probe.messages('/cmd_vel') if t > changed + 0.5]
+        return msgs if len(msgs) >= 12 else None
+    after = probe.wait_for(later, 10, 'a second of commands after the change')
+    assert np.mean([speed(m) > 0.05 for m in after]) > 0.8
 
 
 def test_params_file_configures_every_node(install):
