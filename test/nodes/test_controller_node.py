@@ -181,6 +181,7 @@ def test_changing_weights_and_samples_at_run_time_takes_effect(graph, probe, vic
     result = set_params(samples=4096)
     assert not result.results[0].successful and 'max_samples' in result.results[0].reason
     # It kept driving through the change.
+
     def later():
         msgs = [m for t, m in probe.messages('/cmd_vel') if t > changed + 0.5]
         return msgs if len(msgs) >= 12 else None
