@@ -178,8 +178,10 @@ def watch_goal(world, timeout: float, tolerance: float, stop_flag: threading.Eve
     """Follow the robot's pose topic until it is within ``tolerance`` of the goal."""
     import rclpy
     from geometry_msgs.msg import PoseStamped
+    from rclpy.signals import SignalHandlerOptions
     from svg_mppi_ros.nodes import qos
-    rclpy.init()
+    # The caller's SIGINT handler stays in charge (it stops the nodes in order).
+    rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
     node = rclpy.create_node('svg_mppi_bringup_watch')
     latest: list[PoseStamped] = []
     node.create_subscription(PoseStamped, world.robot.topic, latest.append, qos.POSES)
@@ -242,8 +244,11 @@ def run_bringup(sim: bool, world_file: str | None, params_file: str | None,
           f'(ROS_DOMAIN_ID={os.environ.get("ROS_DOMAIN_ID", "0")}, params {params})',
           file=sys.stderr)
     stop_flag = threading.Event()
-    previous = signal.getsignal(signal.SIGTERM)
-    signal.signal(signal.SIGTERM, lambda *_: stop_flag.set())
+    # Ctrl-C and SIGTERM both mean: stop everything in order. Set explicitly: a process
+    # started in the background by a shell inherits SIGINT ignored, and would never stop.
+    previous = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    for s in previous:
+        signal.signal(s, lambda *_: stop_flag.set())
     bringup.start()
     try:
         if until_goal:
@@ -259,10 +264,13 @@ def run_bringup(sim: bool, world_file: str | None, params_file: str | None,
                         break
                     time.sleep(0.2)
             except KeyboardInterrupt:
+                pass
+            if result.reason == 'interrupted':
                 result.elapsed_s = time.monotonic() - start
     finally:
         result.exit_codes = bringup.stop()
-        signal.signal(signal.SIGTERM, previous)
+        for s, handler in previous.items():
+            signal.signal(s, handler)
     summary = {'world': world.name, 'reached': result.reached, 'elapsed_s': result.elapsed_s,
                'reason': result.reason, 'exit_codes': result.exit_codes,
                'pids': {n: p.pid for n, p in bringup.processes.items()},
