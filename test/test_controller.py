@@ -120,7 +120,7 @@ def test_where_it_must_push_it_pushes_the_lighter_box(light_first):
                                  goal=[3.9, 1.0]))
     waypoints = np.stack([np.linspace(0.6, 3.9, 8), np.full(8, 1.0)], axis=1)
     # The paper's five terms: with the path-clearance term on (the default) the heavy
-    # box is also shoved aside by 0.2-0.4 m here (README, "Closed loop": a known cost).
+    # box is also shoved aside by 0.2-0.7 m here (README, "Closed loop": a known cost).
     settings = ControllerSettings(mppi=MPPISettings(
         samples=32, weights=CostWeights(path_clearance=0.0)))
     state, force, reason = closed_loop(world, waypoints, settings, 200)
