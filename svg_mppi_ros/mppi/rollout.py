@@ -293,8 +293,8 @@ class PhysicsRollouts:
         if placed is None:
             placed = np.ones((m, len(bodies)), dtype=bool)
         names = [b.spec.name for b in bodies]
-        poses = np.array([b.pose for b in bodies], dtype=float).reshape(-1, 3)
-        self.world.place_bodies(clones.tolist(), names, poses, placed)
+        starts = np.array([b.pose for b in bodies], dtype=float).reshape(-1, 3)
+        self.world.place_bodies(clones.tolist(), names, starts, placed)
         self._park(clones.tolist(), bodies=False)
         self._dirty.update(clones.tolist())
         for s in range(int(first.min()), self.horizon):
@@ -313,7 +313,7 @@ class PhysicsRollouts:
             for i in range(m):
                 final = self.world.body_poses(i)
                 for j, name in enumerate(names):
-                    ends[i, j] = final[name] if placed[i, j] else poses_of(bodies[j])
+                    ends[i, j] = final[name] if placed[i, j] else starts[j]
 
     def raw_rollout(self, start: RobotState, controls: FloatArray,
                     scene: Sequence[SceneBody]) -> None:
@@ -560,11 +560,6 @@ class ParallelRollouts:
 
     def __del__(self) -> None:
         self.close()
-
-
-def poses_of(body: SceneBody) -> FloatArray:
-    """Return a scene body's pose as an array (3,)."""
-    return np.asarray(body.pose, float)
 
 
 def body_outcome(near: Sequence[SceneBody], held: Sequence[SceneBody],

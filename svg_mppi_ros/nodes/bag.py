@@ -19,7 +19,7 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 
-__all__ = ['BagError', 'play', 'record', 'run_from_bag', 'trajectory', 'world_topics']
+__all__ = ['BagError', 'play', 'record', 'run_from_bag', 'world_topics']
 
 # Graph plumbing that ros2 bag record -a leaves out as well.
 SKIPPED = ('/rosout', '/parameter_events')
@@ -316,30 +316,6 @@ def play(bag: str | Path, rate: float = 1.0, loop: bool = False, clock: bool = F
         if context_owned:
             rclpy.try_shutdown()
     return published
-
-
-def trajectory(bag: str | Path, topic: str):
-    """Return (times [s], poses (N, 3)) of a PoseStamped topic in a bag."""
-    import numpy as np
-    from rosbags.typesys import get_typestore, Stores
-    from svg_mppi_ros.nodes.conversions import yaw_from_quaternion
-    path = Path(bag)
-    reader = _open_reader(path)
-    typestore = get_typestore(Stores.ROS2_JAZZY)
-    times, poses = [], []
-    try:
-        connections = [c for c in reader.connections if c.topic == topic]
-        if not connections:
-            raise BagError(f'{path}: no topic {topic}; it has '
-                           f'{", ".join(sorted({c.topic for c in reader.connections}))}')
-        for connection, stamp, data in reader.messages(connections=connections):
-            msg = typestore.deserialize_cdr(data, connection.msgtype)
-            p, q = msg.pose.position, msg.pose.orientation
-            times.append(stamp * 1e-9)
-            poses.append((p.x, p.y, yaw_from_quaternion(q)))
-    finally:
-        reader.close()
-    return np.array(times), np.array(poses).reshape(-1, 3)
 
 
 def run_from_bag(bag: str | Path, world, goal_tolerance: float = 0.30):

@@ -9,6 +9,7 @@ import sys
 from typing import Callable
 
 from geometry_msgs.msg import PoseStamped
+import numpy as np
 import rclpy
 from rclpy.callback_groups import CallbackGroup
 from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
@@ -17,10 +18,11 @@ from rclpy.node import Node
 from svg_mppi_ros.nodes import qos
 from svg_mppi_ros.nodes.conversions import pose_from_message, stamp_seconds
 from svg_mppi_ros.poses import PoseBook
-from svg_mppi_ros.world import load_world, World, WorldFileError
+from svg_mppi_ros.world import load_world, Pose2D, World, WorldFileError
 
-__all__ = ['NodeStartError', 'load_world_parameter', 'now_seconds', 'package_share',
-           'pose_book', 'resolve_world_file', 'run_node', 'subscribe_poses', 'tracked_bodies']
+__all__ = ['NodeStartError', 'load_world_parameter', 'mark_non_movable', 'measured_world',
+           'now_seconds', 'package_share', 'pose_book', 'resolve_world_file', 'run_node',
+           'subscribe_poses', 'tracked_bodies']
 
 
 class NodeStartError(RuntimeError):
@@ -90,6 +92,28 @@ def tracked_bodies(world: World) -> list[tuple[str, str]]:
 def pose_book(world: World) -> PoseBook:
     """Return an empty :class:`PoseBook` of the world's tracked bodies."""
     return PoseBook([name for name, _ in tracked_bodies(world)], world.frame_id)
+
+
+def measured_world(beliefs: World, book: PoseBook) -> World:
+    """Return the beliefs with every tracked obstacle at its latest finite measured pose."""
+    robot = beliefs.robot.name
+    return beliefs.with_obstacle_poses(
+        {n: Pose2D(*map(float, p)) for n, p in book.poses().items()
+         if n != robot and np.all(np.isfinite(p))})
+
+
+def mark_non_movable(beliefs: World, name: str, mass: float
+                     ) -> tuple[World, float | None] | None:
+    """
+    Return the beliefs with obstacle ``name`` at ``mass``, and its believed mass before.
+
+    ``None`` when the world has no such obstacle (a name from another world file).
+    """
+    try:
+        before = beliefs.obstacle(name).mass
+    except KeyError:
+        return None
+    return beliefs.with_obstacle_mass(name, mass), before
 
 
 def subscribe_poses(node: Node, world: World, book: PoseBook,

@@ -23,10 +23,10 @@ from svg_mppi_ros.geometry import FloatArray
 from svg_mppi_ros.mppi.batch import RobotState
 from svg_mppi_ros.mppi.policy import ClonePolicy
 from svg_mppi_ros.nodes import params, qos
-from svg_mppi_ros.nodes.common import load_world_parameter, now_seconds, pose_book, \
-    run_node, subscribe_poses
+from svg_mppi_ros.nodes.common import load_world_parameter, mark_non_movable, measured_world, \
+    now_seconds, pose_book, run_node, subscribe_poses
 from svg_mppi_ros.nodes.conversions import rollout_markers, twist, waypoints_from_path
-from svg_mppi_ros.world import Pose2D, World
+from svg_mppi_ros.world import World
 from visualization_msgs.msg import MarkerArray
 
 __all__ = ['ControllerNode', 'main']
@@ -136,14 +136,14 @@ class ControllerNode(Node):
         self.get_logger().info(f'new path: {len(waypoints)} waypoints')
 
     def _on_non_movable(self, msg: String) -> None:
-        try:
-            before = self.beliefs.obstacle(msg.data).mass
-        except KeyError:
-            self.get_logger().warning(f'non_movable: no obstacle named {msg.data!r}; ignored')
-            return
         mass = float(self.values['non_movable_mass'])
         with self.lock:
-            self.beliefs = self.beliefs.with_obstacle_mass(msg.data, mass)
+            marked = mark_non_movable(self.beliefs, msg.data, mass)
+            if marked is not None:
+                self.beliefs, before = marked
+        if marked is None:
+            self.get_logger().warning(f'non_movable: no obstacle named {msg.data!r}; ignored')
+            return
         self.get_logger().info(f'{msg.data} is not movable: mass {before} -> {mass} kg in the '
                                'clones')
 
@@ -207,10 +207,7 @@ class ControllerNode(Node):
         if pending is not None:
             self.core.configure(pending)
         robot = self.book.latest(self.world.robot.name)
-        poses = self.book.poses()
-        obstacles = beliefs.with_obstacle_poses(
-            {n: Pose2D(*map(float, p)) for n, p in poses.items()
-             if n != self.world.robot.name}).obstacles
+        obstacles = measured_world(beliefs, self.book).obstacles
         state = RobotState(robot.pose.copy(), self.book.velocity(self.world.robot.name))
         t0 = time.perf_counter()
         self.core.update(state, obstacles, waypoints)

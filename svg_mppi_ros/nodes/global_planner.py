@@ -14,12 +14,12 @@ from rclpy.node import Node
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 from svg_mppi_ros.nodes import params, qos
-from svg_mppi_ros.nodes.common import load_world_parameter, pose_book, run_node, \
-    subscribe_poses
+from svg_mppi_ros.nodes.common import load_world_parameter, mark_non_movable, measured_world, \
+    pose_book, run_node, subscribe_poses
 from svg_mppi_ros.nodes.conversions import graph_markers, obstacle_markers, path_message, \
     pose_from_message
 from svg_mppi_ros.planning import make_planner, Planner
-from svg_mppi_ros.world import Pose2D, World
+from svg_mppi_ros.world import World
 from visualization_msgs.msg import MarkerArray
 
 __all__ = ['GlobalPlanner', 'main']
@@ -106,15 +106,14 @@ class GlobalPlanner(Node):
 
     def _on_non_movable(self, msg: String) -> None:
         name = msg.data
-        try:
-            before = self.beliefs.obstacle(name).mass
-        except KeyError:
+        mass = float(self.values['non_movable_mass'])
+        marked = mark_non_movable(self.beliefs, name, mass)
+        if marked is None:
             self.get_logger().warning(f'non_movable: no obstacle named {name!r}; ignored')
             return
-        mass = float(self.values['non_movable_mass'])
-        if before == mass:
+        if marked[1] == mass:
             return
-        self.beliefs = self.beliefs.with_obstacle_mass(name, mass)
+        self.beliefs, before = marked
         self.get_logger().info(f'{name} is not movable: believed mass {before} -> {mass} kg')
         self.plan(f'{name} marked non-movable')
 
@@ -129,10 +128,7 @@ class GlobalPlanner(Node):
 
     def current_world(self) -> World:
         """Return the beliefs with every obstacle at its latest measured pose."""
-        poses = self.book.poses()
-        return self.beliefs.with_obstacle_poses(
-            {n: Pose2D(*map(float, p)) for n, p in poses.items()
-             if n != self.world.robot.name and np.all(np.isfinite(p))})
+        return measured_world(self.beliefs, self.book)
 
     def plan(self, why: str) -> tuple[bool, str]:
         """Plan from the robot's latest pose; publish the path (empty if there is none)."""

@@ -15,10 +15,10 @@ from std_srvs.srv import Trigger
 
 from svg_mppi_ros.monitor import MonitorEvent, MovabilityMonitor
 from svg_mppi_ros.nodes import params, qos
-from svg_mppi_ros.nodes.common import load_world_parameter, now_seconds, pose_book, \
-    run_node, subscribe_poses
+from svg_mppi_ros.nodes.common import load_world_parameter, mark_non_movable, measured_world, \
+    now_seconds, pose_book, run_node, subscribe_poses
 from svg_mppi_ros.nodes.conversions import command_from_twist, waypoints_from_path
-from svg_mppi_ros.world import Pose2D, World
+from svg_mppi_ros.world import World
 
 __all__ = ['MovabilityMonitorNode', 'main']
 
@@ -87,11 +87,9 @@ class MovabilityMonitorNode(Node):
         self.core.reset()
 
     def _on_non_movable(self, msg: String) -> None:
-        try:
-            self.beliefs = self.beliefs.with_obstacle_mass(
-                msg.data, float(self.values['non_movable_mass']))
-        except KeyError:
-            pass
+        marked = mark_non_movable(self.beliefs, msg.data, float(self.values['non_movable_mass']))
+        if marked is not None:
+            self.beliefs = marked[0]
 
     # -- judging ------------------------------------------------------------------------
 
@@ -119,10 +117,7 @@ class MovabilityMonitorNode(Node):
         at_goal = self.goal is not None and float(np.hypot(
             robot.pose[0] - self.goal[0], robot.pose[1] - self.goal[1])) <= float(
             self.values['goal_tolerance'])
-        poses = self.book.poses()
-        obstacles = self.beliefs.with_obstacle_poses(
-            {n: Pose2D(*map(float, p)) for n, p in poses.items()
-             if n != self.world.robot.name and np.all(np.isfinite(p))}).obstacles
+        obstacles = measured_world(self.beliefs, self.book).obstacles
         event = self.core.update(robot.stamp, desired, wheels, robot.pose, obstacles,
                                  self.world.robot.size[:2], goal_reached=at_goal)
         if event is not None:
@@ -136,12 +131,11 @@ class MovabilityMonitorNode(Node):
                     'the current poses')
             before = after = None
         else:
-            before = self.beliefs.obstacle(event.obstacle).mass
             after = float(self.values['non_movable_mass'])
+            self.beliefs, before = mark_non_movable(self.beliefs, event.obstacle, after)
             text = (f'{event.condition} for {event.held_s:.1f} s while touching '
                     f'{event.obstacle} ({event.distance_m:.3f} m away): not movable, '
                     f'believed mass {before} -> {after} kg; replanning')
-            self.beliefs = self.beliefs.with_obstacle_mass(event.obstacle, after)
             self.name_pub.publish(String(data=event.obstacle))
         self.get_logger().warning(text)
         status = DiagnosticStatus(level=DiagnosticStatus.WARN,
