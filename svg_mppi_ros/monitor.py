@@ -4,6 +4,7 @@
 
 from __future__ import annotations
 
+from collections import deque
 from dataclasses import dataclass
 import math
 from typing import Sequence
@@ -19,6 +20,7 @@ __all__ = ['MonitorEvent', 'MonitorSettings', 'MovabilityMonitor', 'obstacle_in_
 STALLED = 'stalled'
 DEVIATING = 'deviating'
 SLIPPING = 'slipping'
+NO_PROGRESS = 'no progress'
 
 
 @dataclass(frozen=True, slots=True)
@@ -33,6 +35,9 @@ class MonitorSettings:
     :param tau_replan: how long a condition must hold before replanning [s].
     :param contact_distance: how close an obstacle's footprint must be to the robot's to
         count as the one being pushed [m].
+    :param progress_window: beyond the paper: fire when the robot, asked to move, has
+        stayed within ``progress_radius`` of one spot for this long [s]; 0 turns it off.
+    :param progress_radius: see ``progress_window`` [m].
     """
 
     epsilon: float = 0.1
@@ -40,13 +45,19 @@ class MonitorSettings:
     slip: float = 0.1
     tau_replan: float = 30.0
     contact_distance: float = 0.10
+    progress_window: float = 15.0
+    progress_radius: float = 0.25
 
     def __post_init__(self) -> None:
-        for name in ('epsilon', 'deviation', 'slip', 'tau_replan', 'contact_distance'):
+        for name in ('epsilon', 'deviation', 'slip', 'tau_replan', 'contact_distance',
+                     'progress_radius'):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
                 raise ValueError(f'MonitorSettings.{name} must be a positive number, '
                                  f'got {value!r}')
+        if not (math.isfinite(self.progress_window) and self.progress_window >= 0):
+            raise ValueError('MonitorSettings.progress_window must be a number >= 0 '
+                             f'(0: off), got {self.progress_window!r}')
 
 
 @dataclass(frozen=True, slots=True)
@@ -81,6 +92,12 @@ class MovabilityMonitor:
 
     The timer starts when any condition holds and resets when none does, at the goal,
     and after firing. Time is an argument (simulated or ROS time).
+
+    Beyond the paper, a fourth trigger with its own window (``progress_window``): the
+    robot, asked to move (|desired| >= epsilon on at least half the samples), has stayed
+    within ``progress_radius`` of the window's mean position for the whole window. A robot
+    that rocks against a jammed box flips the three conditions on and off, so their
+    unbroken timer never reaches tau_replan; this one sees that it gets nowhere.
     """
 
     def __init__(self, settings: MonitorSettings = MonitorSettings()) -> None:
@@ -88,12 +105,14 @@ class MovabilityMonitor:
         self._since: float | None = None
         self._last_pose: FloatArray | None = None
         self._last_t: float | None = None
+        self._window: deque[tuple[float, float, float, bool]] = deque()
 
     def reset(self) -> None:
         """Forget the timer and the last pose (after a replan, or a new goal)."""
         self._since = None
         self._last_pose = None
         self._last_t = None
+        self._window.clear()
 
     @property
     def timer_s(self) -> float:
@@ -139,20 +158,47 @@ class MovabilityMonitor:
         if goal_reached or measured is None or not (np.all(np.isfinite(desired))
                                                     and np.all(np.isfinite(wheels))):
             self._since = None
+            if goal_reached:
+                self._window.clear()
             return None
+        stuck = self._no_progress(t, pose, desired)
         held = self.conditions(desired, wheels, measured)
         if not held:
             self._since = None
-            return None
-        if self._since is None:
+        elif self._since is None:
             self._since = t
-        duration = t - self._since
-        if duration < self.settings.tau_replan:
+        duration = 0.0 if self._since is None else t - self._since
+        if duration >= self.settings.tau_replan:
+            condition = held[0]
+        elif stuck is not None:
+            condition, duration = NO_PROGRESS, stuck
+        else:
             return None
         self._since = None
+        self._window.clear()
         name, distance = obstacle_in_contact(pose, robot_size, obstacles,
                                              self.settings.contact_distance)
-        return MonitorEvent(t, held[0], duration, name, distance)
+        return MonitorEvent(t, condition, duration, name, distance)
+
+    def _no_progress(self, t: float, pose: FloatArray, desired: FloatArray) -> float | None:
+        """Return the window's span if the robot has got nowhere over it, else ``None``."""
+        s = self.settings
+        if s.progress_window <= 0.0:
+            return None
+        window = self._window
+        window.append((t, float(pose[0]), float(pose[1]),
+                       bool(math.hypot(desired[0], desired[1]) >= s.epsilon)))
+        while len(window) > 1 and window[1][0] <= t - s.progress_window:
+            window.popleft()
+        span = t - window[0][0]
+        if span < s.progress_window:
+            return None
+        samples = np.array(window)
+        if samples[:, 3].mean() < 0.5:
+            return None
+        xy = samples[:, 1:3]
+        spread = float(np.max(np.linalg.norm(xy - xy.mean(axis=0), axis=1)))
+        return span if spread < s.progress_radius else None
 
     def _measured(self, t: float, pose: FloatArray) -> FloatArray | None:
         """Body-frame velocity from the last two poses; ``None`` on the first sample."""

@@ -104,3 +104,45 @@ def test_event_names_the_nearest_movable_obstacle_in_contact():
 def test_bad_settings_are_refused():
     with pytest.raises(ValueError, match='tau_replan'):
         MonitorSettings(tau_replan=0.0)
+    with pytest.raises(ValueError, match='progress_window'):
+        MonitorSettings(progress_window=-1.0)
+
+
+def rocking(seconds):
+    """A robot that rocks in front of a jammed box: 0.05 m forward, 0.05 m back, again."""
+    samples = []
+    for k in range(steps(seconds)):
+        # It moves as it is told each step, so none of the paper's conditions holds.
+        velocity = np.array([(0.05 if k % 2 == 0 else -0.05) / DT, 0.0, 0.0])
+        samples.append((velocity, velocity, velocity[0]))
+    return samples
+
+
+def test_rocking_in_place_fires_no_progress_after_its_window():
+    obstacles = [box('jammed', 0.6 + 0.02)]
+    paper_only = MovabilityMonitor(MonitorSettings(tau_replan=2.0, progress_window=0.0))
+    assert run(paper_only, rocking(20.0), obstacles) == []
+    monitor = MovabilityMonitor(MonitorSettings(tau_replan=30.0, progress_window=10.0,
+                                                progress_radius=0.25))
+    events = run(monitor, rocking(25.0), obstacles)
+    # Fires once the window is full (its first sample is the second update, t = 0.08),
+    # then again only after a whole new window.
+    assert [e.condition for e in events] == ['no progress', 'no progress']
+    assert 10.0 <= events[0].t <= 10.0 + 3 * DT
+    assert events[0].held_s == pytest.approx(10.0, abs=DT + 1e-9)
+    assert events[1].t - events[0].t == pytest.approx(10.0, abs=2 * DT + 1e-9)
+    assert events[0].obstacle == 'jammed'
+
+
+def test_no_progress_needs_a_small_spread_and_a_command():
+    settings = MonitorSettings(tau_replan=30.0, progress_window=10.0, progress_radius=0.25)
+    # 0.06 m/s covers 0.6 m in 10 s: 0.3 m from the window's mean at the ends.
+    slow = MovabilityMonitor(settings)
+    assert run(slow, [(FORWARD, FORWARD, 0.06)] * steps(20.0)) == []
+    # 0.04 m/s covers 0.4 m: within 0.25 m of the mean, it gets nowhere.
+    crawl = MovabilityMonitor(settings)
+    events = run(crawl, [(FORWARD, FORWARD, 0.04)] * steps(12.0))
+    assert [e.condition for e in events] == ['no progress']
+    # Standing still when told to stand is not stuck.
+    idle = MovabilityMonitor(settings)
+    assert run(idle, [(np.zeros(3), np.zeros(3), 0.0)] * steps(20.0)) == []
