@@ -122,8 +122,10 @@ def run_closed_loop(world: World, settings: RunSettings = RunSettings(),
 
     Plans once at the start and again whenever the monitor fires (if ``replan``), from
     the current poses, after setting the named obstacle's believed mass to
-    ``non_movable_mass``. Stops at the goal, at the timeout, when no path exists, or
-    when the robot makes no progress for ``stuck_s``. Simulated time throughout.
+    ``non_movable_mass``; if that leaves no path, the obstacle stays movable and the
+    plan is made from the current poses alone. Stops at the goal, at the timeout, when
+    no path exists, or when the robot makes no progress for ``stuck_s``. Simulated time
+    throughout.
     """
     planner_name, policy = METHODS[settings.method]
     sim = Simulator(world, settings.sim)
@@ -177,16 +179,26 @@ def run_closed_loop(world: World, settings: RunSettings = RunSettings(),
             if event is None or not settings.replan:
                 continue
             events.append(event)
+            before = belief
             if event.obstacle is not None:
                 log.info('t=%.1f s: %s for %.1f s, %s is not movable (%.1f -> %.1f kg)',
                          event.t, event.condition, event.held_s, event.obstacle,
                          belief.obstacle(event.obstacle).mass or math.nan,
                          settings.non_movable_mass)
                 belief = belief.with_obstacle_mass(event.obstacle, settings.non_movable_mass)
-            new_plan, dt_plan = _plan(belief.with_obstacle_poses(
-                {n: Pose2D(*state.obstacles[j]) for j, n in enumerate(names)}),
-                planner_name, settings.planner, settings.seed, state.robot)
+            poses = {n: Pose2D(*state.obstacles[j]) for j, n in enumerate(names)}
+            new_plan, dt_plan = _plan(belief.with_obstacle_poses(poses), planner_name,
+                                      settings.planner, settings.seed, state.robot)
             planner_time += dt_plan
+            if new_plan is None and belief is not before:
+                # With the obstacle immovable there is no way: it stays movable (it may be
+                # jammed rather than immovable) and the plan starts from where things are.
+                log.info('t=%.1f s: no path with %s immovable; it stays movable',
+                         state.t, event.obstacle)
+                belief = before
+                new_plan, dt_plan = _plan(belief.with_obstacle_poses(poses), planner_name,
+                                          settings.planner, settings.seed, state.robot)
+                planner_time += dt_plan
             if new_plan is None:
                 reason = 'no path after replanning'
                 break

@@ -109,7 +109,7 @@ def test_bad_settings_are_refused():
 
 
 def rocking(seconds):
-    """A robot that rocks in front of a jammed box: 0.05 m forward, 0.05 m back, again."""
+    """Rock in front of a jammed box: 0.05 m forward, 0.05 m back, and again."""
     samples = []
     for k in range(steps(seconds)):
         # It moves as it is told each step, so none of the paper's conditions holds.

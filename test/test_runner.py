@@ -84,3 +84,19 @@ def test_run_command_prints_json_last(tmp_path, capsys):
 def test_unknown_method_is_refused():
     with pytest.raises(ValueError, match='unknown method'):
         RunSettings(method='prm-mppi')
+
+
+def test_no_path_with_the_box_immovable_keeps_it_movable():
+    # Both corridors' boxes are truly 300 kg. The monitor names the upper box, the robot
+    # goes below and is stopped again; with the lower box immovable too there is no path,
+    # so the lower box stays movable and the run goes on (it cannot reach the goal, and
+    # ends stuck or at the timeout, not for want of a path).
+    world = load_world(WORLDS / 'replan.yaml')
+    lower = world.obstacle('lower_box')
+    world = replace(world, obstacles=tuple(replace(o, true_mass=300.0) if o is lower else o
+                                           for o in world.obstacles))
+    result = run_closed_loop(world, with_tau(QUICK, 3.0))
+    assert not result.reached
+    assert result.reason in ('stuck', 'timeout')
+    assert [e.obstacle for e in result.events[:2]] == ['upper_box', 'lower_box']
+    assert result.replans >= 2

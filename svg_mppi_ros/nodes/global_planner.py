@@ -113,9 +113,17 @@ class GlobalPlanner(Node):
             return
         if marked[1] == mass:
             return
+        previous = self.beliefs
         self.beliefs, before = marked
         self.get_logger().info(f'{name} is not movable: believed mass {before} -> {mass} kg')
-        self.plan(f'{name} marked non-movable')
+        ok, _ = self.plan(f'{name} marked non-movable', publish_failure=False)
+        if not ok and not self.waiting:
+            # As the closed-loop runner does: with it immovable there is no way, so it may
+            # be jammed rather than immovable; it stays movable, planned from where it is.
+            self.beliefs = previous
+            self.get_logger().warning(f'no path with {name} non-movable: it stays movable '
+                                      f'({before} kg)')
+            self.plan(f'{name} kept movable')
 
     def _on_replan(self, request: Trigger.Request, response: Trigger.Response
                    ) -> Trigger.Response:
@@ -130,8 +138,13 @@ class GlobalPlanner(Node):
         """Return the beliefs with every obstacle at its latest measured pose."""
         return measured_world(self.beliefs, self.book)
 
-    def plan(self, why: str) -> tuple[bool, str]:
-        """Plan from the robot's latest pose; publish the path (empty if there is none)."""
+    def plan(self, why: str, publish_failure: bool = True) -> tuple[bool, str]:
+        """
+        Plan from the robot's latest pose; publish the path.
+
+        With no path, publish an empty one (the controller stops), unless
+        ``publish_failure`` is false (the caller has another try).
+        """
         if self.waiting:
             missing = ', '.join(self.book.missing())
             return False, f'not planned: waiting for poses of {missing}'
@@ -145,10 +158,13 @@ class GlobalPlanner(Node):
         elapsed = time.perf_counter() - t0
         stamp = self.get_clock().now().to_msg()
         if plan is None:
-            self.path_pub.publish(path_message(np.zeros((0, 2)), self.world.frame_id, stamp))
             message = (f'{why}: no path from ({robot.pose[0]:.2f}, {robot.pose[1]:.2f}) to '
-                       f'({self.goal[0]:.2f}, {self.goal[1]:.2f}) ({elapsed * 1e3:.0f} ms); '
-                       'published an empty path, the robot stops')
+                       f'({self.goal[0]:.2f}, {self.goal[1]:.2f}) ({elapsed * 1e3:.0f} ms)')
+            if not publish_failure:
+                self.get_logger().info(message)
+                return False, message
+            self.path_pub.publish(path_message(np.zeros((0, 2)), self.world.frame_id, stamp))
+            message += '; published an empty path, the robot stops'
             self.get_logger().error(message)
             return False, message
         self.path_pub.publish(path_message(plan.waypoints, self.world.frame_id, stamp))

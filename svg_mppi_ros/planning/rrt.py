@@ -51,7 +51,7 @@ class BinaryRRTPlanner:
         rng = rng if rng is not None else np.random.default_rng(self.seed)
         start_xy = np.asarray(start if start is not None else world.robot.start.xy, float)
         goal_xy = np.asarray(goal if goal is not None else world.goal, float)
-        scene = Scene.from_world(world, s.mass_threshold)
+        scene = Scene.from_world(world, s.mass_threshold).clear_of(goal_xy)
         footprints = ConvexSet(scene.corners)
         light = inflate_box(scene.corners, max(s.rrt_margin, 1e-6)).reshape(-1, 8, 2)
         heavy = inflate_box(scene.corners, s.safety_margin).reshape(-1, 8, 2)

@@ -57,6 +57,25 @@ class Scene:
         return cls(corners, masses, movable, (b.x_min, b.x_max, b.y_min, b.y_max),
                    0.5 * min(world.robot.size[0], world.robot.size[1]))
 
+    def clear_of(self, points: FloatArray) -> Scene:
+        """
+        Return the scene without the movable boxes that cover any of ``points``.
+
+        Beyond the paper, used for the goal: a box believed movable that has been pushed
+        onto the goal is the controller's to push off, not a reason for "no path"; the
+        graph is built as if it were not there. (A start inside a box stays an error: the
+        robot cannot be there.)
+        """
+        if len(self.corners) == 0:
+            return self
+        covers = ConvexSet(self.corners).contains(np.asarray(points, float).reshape(-1, 2))
+        drop = covers.any(axis=0) & self.movable
+        if not np.any(drop):
+            return self
+        keep = ~drop
+        return replace(self, corners=self.corners[keep], masses=self.masses[keep],
+                       movable=self.movable[keep])
+
     def in_bounds(self, points: FloatArray, tol: float = 1e-9) -> NDArray[np.bool_]:
         x_min, x_max, y_min, y_max = self.bounds
         return ((points[:, 0] >= x_min - tol) & (points[:, 0] <= x_max + tol)
@@ -97,16 +116,64 @@ class VisibilityGraphPlanner:
 
         :return: the plan, or ``None`` if no path exists.
         """
-        return plan_on_roadmap(self.build_roadmap(world, start, goal),
+        start_xy = np.asarray(start if start is not None else world.robot.start.xy, float)
+        goal_xy = np.asarray(goal if goal is not None else world.goal, float)
+        scene = self._scene(world, goal_xy)
+        plan = plan_on_roadmap(self.build_scene_roadmap(scene, start_xy, goal_xy),
                                self.settings.waypoint_spacing)
+        return None if plan is None else self._shortcut(plan, scene)
+
+    def _shortcut(self, plan: Plan, scene: Scene) -> Plan:
+        """
+        Skip path vertices where a straight segment through free space joins the ends.
+
+        Beyond the paper. The reduced graph keeps an edge into a free-space vertex only if
+        it is tangent there, which is right between free-space vertices but not where the
+        path goes on through a passage: random_16 went out to a passage node, doubled
+        back to a vertex the start could not reach directly, and on through the clutter.
+        A segment in no margin (every obstacle kept r away) is never worse: shorter, and
+        it skips node costs. Greedy, from the start: each vertex joins the farthest later
+        one it sees so.
+        """
+        path = plan.path
+        if len(path) < 3 or len(scene.corners) == 0:
+            return plan
+        margins = ConvexSet(inflate_box(scene.corners, self.settings.safety_margin
+                                        ).reshape(-1, 8, 2))
+        iu, ju = np.triu_indices(len(path), k=2)
+        a, b = path[iu], path[ju]
+        ei, pi = margins.candidate_pairs(a, b)
+        blocked = np.zeros(len(iu), dtype=bool)
+        blocked[ei[margins.clip(a, b, ei, pi)]] = True
+        sees = np.zeros((len(path), len(path)), dtype=bool)
+        sees[iu[~blocked], ju[~blocked]] = True
+        keep = [0]
+        while keep[-1] != len(path) - 1:
+            i = keep[-1]
+            later = np.nonzero(sees[i])[0]
+            keep.append(int(later.max()) if len(later) else i + 1)
+        if len(keep) == len(path):
+            return plan
+        ids = tuple(plan.node_ids[k] for k in keep)
+        new_path = path[keep]
+        length = path_length(new_path)
+        return replace(plan, path=new_path, node_ids=ids, length_m=length,
+                       cost=length + float(np.sum(plan.roadmap.costs[list(ids)])),
+                       waypoints=interpolate_waypoints(new_path,
+                                                       self.settings.waypoint_spacing))
 
     def build_roadmap(self, world: World, start: tuple[float, float] | None = None,
                       goal: tuple[float, float] | None = None) -> RoadMap:
         """Build the graph with start and goal connected to it."""
         start_xy = np.asarray(start if start is not None else world.robot.start.xy, float)
         goal_xy = np.asarray(goal if goal is not None else world.goal, float)
+        return self.build_scene_roadmap(self._scene(world, goal_xy), start_xy, goal_xy)
+
+    def _scene(self, world: World, goal: FloatArray) -> Scene:
         scene = Scene.from_world(world, self.settings.mass_threshold)
-        return self.build_scene_roadmap(scene, start_xy, goal_xy)
+        if self.movability == Movability.NONE:
+            return scene
+        return scene.clear_of(goal)
 
     def build_scene_roadmap(self, scene: Scene, start: FloatArray, goal: FloatArray) -> RoadMap:
         r = self.settings.safety_margin

@@ -154,6 +154,23 @@ def test_start_inside_a_margin_or_a_box(name):
     assert 'inside' in planner.build_roadmap(world, start=inside).reason
 
 
+@pytest.mark.parametrize('name', ['svg', 'bvg', 'rrt'])
+def test_a_goal_under_a_movable_box_is_planned_to_the_box_under_a_wall_is_not(name):
+    # A box pushed onto the goal is the controller's to push off (random_36 pushed a
+    # 12 kg box over it and every replan said "goal inside obstacle").
+    world = lp2(light=8.0, heavy=100.0)
+    light, heavy = world.obstacle('light'), world.obstacle('heavy')
+    plan = make_planner(name).plan(world, goal=(light.pose.x, light.pose.y))
+    assert plan is not None
+    assert plan.path[-1] == pytest.approx([light.pose.x, light.pose.y])
+    # Above the mass threshold the box is an obstacle like a wall: no path, and why.
+    planner = make_planner(name)
+    under_heavy = (heavy.pose.x, heavy.pose.y)
+    assert planner.plan(world, goal=under_heavy) is None
+    assert 'goal' in planner.build_roadmap(world, goal=under_heavy).reason
+    assert 'inside' in planner.build_roadmap(world, goal=under_heavy).reason
+
+
 def test_plans_are_deterministic():
     world = random_room(11)
     for name in PLANNER_NAMES:
@@ -197,3 +214,33 @@ def test_a_start_inside_an_immovable_margin_leaves_it(start):
     plan = make_planner('svg').plan(world, start=start)
     assert plan is not None
     assert plan.path[1][0] <= -2.6 and plan.path[:, 1].min() < -0.5   # west, then under
+
+
+@pytest.mark.parametrize('seed', [9, 16])
+def test_shortcuts_skip_doubling_back_through_free_space(seed):
+    from shapely.geometry import LineString, Polygon
+    from svg_mppi_ros.geometry import obstacle_corners
+    from svg_mppi_ros.planning.visibility import plan_on_roadmap
+    world = random_room(seed)
+    planner = make_planner('svg')
+    raw = plan_on_roadmap(planner.build_roadmap(world), planner.settings.waypoint_spacing)
+    plan = planner.plan(world)
+    # These two rooms' A* paths go out and come back (random_16: to a passage node
+    # 0.9 m east of the start, back north-west): the shortcut drops vertices, shortens
+    # the path by a metre or more and lowers the search cost by the skipped node costs.
+    assert len(plan.path) < len(raw.path)
+    assert plan.length_m < raw.length_m - 1.0
+    assert plan.cost < raw.cost - 1.0
+    kept = list(plan.node_ids)
+    assert kept == [k for k in raw.node_ids if k in kept]     # a subsequence, in order
+    raw_segments = set(zip(raw.node_ids, raw.node_ids[1:]))
+    footprints = [Polygon(obstacle_corners(o)) for o in world.obstacles]
+    r = planner.settings.safety_margin
+    for (i, j), (a, b) in zip(zip(kept, kept[1:]), zip(plan.path, plan.path[1:])):
+        if (i, j) in raw_segments:
+            continue
+        # A new segment keeps r from everything (r cos 22.5 deg: the octagon's measure).
+        line = LineString([a, b])
+        assert min(line.distance(f) for f in footprints) >= r * np.cos(np.pi / 8) - 1e-6
+    assert plan.waypoints[0] == pytest.approx(raw.waypoints[0])
+    assert plan.waypoints[-1] == pytest.approx(raw.waypoints[-1])
