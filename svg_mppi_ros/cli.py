@@ -19,7 +19,6 @@ from typing import Sequence
 os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
 
 from svg_mppi_ros.planning import make_planner, PLANNER_NAMES, PlannerSettings  # noqa: E402
-from svg_mppi_ros.planning.visibility import plan_on_roadmap  # noqa: E402
 from svg_mppi_ros.scenario import random_room  # noqa: E402
 from svg_mppi_ros.world import load_world, save_world, WorldFileError  # noqa: E402
 
@@ -62,10 +61,13 @@ def _run_settings(args: argparse.Namespace, seed: int):
     settings = RunSettings(timeout_s=args.timeout, seed=seed, planner=_settings(args),
                            mppi=MPPISettings(samples=args.samples, seed=seed,
                                              weights=_weights(args.weights)))
-    return with_tau(settings, args.tau_replan)
+    settings = with_tau(settings, args.tau_replan)
+    return replace(settings, monitor=replace(settings.monitor,
+                                             progress_window=args.progress_window))
 
 
 def _add_run_settings(parser: argparse.ArgumentParser) -> None:
+    from svg_mppi_ros.monitor import MonitorSettings
     from svg_mppi_ros.mppi.optimizer import MPPISettings
     _add_settings(parser)
     parser.add_argument('--fallback-margin', type=float, default=0.26,
@@ -77,6 +79,10 @@ def _add_run_settings(parser: argparse.ArgumentParser) -> None:
                         help='simulated seconds per run (default %(default)s)')
     parser.add_argument('--tau-replan', type=float, default=30.0,
                         help='seconds a condition must hold before replanning (default 30)')
+    parser.add_argument('--progress-window', type=float,
+                        default=MonitorSettings().progress_window,
+                        help='replan when the robot gets nowhere (stays within 0.25 m) for '
+                        'this many seconds; 0 = off, the paper (default %(default)s)')
     parser.add_argument('--weights', default='',
                         help='MPPI cost weights NAME=VALUE,... with NAME in '
                         f'{", ".join(WEIGHT_NAMES)}')
@@ -115,9 +121,9 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     settings = _settings(args)
     planner = make_planner(args.planner, settings, seed=args.seed)
     t0 = time.perf_counter()
-    roadmap = planner.build_roadmap(world)
-    plan = plan_on_roadmap(roadmap, settings.waypoint_spacing)
+    plan = planner.plan(world)
     elapsed = time.perf_counter() - t0
+    roadmap = plan.roadmap if plan is not None else planner.build_roadmap(world)
     result = {
         'world': world.name,
         'planner': args.planner,
@@ -157,9 +163,10 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
     if args.png:
         from svg_mppi_ros.bench.figures import save_plan_figure
         settings = PlannerSettings()
-        roadmap = make_planner('svg', settings).build_roadmap(world)
-        save_plan_figure(args.png, world, roadmap,
-                         plan_on_roadmap(roadmap, settings.waypoint_spacing), settings)
+        planner = make_planner('svg', settings)
+        plan = planner.plan(world)
+        roadmap = plan.roadmap if plan is not None else planner.build_roadmap(world)
+        save_plan_figure(args.png, world, roadmap, plan, settings)
     return 0
 
 

@@ -17,7 +17,6 @@ from typing import Iterable, Sequence
 from svg_mppi_ros.bench.progress import Progress
 from svg_mppi_ros.bench.stats import finite_json, mean_se
 from svg_mppi_ros.planning import make_planner, PlannerSettings
-from svg_mppi_ros.planning.visibility import plan_on_roadmap
 from svg_mppi_ros.scenario import random_room
 from svg_mppi_ros.world import load_world, World
 
@@ -86,9 +85,9 @@ def run_planner(world: World, name: str, settings: PlannerSettings, seed: int) -
     """Plan once and measure the wall time of graph + search + waypoints."""
     planner = make_planner(name, settings, seed=seed)
     t0 = time.perf_counter()
-    roadmap = planner.build_roadmap(world)
-    plan = plan_on_roadmap(roadmap, settings.waypoint_spacing)
+    plan = planner.plan(world)
     elapsed = time.perf_counter() - t0
+    roadmap = plan.roadmap if plan is not None else planner.build_roadmap(world)
     return PlannerResult(
         world=world.name, planner=name, path_found=plan is not None, planner_time_s=elapsed,
         path_length_m=plan.length_m if plan else math.nan,

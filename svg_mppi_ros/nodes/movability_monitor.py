@@ -28,7 +28,8 @@ class MovabilityMonitorNode(Node):
     Judges the three conditions of Sec. III-C at a fixed rate on the latest signals.
 
     Desired velocity from ``/cmd_vel``, wheel velocity from ``/odom``, measured motion from
-    the robot's pose stamps. When a condition has held for ``tau_replan`` it publishes the
+    the robot's pose stamps. When a condition has held for ``tau_replan``, or the robot
+    has got nowhere for ``progress_window`` (beyond the paper), it publishes the
     obstacle in contact on ``/svg_mppi/non_movable`` and calls ``/svg_mppi/replan``
     asynchronously, retrying every ``retry_period`` while the planner is absent.
     """
@@ -63,7 +64,8 @@ class MovabilityMonitorNode(Node):
         self.create_timer(1.0 / float(self.values['rate']), self._judge)
         self.create_timer(float(self.values['retry_period']), self._call_replan)
         self.get_logger().info(f'world {self.world.name}; tau_replan '
-                               f'{self.core.settings.tau_replan:g} s')
+                               f'{self.core.settings.tau_replan:g} s, no-progress window '
+                               f'{self.core.settings.progress_window:g} s')
 
     def _check_parameters(self, changes) -> SetParametersResult:
         return params.screen(params.MONITOR, self.values, changes, params.monitor_settings)

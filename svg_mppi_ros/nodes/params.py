@@ -154,6 +154,10 @@ MONITOR: tuple[Param, ...] = (
           '[s].', 0.01, 3600.0),
     Param('contact_distance', _S.contact_distance, 'An obstacle this close to the robot '
           'footprint is the one being pushed [m].', 0.0, 2.0),
+    Param('progress_window', _S.progress_window, 'Beyond the paper: replan when the robot, '
+          'asked to move, stays within progress_radius for this long [s]; 0 = off.',
+          0.0, 3600.0),
+    Param('progress_radius', _S.progress_radius, 'See progress_window [m].', 0.01, 10.0),
     Param('rate', 12.5, 'Rate at which the conditions are judged [Hz].', 0.5, 200.0,
           read_only=True),
     Param('retry_period', 1.0, 'An unanswered or absent /svg_mppi/replan is retried this '
@@ -254,4 +258,6 @@ def monitor_settings(values: Mapping[str, Value]) -> MonitorSettings:
     return MonitorSettings(epsilon=float(values['epsilon']),
                            deviation=float(values['deviation']), slip=float(values['slip']),
                            tau_replan=float(values['tau_replan']),
-                           contact_distance=max(1e-6, float(values['contact_distance'])))
+                           contact_distance=max(1e-6, float(values['contact_distance'])),
+                           progress_window=float(values['progress_window']),
+                           progress_radius=float(values['progress_radius']))
