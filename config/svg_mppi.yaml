@@ -56,7 +56,7 @@ movability_monitor:
     slip: 0.1  # m/s
     tau_replan: 30.0  # s
     contact_distance: 0.1  # m
-    progress_window: 15.0  # s (0 = off)
+    progress_window: 25.0  # s (0 = off)
     progress_radius: 0.25  # m
     rate: 12.5  # Hz
     retry_period: 1.0  # s

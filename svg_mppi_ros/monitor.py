@@ -45,7 +45,7 @@ class MonitorSettings:
     slip: float = 0.1
     tau_replan: float = 30.0
     contact_distance: float = 0.10
-    progress_window: float = 15.0
+    progress_window: float = 25.0
     progress_radius: float = 0.25
 
     def __post_init__(self) -> None:

@@ -122,10 +122,10 @@ def run_closed_loop(world: World, settings: RunSettings = RunSettings(),
 
     Plans once at the start and again whenever the monitor fires (if ``replan``), from
     the current poses, after setting the named obstacle's believed mass to
-    ``non_movable_mass``; if that leaves no path, the obstacle stays movable and the
-    plan is made from the current poses alone. Stops at the goal, at the timeout, when
-    no path exists, or when the robot makes no progress for ``stuck_s``. Simulated time
-    throughout.
+    ``non_movable_mass``; if that leaves no path, the obstacle stays movable, and if
+    there is still none, every earlier mark is forgotten as well. Stops at the goal, at
+    the timeout, when no path exists, or when the robot makes no progress for
+    ``stuck_s``. Simulated time throughout.
     """
     planner_name, policy = METHODS[settings.method]
     sim = Simulator(world, settings.sim)
@@ -190,12 +190,15 @@ def run_closed_loop(world: World, settings: RunSettings = RunSettings(),
             new_plan, dt_plan = _plan(belief.with_obstacle_poses(poses), planner_name,
                                       settings.planner, settings.seed, state.robot)
             planner_time += dt_plan
-            if new_plan is None and belief is not before:
-                # With the obstacle immovable there is no way: it stays movable (it may be
-                # jammed rather than immovable) and the plan starts from where things are.
-                log.info('t=%.1f s: no path with %s immovable; it stays movable',
-                         state.t, event.obstacle)
-                belief = before
+            # With the obstacle immovable there is no way: it stays movable (it may be
+            # jammed rather than immovable); if there is still none, every earlier mark is
+            # forgotten too. Each plan starts from where things are now.
+            for fallback, what in ((before, f'{event.obstacle} stays movable'),
+                                   (world, 'every mark forgotten')):
+                if new_plan is not None or fallback is belief:
+                    continue
+                log.info('t=%.1f s: no path; %s', state.t, what)
+                belief = fallback
                 new_plan, dt_plan = _plan(belief.with_obstacle_poses(poses), planner_name,
                                           settings.planner, settings.seed, state.robot)
                 planner_time += dt_plan

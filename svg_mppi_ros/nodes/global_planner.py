@@ -117,13 +117,19 @@ class GlobalPlanner(Node):
         self.beliefs, before = marked
         self.get_logger().info(f'{name} is not movable: believed mass {before} -> {mass} kg')
         ok, _ = self.plan(f'{name} marked non-movable', publish_failure=False)
-        if not ok and not self.waiting:
-            # As the closed-loop runner does: with it immovable there is no way, so it may
-            # be jammed rather than immovable; it stays movable, planned from where it is.
-            self.beliefs = previous
-            self.get_logger().warning(f'no path with {name} non-movable: it stays movable '
-                                      f'({before} kg)')
-            self.plan(f'{name} kept movable')
+        if ok or self.waiting:
+            return
+        # As the closed-loop runner does: with it immovable there is no way, so it may be
+        # jammed rather than immovable; it stays movable. If there is still no way, every
+        # earlier mark is forgotten too (the world file's masses).
+        self.beliefs = previous
+        self.get_logger().warning(f'no path with {name} non-movable: it stays movable '
+                                  f'({before} kg)')
+        ok, _ = self.plan(f'{name} kept movable', publish_failure=previous is self.world)
+        if not ok and previous is not self.world:
+            self.beliefs = self.world
+            self.get_logger().warning('still no path: every non-movable mark is forgotten')
+            self.plan('marks forgotten')
 
     def _on_replan(self, request: Trigger.Request, response: Trigger.Response
                    ) -> Trigger.Response:
