@@ -13,9 +13,10 @@ import numpy as np
 from shapely.geometry import Polygon
 
 from svg_mppi_ros.geometry import box_corners, FloatArray, obstacle_corners
-from svg_mppi_ros.world import BoxObstacle
+from svg_mppi_ros.world import BoxObstacle, World
 
-__all__ = ['MonitorEvent', 'MonitorSettings', 'MovabilityMonitor', 'obstacle_in_contact']
+__all__ = ['beliefs_to_try', 'MonitorEvent', 'MonitorSettings', 'MovabilityMonitor',
+           'obstacle_in_contact']
 
 STALLED = 'stalled'
 DEVIATING = 'deviating'
@@ -231,3 +232,22 @@ def obstacle_in_contact(pose: FloatArray, robot_size: tuple[float, float],
         if d <= contact_distance and (best[1] is None or d < best[1]):
             best = (o.name, float(d))
     return best
+
+
+def beliefs_to_try(marked: World, before: World, original: World
+                   ) -> list[tuple[World, str]]:
+    """
+    Return the beliefs to plan with after a mark, in order, each with why it is tried.
+
+    First with the obstacle marked immovable; if that leaves no path, without this mark
+    (the obstacle may be jammed rather than immovable); if still none, with every
+    earlier mark forgotten (``original``). A belief identical to the one before it is
+    not tried twice.
+    """
+    tries = [(marked, 'marked immovable'), (before, 'it stays movable'),
+             (original, 'every mark forgotten')]
+    out: list[tuple[World, str]] = []
+    for belief, why in tries:
+        if not out or belief is not out[-1][0]:
+            out.append((belief, why))
+    return out

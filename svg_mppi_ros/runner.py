@@ -13,7 +13,8 @@ import numpy as np
 
 from svg_mppi_ros.controller import Controller, ControllerSettings
 from svg_mppi_ros.geometry import FloatArray
-from svg_mppi_ros.monitor import MonitorEvent, MonitorSettings, MovabilityMonitor
+from svg_mppi_ros.monitor import beliefs_to_try, MonitorEvent, MonitorSettings, \
+    MovabilityMonitor
 from svg_mppi_ros.mppi.batch import RobotState
 from svg_mppi_ros.mppi.optimizer import MPPISettings
 from svg_mppi_ros.mppi.policy import ClonePolicy
@@ -187,21 +188,15 @@ def run_closed_loop(world: World, settings: RunSettings = RunSettings(),
                          settings.non_movable_mass)
                 belief = belief.with_obstacle_mass(event.obstacle, settings.non_movable_mass)
             poses = {n: Pose2D(*state.obstacles[j]) for j, n in enumerate(names)}
-            new_plan, dt_plan = _plan(belief.with_obstacle_poses(poses), planner_name,
-                                      settings.planner, settings.seed, state.robot)
-            planner_time += dt_plan
-            # With the obstacle immovable there is no way: it stays movable (it may be
-            # jammed rather than immovable); if there is still none, every earlier mark is
-            # forgotten too. Each plan starts from where things are now.
-            for fallback, what in ((before, f'{event.obstacle} stays movable'),
-                                   (world, 'every mark forgotten')):
-                if new_plan is not None or fallback is belief:
-                    continue
-                log.info('t=%.1f s: no path; %s', state.t, what)
-                belief = fallback
+            new_plan = None
+            for k, (belief, why) in enumerate(beliefs_to_try(belief, before, world)):
+                if k:
+                    log.info('t=%.1f s: no path; %s', state.t, why)
                 new_plan, dt_plan = _plan(belief.with_obstacle_poses(poses), planner_name,
                                           settings.planner, settings.seed, state.robot)
                 planner_time += dt_plan
+                if new_plan is not None:
+                    break
             if new_plan is None:
                 reason = 'no path after replanning'
                 break

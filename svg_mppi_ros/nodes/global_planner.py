@@ -13,6 +13,7 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
+from svg_mppi_ros.monitor import beliefs_to_try
 from svg_mppi_ros.nodes import params, qos
 from svg_mppi_ros.nodes.common import load_world_parameter, mark_non_movable, measured_world, \
     pose_book, run_node, subscribe_poses
@@ -116,20 +117,16 @@ class GlobalPlanner(Node):
         previous = self.beliefs
         self.beliefs, before = marked
         self.get_logger().info(f'{name} is not movable: believed mass {before} -> {mass} kg')
-        ok, _ = self.plan(f'{name} marked non-movable', publish_failure=False)
-        if ok or self.waiting:
-            return
-        # As the closed-loop runner does: with it immovable there is no way, so it may be
-        # jammed rather than immovable; it stays movable. If there is still no way, every
-        # earlier mark is forgotten too (the world file's masses).
-        self.beliefs = previous
-        self.get_logger().warning(f'no path with {name} non-movable: it stays movable '
-                                  f'({before} kg)')
-        ok, _ = self.plan(f'{name} kept movable', publish_failure=previous is self.world)
-        if not ok and previous is not self.world:
-            self.beliefs = self.world
-            self.get_logger().warning('still no path: every non-movable mark is forgotten')
-            self.plan('marks forgotten')
+        # As the closed-loop runner does: a mark that leaves no way is undone, then every
+        # earlier one (monitor.beliefs_to_try); only the last try publishes a failure.
+        tries = beliefs_to_try(self.beliefs, previous, self.world)
+        for k, (beliefs, why) in enumerate(tries):
+            if k:
+                self.get_logger().warning(f'no path with {name} non-movable: {why}')
+            self.beliefs = beliefs
+            ok, _ = self.plan(f'{name}: {why}', publish_failure=k == len(tries) - 1)
+            if ok or self.waiting:
+                return
 
     def _on_replan(self, request: Trigger.Request, response: Trigger.Response
                    ) -> Trigger.Response:
