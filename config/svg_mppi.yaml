@@ -12,6 +12,7 @@ global_planner:
     safety_margin: 0.3  # m
     fallback_margin: 0.26  # m
     waypoint_spacing: 0.5  # m
+    count_backing: true
     rrt_seed: 0
     markers_period: 1.0  # s
 controller:

@@ -28,7 +28,8 @@ __all__ = ['main']
 def _settings(args: argparse.Namespace) -> PlannerSettings:
     return PlannerSettings(safety_margin=args.safety_margin, mass_threshold=args.mass_threshold,
                            waypoint_spacing=args.waypoint_spacing,
-                           fallback_margin=getattr(args, 'fallback_margin', None) or None)
+                           fallback_margin=getattr(args, 'fallback_margin', None) or None,
+                           count_backing=not args.no_backing)
 
 
 WEIGHT_NAMES = {'control': 'control', 'distance': 'waypoint_distance', 'progress': 'progress',
@@ -114,6 +115,9 @@ def _add_settings(parser: argparse.ArgumentParser) -> None:
                         help='max pushable mass [kg] (default %(default)s)')
     parser.add_argument('--waypoint-spacing', type=float, default=defaults.waypoint_spacing,
                         help='waypoint interval [m] (default %(default)s)')
+    parser.add_argument('--no-backing', action='store_true',
+                        help='SVG: weigh a pushed box by its own mass only (Eq. 2 as '
+                        'published), not with what lies in the way it must move')
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:

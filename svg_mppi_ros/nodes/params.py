@@ -92,6 +92,8 @@ PLANNER: tuple[Param, ...] = (
           0.0, 2.0),
     Param('waypoint_spacing', _P.waypoint_spacing, 'Waypoint interval of the path [m].',
           0.05, 5.0),
+    Param('count_backing', _P.count_backing, 'SVG: a pushed box weighs with what lies in '
+          'the way it must move (beyond the paper; false: Eq. 2 as published).'),
     Param('rrt_seed', 0, 'Seed of the B-RRT sampler.', 0, 2**31 - 1),
     Param('markers_period', 1.0, 'Obstacle markers are republished this often [s].',
           0.05, 60.0),
@@ -225,7 +227,8 @@ def planner_settings(values: Mapping[str, Value]) -> PlannerSettings:
     return PlannerSettings(safety_margin=float(values['safety_margin']),
                            mass_threshold=float(values['mass_threshold']),
                            waypoint_spacing=float(values['waypoint_spacing']),
-                           fallback_margin=float(values['fallback_margin']) or None)
+                           fallback_margin=float(values['fallback_margin']) or None,
+                           count_backing=bool(values['count_backing']))
 
 
 def cost_weights(values: Mapping[str, Value]) -> CostWeights:

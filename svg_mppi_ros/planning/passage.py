@@ -8,12 +8,14 @@ import math
 
 import numpy as np
 from numpy.typing import NDArray
+from shapely import STRtree
+from shapely.geometry import MultiPoint, Polygon
 
 from svg_mppi_ros.geometry import FloatArray
 from svg_mppi_ros.planning.roadmap import PassageNode
 
-__all__ = ['boundary_gamma', 'node_cost', 'passage_boundaries', 'passage_nodes',
-           'polygons_overlap']
+__all__ = ['backing_masses', 'boundary_gamma', 'node_cost', 'passage_boundaries',
+           'passage_nodes', 'polygons_overlap']
 
 
 def boundary_gamma(mass_i: float, mass_j: float) -> float:
@@ -182,8 +184,8 @@ def point_polygons_distance(points: FloatArray, corners: FloatArray) -> FloatArr
 
 
 def passage_nodes(pairs: list[tuple[int, int]], corners_i: FloatArray, corners_j: FloatArray,
-                  shift_masses: FloatArray, cost_masses: FloatArray, margin: float
-                  ) -> list[PassageNode]:
+                  shift_masses: FloatArray, cost_masses: FloatArray, margin: float,
+                  behind: FloatArray | None = None) -> list[PassageNode]:
     """
     Place the passage nodes of obstacle pairs (Stage III, paper Eq. 1-2).
 
@@ -197,6 +199,8 @@ def passage_nodes(pairs: list[tuple[int, int]], corners_i: FloatArray, corners_j
     :param cost_masses: masses used in Eq. 2, shape (M, 2) (0 for a side that will not
         be pushed, and for both sides when the policy has no node costs).
     :param margin: the safety margin r [m].
+    :param behind: shape (M, 2): the part of the masses that is what lies behind each
+        side (:func:`backing_masses`), recorded on the nodes; ``None``: nothing.
     """
     boundaries, gap = passage_boundaries(corners_i, corners_j, 2.0 * margin)
     rows, segs, gammas = [], [], []
@@ -220,7 +224,69 @@ def passage_nodes(pairs: list[tuple[int, int]], corners_i: FloatArray, corners_j
     for z, k in enumerate(rows):
         cost = node_cost(float(d_i[z]), float(d_j[z]), float(cost_masses[k, 0]),
                          float(cost_masses[k, 1]), margin)
+        extra = (0.0, 0.0) if behind is None else (float(behind[k, 0]), float(behind[k, 1]))
         nodes.append(PassageNode(position=positions[z], pair=pairs[k], boundary=seg[z],
                                  gamma=float(gamma_arr[z]),
-                                 distances=(float(d_i[z]), float(d_j[z])), cost=cost))
+                                 distances=(float(d_i[z]), float(d_j[z])), cost=cost,
+                                 behind=extra))
     return nodes
+
+
+def backing_masses(nodes: list[PassageNode], corners: FloatArray, masses: FloatArray,
+                   pushable: NDArray[np.bool_], margin: float, blocked_mass: float
+                   ) -> dict[tuple[int, int], tuple[float, float]]:
+    """
+    Mass in the way of each pushed side of each passage, beyond the paper.
+
+    Eq. 2 weighs a side by its own mass, but to open the gap the robot must move the
+    box away from the node, straight across the gap (the boundary's direction), by
+    ``r - d`` less whatever room beyond r the other side leaves, and whatever lies in
+    that sweep moves with it (one level: what lies behind that is not looked at). Each
+    box the sweep reaches adds its mass if it is pushable, else ``blocked_mass`` (the
+    threshold: a box pressed against a wall or a heavy box does not give way, and the
+    robot pushing it stands at its 150 N limit until the monitor fires).
+
+    :param nodes: the passage nodes as first placed (Eq. 1).
+    :param corners: every obstacle's footprint, shape (P, 4, 2).
+    :param masses: believed masses, shape (P,).
+    :param pushable: which obstacles the planner may push, shape (P,).
+    :param margin: the safety margin r [m].
+    :param blocked_mass: what an immovable obstacle in the way counts as [kg].
+    :return: per pair (i, j), the extra mass behind i and behind j (the largest over the
+        pair's entry and exit nodes); pairs with nothing in the way are left out.
+    """
+    sweeps, owners = [], []
+    for z, node in enumerate(nodes):
+        across = node.boundary[0] - node.boundary[1]          # from j's point to i's
+        length = float(np.linalg.norm(across))
+        if length < 1e-9:
+            continue
+        across = across / length
+        for side, sign in ((0, 1.0), (1, -1.0)):
+            obstacle = node.pair[side]
+            # What the robot cannot find on the other side (beyond r there) this side gives.
+            slack = max(0.0, node.distances[1 - side] - margin)
+            shift = margin - node.distances[side] - slack
+            if not pushable[obstacle] or shift <= 0.0:
+                continue
+            box = corners[obstacle]
+            sweeps.append(np.concatenate([box, box + sign * shift * across]))
+            owners.append((z, side))
+    extra: dict[tuple[int, int], list[float]] = {}
+    if not sweeps:
+        return {}
+    hulls = [MultiPoint(s).convex_hull for s in sweeps]
+    tree = STRtree([Polygon(c) for c in corners])
+    sweep_idx, hit_idx = tree.query(hulls, predicate='intersects')
+    behind: dict[int, set[int]] = {}
+    for s, k in zip(sweep_idx.tolist(), hit_idx.tolist()):
+        z, side = owners[s]
+        if k in nodes[z].pair:
+            continue
+        behind.setdefault(s, set()).add(k)
+    for s, hits in behind.items():
+        z, side = owners[s]
+        mass = sum(float(masses[k]) if pushable[k] else blocked_mass for k in hits)
+        row = extra.setdefault(nodes[z].pair, [0.0, 0.0])
+        row[side] = max(row[side], mass)
+    return {pair: (v[0], v[1]) for pair, v in extra.items()}

@@ -39,6 +39,9 @@ class PlannerSettings:
     :param rrt_max_iterations: B-RRT sample budget before giving up.
     :param fallback_margin: if set, a smaller r to plan with when r finds no path
         (see :class:`svg_mppi_ros.planning.MarginFallback`) [m].
+    :param count_backing: SVG only, beyond the paper: a pushed box weighs in Eq. 1-2 with
+        whatever lies in the way it must move (see
+        :func:`svg_mppi_ros.planning.passage.backing_masses`).
     """
 
     safety_margin: float = 0.30
@@ -49,6 +52,7 @@ class PlannerSettings:
     rrt_goal_bias: float = 0.05
     rrt_max_iterations: int = 5000
     fallback_margin: float | None = None
+    count_backing: bool = True
 
     def __post_init__(self) -> None:
         for name in ('safety_margin', 'mass_threshold', 'waypoint_spacing', 'rrt_step'):
@@ -82,6 +86,8 @@ class PassageNode:
     :param gamma: fraction of the boundary from obstacle ``j``'s point towards ``i``'s.
     :param distances: (d_i, d_j), distances [m] from the node to both footprints.
     :param cost: node cost C_z of Eq. 2.
+    :param behind: mass [kg] counted with ``i`` and with ``j`` for what lies in the way
+        each must be pushed (``PlannerSettings.count_backing``; 0 in the paper's Eq. 2).
     """
 
     position: FloatArray
@@ -90,6 +96,7 @@ class PassageNode:
     gamma: float
     distances: tuple[float, float]
     cost: float
+    behind: tuple[float, float] = (0.0, 0.0)
 
 
 @dataclass(frozen=True, slots=True)

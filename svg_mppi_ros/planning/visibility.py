@@ -13,7 +13,7 @@ from numpy.typing import NDArray
 
 from svg_mppi_ros.geometry import ConvexSet, FloatArray, inflate_box, obstacle_corners
 from svg_mppi_ros.planning.astar import astar
-from svg_mppi_ros.planning.passage import passage_nodes
+from svg_mppi_ros.planning.passage import backing_masses, passage_nodes
 from svg_mppi_ros.planning.roadmap import NodeKind, PassageNode, Plan, PlannerSettings, RoadMap
 from svg_mppi_ros.planning.waypoints import interpolate_waypoints, path_length
 from svg_mppi_ros.world import World
@@ -283,8 +283,17 @@ class VisibilityGraphPlanner:
             masses = np.stack([scene.masses[iu], scene.masses[ju]], axis=1)
             shift = np.where(pushable, masses, math.inf)
             cost = np.where(pushable, masses, 0.0)
-        out = passage_nodes(list(zip(iu.tolist(), ju.tolist())), scene.corners[iu],
-                            scene.corners[ju], shift, cost, r)
+        pairs = list(zip(iu.tolist(), ju.tolist()))
+        out = passage_nodes(pairs, scene.corners[iu], scene.corners[ju], shift, cost, r)
+        if out and self.movability == Movability.CONTINUOUS and self.settings.count_backing:
+            # Place again with each pushed side weighing what it must push along.
+            extra = backing_masses(out, scene.corners, scene.masses, scene.movable, r,
+                                   self.settings.mass_threshold)
+            if extra:
+                behind = np.array([extra.get(p, (0.0, 0.0)) for p in pairs])
+                behind = np.where(pushable, behind, 0.0)
+                out = passage_nodes(pairs, scene.corners[iu], scene.corners[ju],
+                                    shift + behind, cost + behind, r, behind)
         if not out:
             return out
         positions = np.array([p.position for p in out])

@@ -7,8 +7,9 @@ import math
 import numpy as np
 import pytest
 from svg_mppi_ros.geometry import box_corners
-from svg_mppi_ros.planning.passage import (boundary_gamma, node_cost, passage_boundaries,
-                                           passage_nodes, polygons_overlap)
+from svg_mppi_ros.planning.passage import (backing_masses, boundary_gamma, node_cost,
+                                           passage_boundaries, passage_nodes,
+                                           polygons_overlap)
 
 R = 0.3
 # Two unit squares side by side: i spans x [-0.5, 0.5], j spans x [0.9, 1.9]; gap 0.4.
@@ -98,3 +99,41 @@ def test_corner_to_corner_gap_gives_one_node():
     assert nodes[0].position == pytest.approx([0.65, 0.65])
     d = 0.15 * math.sqrt(2.0)
     assert nodes[0].cost == pytest.approx(2 * (1 - d / R) * 10.0)
+
+
+def behind_i(nodes, gap_left, mass_k=12.0, pushable_k=True, movable_j=True):
+    """backing_masses for BOX_I, BOX_J and a unit box K ``gap_left`` to the left of i."""
+    box_k = box_corners(-1.0 - gap_left, 0.0, 0.0, 1.0, 1.0)
+    corners = np.array([BOX_I, BOX_J, box_k])
+    masses = np.array([5.0, 20.0 if movable_j else math.inf, mass_k])
+    pushable = np.array([True, movable_j, pushable_k])
+    return backing_masses(nodes, corners, masses, pushable, R, blocked_mass=30.0)
+
+
+def test_backing_counts_what_the_pushed_box_must_shove():
+    # Nodes 0.08 from i and 0.32 from j: i must give r - 0.08 = 0.22 m to the left, j
+    # nothing (it is beyond r). K 0.15 m left of i lies in that sweep, at 0.25 m it does not.
+    nodes = nodes_for(5.0, 20.0)
+    assert behind_i(nodes, 0.15) == {(0, 1): (12.0, 0.0)}
+    assert behind_i(nodes, 0.15, mass_k=40.0, pushable_k=False) == {(0, 1): (30.0, 0.0)}
+    assert behind_i(nodes, 0.25) == {}
+
+
+def test_backing_lets_the_room_beyond_r_on_the_other_side_count():
+    # An immovable j 0.4 m away: the node sits on i (Eq. 1), but the robot may use the
+    # 0.1 m beyond r on j's side, so i gives 0.3 - 0.1 = 0.2 m, not 0.3.
+    nodes = nodes_for(5.0, 40.0, movable_j=False)
+    assert behind_i(nodes, 0.15, movable_j=False) == {(0, 1): (12.0, 0.0)}
+    assert behind_i(nodes, 0.25, movable_j=False) == {}
+
+
+def test_backed_masses_move_the_node_and_enter_eq2():
+    # i weighs 5 + 12 behind it: gamma = 20 / 37, and Eq. 2 charges 17 kg on i's side.
+    behind = np.array([[12.0, 0.0]])
+    masses = np.array([[5.0, 20.0]]) + behind
+    nodes = passage_nodes([(0, 1)], BOX_I[None], BOX_J[None], masses, masses, R, behind)
+    d_i = 0.4 * (1 - 20.0 / 37.0)
+    for node in nodes:
+        assert node.position[0] == pytest.approx(0.5 + d_i)
+        assert node.behind == (12.0, 0.0)
+        assert node.cost == pytest.approx((1 - d_i / R) * 17.0 + (1 - (0.4 - d_i) / R) * 20.0)

@@ -7,7 +7,7 @@ from dataclasses import replace
 from conftest import corridor, WORLDS
 import numpy as np
 import pytest
-from svg_mppi_ros.planning import make_planner, NodeKind, PLANNER_NAMES
+from svg_mppi_ros.planning import make_planner, NodeKind, PLANNER_NAMES, PlannerSettings
 from svg_mppi_ros.planning.passage import node_cost
 from svg_mppi_ros.scenario import random_room
 from svg_mppi_ros.world import load_world, parse_world
@@ -54,6 +54,43 @@ def test_svg_prefers_the_gap_beside_the_lighter_box():
     assert plan2.path[:, 1].mean() > plan.path[:, 1].mean()
 
 
+def backed_lanes():
+    """
+    Return a 4 m corridor split by a pillar, each lane closed by 0.8 x 0.6 m boxes.
+
+    South, from the pillar (y 1.7-2.3) down: 0.1 m gap, a 4 kg box A, 0.1 m, a 35 kg
+    box H, 0.3 m, the wall. North, up: 0.1 m, a 10 kg box B, 0.2 m, a 5 kg box L,
+    0.2 m, the wall.
+    """
+    def box(name, y, mass):
+        return {'name': name, 'size': [0.8, 0.6, 0.5], 'pose': [3.0, y, 0.0], 'mass': mass}
+    return parse_world(corridor([
+        {'name': 'pillar', 'size': [0.8, 0.6, 0.5], 'pose': [3.0, 2.0, 0.0], 'static': True},
+        box('a', 1.3, 4.0), box('h', 0.6, 35.0), box('b', 2.7, 10.0), box('l', 3.5, 5.0),
+    ], width=4.0))
+
+
+def test_svg_counts_the_box_behind_the_one_it_pushes():
+    world = backed_lanes()
+    # The paper's Eq. 2: the 4 kg box beside the pillar is the cheapest push (4 per node;
+    # B costs 10, L beside the wall 5).
+    paper = make_planner('svg', PlannerSettings(count_backing=False)).plan(world)
+    assert pushed(paper, world) == [{'pillar', 'a'}] * 2
+    assert paper.cost - paper.length_m == pytest.approx(2 * 4.0)
+    # But A cannot give way: pushed the r = 0.3 m the robot needs, it meets H (too heavy
+    # to push) 0.1 m down, or the pillar 0.1 m up: 4 + 30 kg either way. B pushed up
+    # meets L 0.2 m away: 10 + 5; L pushed down meets B: 5 + 10; between B and L each
+    # meets a wall or the pillar: both sides + 30. The north lane wins.
+    plan = make_planner('svg').plan(world)
+    assert pushed(plan, world) == [{'pillar', 'b'}] * 2
+    assert plan.cost - plan.length_m == pytest.approx(2 * 15.0)
+    names = [o.name for o in world.obstacles]
+    cost = {frozenset(names[k] for k in n.pair): n.cost for n in plan.roadmap.passages}
+    assert cost[frozenset({'pillar', 'a'})] == pytest.approx(34.0)
+    assert cost[frozenset({'a', 'h'})] == pytest.approx(34.0)
+    assert cost[frozenset({'wall_north', 'l'})] == pytest.approx(15.0)
+
+
 def test_bvg_ignores_mass():
     a = make_planner('bvg').plan(lp2())
     b = make_planner('bvg').plan(lp2(light=28.0, heavy=8.0))
@@ -70,7 +107,11 @@ def test_nvg_finds_no_path_where_only_a_push_gets_through():
     assert all('box' in pair for pair in pushed(svg, world)) and svg.passage_ids
     # The push is paid for: the box sits on the wall side of both gaps (0.2 m), so the
     # node lies on the box and Eq. 2 charges its whole 10 kg per passage node.
-    assert svg.cost - svg.length_m == pytest.approx(10.0 * len(svg.passage_ids))
+    paper = make_planner('svg', PlannerSettings(count_backing=False)).plan(world)
+    assert paper.cost - paper.length_m == pytest.approx(10.0 * len(paper.passage_ids))
+    # Pushed sideways the box would have to move r = 0.3 m, and the other wall is 0.2 m
+    # behind it: it is backed, and counts 30 kg (the threshold) more.
+    assert svg.cost - svg.length_m == pytest.approx(40.0 * len(svg.passage_ids))
 
 
 def test_hallway_passes_between_b_and_c_as_in_the_paper():
@@ -99,18 +140,23 @@ def test_heavy_boxes_get_no_passage_nodes():
     assert make_planner('svg').plan(both_heavy) is None
 
 
-def test_every_passage_node_carries_its_eq2_cost():
+@pytest.mark.parametrize('backing', [False, True])
+def test_every_passage_node_carries_its_eq2_cost(backing):
     world = random_room(3)
-    roadmap = make_planner('svg').build_roadmap(world)
+    roadmap = make_planner('svg', PlannerSettings(count_backing=backing)).build_roadmap(world)
     assert roadmap.passages
     for node in roadmap.passages:
         i, j = node.pair
         mi = world.obstacles[i].mass if world.obstacles[i].is_movable(30.0) else 0.0
         mj = world.obstacles[j].mass if world.obstacles[j].is_movable(30.0) else 0.0
+        mi, mj = mi + node.behind[0], mj + node.behind[1]
         assert node.cost == pytest.approx(node_cost(*node.distances, mi, mj, 0.3))
         # A node that touches a movable box's margin is never free.
         near_movable = (mi > 0 and node.distances[0] < 0.3) or (mj > 0 and node.distances[1] < 0.3)
         assert (node.cost > 0.0) == near_movable
+    # In this room of 4-36 kg boxes 0.1 m apart, some pushed boxes have others behind them.
+    backed = [n for n in roadmap.passages if max(n.behind) > 0.0]
+    assert bool(backed) == backing
     kinds = roadmap.kinds
     passage_costs = roadmap.costs[kinds == NodeKind.PASSAGE]
     assert np.array_equal(passage_costs, [p.cost for p in roadmap.passages])
