@@ -77,6 +77,8 @@ class RunResult:
     :param trajectory: robot poses (N, 3), one per control step, start included.
     :param obstacles_start: obstacle poses at the start (M, 3); ``obstacles_end`` at the end.
     :param obstacle_trajectory: obstacle poses at every step (N, M, 3), for animations.
+    :param forces: contact force magnitude on the robot after each control step [N],
+        shape (N - 1,); their sum / 1000 is ``cumulative_force_kN``.
     :param paths: every path planned (the first, then one per replan).
     """
 
@@ -96,6 +98,7 @@ class RunResult:
     paths: tuple[FloatArray, ...] = ()
     events: tuple[MonitorEvent, ...] = ()
     obstacle_trajectory: FloatArray | None = None
+    forces: FloatArray | None = None
 
     def summary(self) -> dict[str, object]:
         """Return the result without its arrays (for JSON)."""
@@ -150,7 +153,7 @@ def run_closed_loop(world: World, settings: RunSettings = RunSettings(),
     obstacle_trajectory = [state.obstacles.copy()]
     paths = [plan.path]
     events: list[MonitorEvent] = []
-    force = 0.0
+    forces: list[float] = []
     reason = 'timeout'
     reached = False
     best_distance = math.inf
@@ -168,7 +171,7 @@ def run_closed_loop(world: World, settings: RunSettings = RunSettings(),
             state = sim.step(command)
             trajectory.append(state.robot.copy())
             obstacle_trajectory.append(state.obstacles.copy())
-            force += state.contact_force_norm
+            forces.append(state.contact_force_norm)
             distance = float(np.linalg.norm(state.robot[:2] - np.asarray(world.goal)))
             if distance < best_distance - 0.1:
                 best_distance, best_t = distance, state.t
@@ -213,9 +216,9 @@ def run_closed_loop(world: World, settings: RunSettings = RunSettings(),
     pushes = {n: float(np.linalg.norm(end[j, :2] - start_obstacles[j, :2]))
               for j, n in enumerate(names) if not world.obstacles[j].static}
     return RunResult(world.name, settings.method, True, planner_time, reached, state.t,
-                     force / 1000.0, len(paths) - 1, pushes, reason, np.array(trajectory),
-                     start_obstacles, end, tuple(paths), tuple(events),
-                     np.array(obstacle_trajectory))
+                     float(np.sum(forces)) / 1000.0, len(paths) - 1, pushes, reason,
+                     np.array(trajectory), start_obstacles, end, tuple(paths), tuple(events),
+                     np.array(obstacle_trajectory), np.array(forces))
 
 
 def with_tau(settings: RunSettings, tau_replan: float) -> RunSettings:

@@ -168,7 +168,8 @@ def save_run_figure(path: str | Path, world: World, result, settings: PlannerSet
     Draw a closed-loop run as the paper's Fig. 3 and 5 do.
 
     Obstacles at their start poses (dashed outline) and end poses (filled), every planned
-    path (the first solid, replans dotted), and the executed trajectory.
+    path (the first solid, replans dotted), and the executed trajectory, coloured by the
+    contact force on the robot where the result has it (where the force went).
     """
     from svg_mppi_ros.geometry import box_corners
     aspect = world.bounds.height / max(world.bounds.width, 1e-9)
@@ -184,7 +185,18 @@ def save_run_figure(path: str | Path, world: World, result, settings: PlannerSet
         ax.plot(planned[:, 0], planned[:, 1], color='tab:green', lw=1.6,
                 ls='-' if k == 0 else ':', label='plan' if k == 0 else f'replan {k}')
     traj = result.trajectory
-    ax.plot(traj[:, 0], traj[:, 1], color='tab:blue', lw=2.0, label='robot')
+    forces = getattr(result, 'forces', None)
+    if forces is not None and len(forces) == len(traj) - 1 and len(forces):
+        from matplotlib.collections import LineCollection
+        segments = np.stack([traj[:-1, :2], traj[1:, :2]], axis=1)
+        lines = LineCollection(segments, cmap='inferno_r', norm=plt.Normalize(0.0, 220.0),
+                               lw=2.4, label='robot')
+        lines.set_array(np.asarray(forces, float))
+        ax.add_collection(lines)
+        fig.colorbar(lines, ax=ax, orientation='horizontal', fraction=0.04, pad=0.1,
+                     shrink=0.4, label='robot path: contact force on the robot [N]')
+    else:
+        ax.plot(traj[:, 0], traj[:, 1], color='tab:blue', lw=2.0, label='robot')
     ax.legend(loc='upper left', fontsize=7, framealpha=0.85)
     state = 'reached' if result.reached else result.reason
     force = ('' if not np.isfinite(result.cumulative_force_kN)
