@@ -23,7 +23,7 @@ controller:
     mass_threshold: 30.0  # kg
     goal_tolerance: 0.3  # m
     control_rate: 12.5  # Hz
-    samples: 64
+    samples: 32
     max_samples: 128
     horizon: 25
     temperature: 0.05
@@ -31,8 +31,8 @@ controller:
     noise_sigma_vy: 0.25  # m/s
     noise_sigma_wz: 0.35  # rad/s
     sampler: halton-spline
-    physics_margin: 0.5
-    physics_max: 0.25
+    physics_margin: 1000000000.0
+    physics_max: 1.0
     control.weight: 0.05
     waypoint_distance.weight: 1.0
     progress.weight: 3.0

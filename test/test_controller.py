@@ -47,11 +47,13 @@ def test_reaches_a_waypoint_two_metres_away():
 
 
 def test_force_term_pushes_less():
-    # The waypoints run straight through a 5 kg box in an open room. With the force term
-    # the robot works its way round the box; without it, it shoves the box along.
+    # The waypoints run straight through a 5 kg box in an open room, with room beyond the
+    # goal for the box to be pushed on. Without the force term the robot shoves the box
+    # aside and along as it comes; with it, it pushes less (it keeps the box ahead of it,
+    # pushed straight, instead of driving into it at full speed).
     box = {'name': 'box', 'size': [0.5, 0.5, 0.5], 'pose': [2.0, 1.5, 0.0], 'mass': 5.0,
            'friction': 0.5}
-    world = parse_world(corridor([box], length=4.5, width=3.0, start=[0.6, 1.5, 0.0],
+    world = parse_world(corridor([box], length=6.0, width=3.0, start=[0.6, 1.5, 0.0],
                                  goal=[3.9, 1.5]))
     waypoints = np.stack([np.linspace(0.6, 3.9, 8), np.full(8, 1.5)], axis=1)
     results = {}

@@ -29,13 +29,18 @@ def test_lp1_is_solved_by_pushing_the_box():
     assert result.reached
     assert result.pushes['box'] > 0.2
     assert result.cumulative_force_kN > 0.5
+    # One force per control step; they add up to the cumulative force.
+    assert len(result.forces) == len(result.trajectory) - 1
+    assert result.forces.sum() / 1000.0 == pytest.approx(result.cumulative_force_kN)
+    assert result.forces.max() <= 150.0 * 2 ** 0.5 + 1.0   # two axes at the 150 N limit
 
 
 def test_path_clearance_pushes_the_box_aside_instead_of_down_the_path():
     # LP1: a 10 kg box stands across the corridor, the path bends through it to the goal
     # 2.5 m beyond. Without the clearance term MPPI shoves the box ahead of itself along
-    # the path (2.6 m, onto the goal, and then has to get round it); with it the box is
-    # pushed aside, less than half as far, and the robot arrives sooner.
+    # the path; with it the box is pushed aside, less than half as far. (With every
+    # rollout simulated, both runs arrive in about 10 s; with the earlier physics budget
+    # the run without the term pushed the box onto the goal and took longer.)
     from svg_mppi_ros.mppi.optimizer import CostWeights, MPPISettings
     world = load_world(WORLDS / 'lp1.yaml')
     runs = {}
@@ -46,7 +51,6 @@ def test_path_clearance_pushes_the_box_aside_instead_of_down_the_path():
     off, on = runs[0.0], runs[1.0]
     assert on.reached
     assert on.pushes['box'] < 0.6 * off.pushes['box'], (on.pushes, off.pushes)
-    assert not off.reached or on.exec_time_s < off.exec_time_s
 
 
 def test_replan_world_needs_the_replan():
@@ -90,12 +94,13 @@ def test_no_path_with_the_box_immovable_keeps_it_movable():
     # Both corridors' boxes are truly 300 kg. The monitor names the upper box, the robot
     # goes below and is stopped again; with the lower box immovable too there is no path,
     # so the lower box stays movable and the run goes on (it cannot reach the goal, and
-    # ends stuck or at the timeout, not for want of a path).
+    # ends stuck or at the timeout, not for want of a path). The way round to the lower
+    # corridor backs away from the goal for some 20 s, hence the longer stuck limit.
     world = load_world(WORLDS / 'replan.yaml')
     lower = world.obstacle('lower_box')
     world = replace(world, obstacles=tuple(replace(o, true_mass=300.0) if o is lower else o
                                            for o in world.obstacles))
-    result = run_closed_loop(world, with_tau(QUICK, 3.0))
+    result = run_closed_loop(world, replace(with_tau(QUICK, 3.0), stuck_s=60.0))
     assert not result.reached
     assert result.reason in ('stuck', 'timeout')
     assert [e.obstacle for e in result.events[:2]] == ['upper_box', 'lower_box']

@@ -56,16 +56,22 @@ class MPPISettings:
     :param physics_margin: of the rollouts that reach a body, only those whose
         contact-free cost is within this much of the batch's best are simulated in
         pybullet; the others get weight 0 (contact-free rollouts are exact and always
-        kept). At lambda = 0.05 a cost gap of 0.5 is a weight ratio of e^-10, and contact
-        only adds force, control and lag cost. ``inf`` simulates every rollout.
+        kept). ``inf`` simulates every rollout. Default: no limit (1e9, finite so that it
+        fits a ROS parameter range). A margin of 0.5 with ``physics_max`` 0.25 (the
+        earlier default, with K = 64) keeps the rollouts that look best without contact,
+        which are those that drive hardest into the boxes: every rollout left to score
+        was pushing, the force term could only choose among them, and the robot spent
+        half its time at its 150 N limit (random_0: 218 of 460 steps above 160 N).
     :param physics_max: at most this fraction of the batch is simulated (best first):
-        a bound on the update's compute time whatever the scene.
+        a bound on the update's compute time whatever the scene. Default: all, at
+        K = 32, which costs what K = 64 with a quarter simulated did (31 ms median,
+        44 ms p95 in the paper's rooms on two cores).
     :param waypoint_window: how many waypoints ahead of the robot the critics look for a
         rollout's nearest one (4 x 0.5 m covers the 1.1 m a 2 s horizon can travel, with
         room to spare); ``None`` searches the whole rest of the path.
     """
 
-    samples: int = 64
+    samples: int = 32
     horizon: int = 25
     dt: float = 0.08
     temperature: float = 0.05
@@ -74,8 +80,8 @@ class MPPISettings:
     u_min: tuple[float, float, float] = (-0.2, -0.2, -0.4)
     u_max: tuple[float, float, float] = (0.4, 0.4, 0.4)
     null_action: bool = True
-    physics_margin: float = 0.5
-    physics_max: float = 0.25
+    physics_margin: float = 1e9
+    physics_max: float = 1.0
     waypoint_window: int | None = 4
     seed: int = 0
     weights: CostWeights = field(default_factory=CostWeights)

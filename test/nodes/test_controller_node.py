@@ -98,7 +98,7 @@ def test_rate_holds_while_mppi_runs_and_zero_within_timeout_of_silence(graph, pr
         if d.status and d.status[0].name == 'svg_mppi: controller' and d.status[0].values],
         10, 'controller diagnostics')[-1]
     values = {kv.key: kv.value for kv in diag.status[0].values}
-    assert values['samples'] == '64'
+    assert values['samples'] == '32'
     print(f'MPPI loop: median {values["loop_ms_median"]} ms, p95 {values["loop_ms_p95"]} ms')
 
     # Motion capture goes silent: zero Twist within pose_timeout (0.5 s) of the last pose.
@@ -193,7 +193,7 @@ def test_params_file_configures_every_node(install):
     params = yaml.safe_load(install.share('config', 'svg_mppi.yaml').read_text())
     for node in ('global_planner', 'controller', 'movability_monitor', 'mock_vicon'):
         assert params[node]['ros__parameters']['world_file'].endswith('.yaml')
-    assert params['controller']['ros__parameters']['samples'] == 64
+    assert params['controller']['ros__parameters']['samples'] == 32
     assert params['controller']['ros__parameters']['control_rate'] == 12.5
 
 
