@@ -63,8 +63,10 @@ def _run_settings(args: argparse.Namespace, seed: int):
                            mppi=MPPISettings(samples=args.samples, seed=seed,
                                              weights=_weights(args.weights)))
     settings = with_tau(settings, args.tau_replan)
-    return replace(settings, monitor=replace(settings.monitor,
-                                             progress_window=args.progress_window))
+    return replace(settings, monitor=replace(
+        settings.monitor, progress_window=args.progress_window,
+        progress_radius=args.progress_radius,
+        progress_name_distance=args.progress_name_distance))
 
 
 def _add_run_settings(parser: argparse.ArgumentParser) -> None:
@@ -82,8 +84,16 @@ def _add_run_settings(parser: argparse.ArgumentParser) -> None:
                         help='seconds a condition must hold before replanning (default 30)')
     parser.add_argument('--progress-window', type=float,
                         default=MonitorSettings().progress_window,
-                        help='replan when the robot gets nowhere (stays within 0.25 m) for '
-                        'this many seconds; 0 = off, the paper (default %(default)s)')
+                        help='replan when the robot gets nowhere (stays within '
+                        '--progress-radius) for this many seconds; 0 = off, the paper '
+                        '(default %(default)s)')
+    parser.add_argument('--progress-radius', type=float,
+                        default=MonitorSettings().progress_radius,
+                        help='see --progress-window [m] (default %(default)s)')
+    parser.add_argument('--progress-name-distance', type=float,
+                        default=MonitorSettings().progress_name_distance,
+                        help='a no-progress replan marks the nearest movable obstacle '
+                        'within this distance of the robot [m] (default %(default)s)')
     parser.add_argument('--weights', default='',
                         help='MPPI cost weights NAME=VALUE,... with NAME in '
                         f'{", ".join(WEIGHT_NAMES)}')

@@ -39,6 +39,10 @@ class MonitorSettings:
     :param progress_window: beyond the paper: fire when the robot, asked to move, has
         stayed within ``progress_radius`` of one spot for this long [s]; 0 turns it off.
     :param progress_radius: see ``progress_window`` [m].
+    :param progress_name_distance: a no-progress event names the nearest movable obstacle
+        within this distance of the footprint, or ``contact_distance`` if that is larger
+        [m]. A robot that hovers in front of a box it will not push is near it, not on
+        it (default: ``contact_distance``, as the paper's conditions).
     """
 
     epsilon: float = 0.1
@@ -48,10 +52,11 @@ class MonitorSettings:
     contact_distance: float = 0.10
     progress_window: float = 25.0
     progress_radius: float = 0.25
+    progress_name_distance: float = 0.10
 
     def __post_init__(self) -> None:
         for name in ('epsilon', 'deviation', 'slip', 'tau_replan', 'contact_distance',
-                     'progress_radius'):
+                     'progress_radius', 'progress_name_distance'):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
                 raise ValueError(f'MonitorSettings.{name} must be a positive number, '
@@ -177,8 +182,10 @@ class MovabilityMonitor:
             return None
         self._since = None
         self._window.clear()
-        name, distance = obstacle_in_contact(pose, robot_size, obstacles,
-                                             self.settings.contact_distance)
+        reach = self.settings.contact_distance
+        if condition == NO_PROGRESS:
+            reach = max(reach, self.settings.progress_name_distance)
+        name, distance = obstacle_in_contact(pose, robot_size, obstacles, reach)
         return MonitorEvent(t, condition, duration, name, distance)
 
     def _no_progress(self, t: float, pose: FloatArray, desired: FloatArray) -> float | None:

@@ -134,6 +134,22 @@ def test_rocking_in_place_fires_no_progress_after_its_window():
     assert events[0].obstacle == 'jammed'
 
 
+def test_no_progress_can_name_a_box_the_robot_hovers_in_front_of():
+    # The box is some 0.3 m ahead, out of contact: by default no one is named (a replan
+    # without a mark); with progress_name_distance 0.5 it is named, the paper's three
+    # conditions still name only what is within contact_distance.
+    obstacles = [box('ahead', 0.6 + 0.3)]
+    near = MovabilityMonitor(MonitorSettings(tau_replan=30.0, progress_window=10.0))
+    assert [e.obstacle for e in run(near, rocking(12.0), obstacles)] == [None]
+    wide = MovabilityMonitor(MonitorSettings(tau_replan=30.0, progress_window=10.0,
+                                             progress_name_distance=0.5))
+    events = run(wide, rocking(12.0), obstacles)
+    assert [e.obstacle for e in events] == ['ahead']
+    assert 0.1 < events[0].distance_m < 0.5
+    with pytest.raises(ValueError, match='progress_name_distance'):
+        MonitorSettings(progress_name_distance=0.0)
+
+
 def test_no_progress_needs_a_small_spread_and_a_command():
     settings = MonitorSettings(tau_replan=30.0, progress_window=10.0, progress_radius=0.25)
     # 0.06 m/s covers 0.6 m in 10 s: 0.3 m from the window's mean at the ends.

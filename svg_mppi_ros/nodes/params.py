@@ -160,6 +160,8 @@ MONITOR: tuple[Param, ...] = (
           'asked to move, stays within progress_radius for this long [s]; 0 = off.',
           0.0, 3600.0),
     Param('progress_radius', _S.progress_radius, 'See progress_window [m].', 0.01, 10.0),
+    Param('progress_name_distance', _S.progress_name_distance, 'A no-progress event names '
+          'the nearest movable obstacle this close to the robot footprint [m].', 0.01, 10.0),
     Param('rate', 12.5, 'Rate at which the conditions are judged [Hz].', 0.5, 200.0,
           read_only=True),
     Param('retry_period', 1.0, 'An unanswered or absent /svg_mppi/replan is retried this '
@@ -263,4 +265,5 @@ def monitor_settings(values: Mapping[str, Value]) -> MonitorSettings:
                            tau_replan=float(values['tau_replan']),
                            contact_distance=max(1e-6, float(values['contact_distance'])),
                            progress_window=float(values['progress_window']),
-                           progress_radius=float(values['progress_radius']))
+                           progress_radius=float(values['progress_radius']),
+                           progress_name_distance=float(values['progress_name_distance']))
