@@ -12,7 +12,7 @@ global_planner:
     safety_margin: 0.3  # m
     fallback_margin: 0.26  # m
     waypoint_spacing: 0.5  # m
-    count_backing: true
+    count_backing: false
     rrt_seed: 0
     markers_period: 1.0  # s
 controller:

@@ -29,7 +29,7 @@ def _settings(args: argparse.Namespace) -> PlannerSettings:
     return PlannerSettings(safety_margin=args.safety_margin, mass_threshold=args.mass_threshold,
                            waypoint_spacing=args.waypoint_spacing,
                            fallback_margin=getattr(args, 'fallback_margin', None) or None,
-                           count_backing=not args.no_backing)
+                           count_backing=args.backing)
 
 
 WEIGHT_NAMES = {'control': 'control', 'distance': 'waypoint_distance', 'progress': 'progress',
@@ -125,9 +125,9 @@ def _add_settings(parser: argparse.ArgumentParser) -> None:
                         help='max pushable mass [kg] (default %(default)s)')
     parser.add_argument('--waypoint-spacing', type=float, default=defaults.waypoint_spacing,
                         help='waypoint interval [m] (default %(default)s)')
-    parser.add_argument('--no-backing', action='store_true',
-                        help='SVG: weigh a pushed box by its own mass only (Eq. 2 as '
-                        'published), not with what lies in the way it must move')
+    parser.add_argument('--backing', action='store_true',
+                        help='SVG, beyond the paper: weigh a pushed box with what lies in '
+                        'the way it must move (default: its own mass, Eq. 2 as published)')
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:

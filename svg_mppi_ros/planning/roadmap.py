@@ -52,7 +52,7 @@ class PlannerSettings:
     rrt_goal_bias: float = 0.05
     rrt_max_iterations: int = 5000
     fallback_margin: float | None = None
-    count_backing: bool = True
+    count_backing: bool = False
 
     def __post_init__(self) -> None:
         for name in ('safety_margin', 'mass_threshold', 'waypoint_spacing', 'rrt_step'):

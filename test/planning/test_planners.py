@@ -74,14 +74,14 @@ def test_svg_counts_the_box_behind_the_one_it_pushes():
     world = backed_lanes()
     # The paper's Eq. 2: the 4 kg box beside the pillar is the cheapest push (4 per node;
     # B costs 10, L beside the wall 5).
-    paper = make_planner('svg', PlannerSettings(count_backing=False)).plan(world)
+    paper = make_planner('svg').plan(world)
     assert pushed(paper, world) == [{'pillar', 'a'}] * 2
     assert paper.cost - paper.length_m == pytest.approx(2 * 4.0)
     # But A cannot give way: pushed the r = 0.3 m the robot needs, it meets H (too heavy
     # to push) 0.1 m down, or the pillar 0.1 m up: 4 + 30 kg either way. B pushed up
     # meets L 0.2 m away: 10 + 5; L pushed down meets B: 5 + 10; between B and L each
     # meets a wall or the pillar: both sides + 30. The north lane wins.
-    plan = make_planner('svg').plan(world)
+    plan = make_planner('svg', PlannerSettings(count_backing=True)).plan(world)
     assert pushed(plan, world) == [{'pillar', 'b'}] * 2
     assert plan.cost - plan.length_m == pytest.approx(2 * 15.0)
     names = [o.name for o in world.obstacles]
@@ -107,11 +107,11 @@ def test_nvg_finds_no_path_where_only_a_push_gets_through():
     assert all('box' in pair for pair in pushed(svg, world)) and svg.passage_ids
     # The push is paid for: the box sits on the wall side of both gaps (0.2 m), so the
     # node lies on the box and Eq. 2 charges its whole 10 kg per passage node.
-    paper = make_planner('svg', PlannerSettings(count_backing=False)).plan(world)
-    assert paper.cost - paper.length_m == pytest.approx(10.0 * len(paper.passage_ids))
+    assert svg.cost - svg.length_m == pytest.approx(10.0 * len(svg.passage_ids))
     # Pushed sideways the box would have to move r = 0.3 m, and the other wall is 0.2 m
-    # behind it: it is backed, and counts 30 kg (the threshold) more.
-    assert svg.cost - svg.length_m == pytest.approx(40.0 * len(svg.passage_ids))
+    # behind it: counting what lies behind, it counts 30 kg (the threshold) more.
+    backed = make_planner('svg', PlannerSettings(count_backing=True)).plan(world)
+    assert backed.cost - backed.length_m == pytest.approx(40.0 * len(backed.passage_ids))
 
 
 def test_hallway_passes_between_b_and_c_as_in_the_paper():
