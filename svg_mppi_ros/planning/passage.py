@@ -256,7 +256,7 @@ def backing_masses(nodes: list[PassageNode], corners: FloatArray, masses: FloatA
         pair's entry and exit nodes); pairs with nothing in the way are left out.
     """
     sweeps, owners = [], []
-    for z, node in enumerate(nodes):
+    for node in nodes:
         across = node.boundary[0] - node.boundary[1]          # from j's point to i's
         length = float(np.linalg.norm(across))
         if length < 1e-9:
@@ -271,22 +271,20 @@ def backing_masses(nodes: list[PassageNode], corners: FloatArray, masses: FloatA
                 continue
             box = corners[obstacle]
             sweeps.append(np.concatenate([box, box + sign * shift * across]))
-            owners.append((z, side))
-    extra: dict[tuple[int, int], list[float]] = {}
+            owners.append((node.pair, side))
     if not sweeps:
         return {}
-    hulls = [MultiPoint(s).convex_hull for s in sweeps]
     tree = STRtree([Polygon(c) for c in corners])
-    sweep_idx, hit_idx = tree.query(hulls, predicate='intersects')
-    behind: dict[int, set[int]] = {}
+    sweep_idx, hit_idx = tree.query([MultiPoint(s).convex_hull for s in sweeps],
+                                    predicate='intersects')
+    # Each (sweep, obstacle) pair comes once; the pair's own two obstacles do not count.
+    per_sweep = np.zeros(len(sweeps))
     for s, k in zip(sweep_idx.tolist(), hit_idx.tolist()):
-        z, side = owners[s]
-        if k in nodes[z].pair:
-            continue
-        behind.setdefault(s, set()).add(k)
-    for s, hits in behind.items():
-        z, side = owners[s]
-        mass = sum(float(masses[k]) if pushable[k] else blocked_mass for k in hits)
-        row = extra.setdefault(nodes[z].pair, [0.0, 0.0])
-        row[side] = max(row[side], mass)
+        if k not in owners[s][0]:
+            per_sweep[s] += float(masses[k]) if pushable[k] else blocked_mass
+    extra: dict[tuple[int, int], list[float]] = {}
+    for (pair, side), mass in zip(owners, per_sweep):
+        if mass > 0.0:
+            row = extra.setdefault(pair, [0.0, 0.0])
+            row[side] = max(row[side], float(mass))
     return {pair: (v[0], v[1]) for pair, v in extra.items()}

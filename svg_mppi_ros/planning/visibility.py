@@ -290,8 +290,8 @@ class VisibilityGraphPlanner:
             extra = backing_masses(out, scene.corners, scene.masses, scene.movable, r,
                                    self.settings.mass_threshold)
             if extra:
+                # (Only pushable sides are swept, so the others get nothing.)
                 behind = np.array([extra.get(p, (0.0, 0.0)) for p in pairs])
-                behind = np.where(pushable, behind, 0.0)
                 out = passage_nodes(pairs, scene.corners[iu], scene.corners[ju],
                                     shift + behind, cost + behind, r, behind)
         if not out:
