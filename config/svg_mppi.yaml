@@ -58,8 +58,8 @@ movability_monitor:
     tau_replan: 30.0  # s
     contact_distance: 0.1  # m
     progress_window: 25.0  # s (0 = off)
-    progress_radius: 0.25  # m
-    progress_name_distance: 0.1  # m
+    progress_radius: 0.5  # m
+    progress_name_distance: 0.5  # m
     rate: 12.5  # Hz
     retry_period: 1.0  # s
 mock_vicon:

@@ -38,11 +38,14 @@ class MonitorSettings:
         count as the one being pushed [m].
     :param progress_window: beyond the paper: fire when the robot, asked to move, has
         stayed within ``progress_radius`` of one spot for this long [s]; 0 turns it off.
-    :param progress_radius: see ``progress_window`` [m].
+    :param progress_radius: see ``progress_window`` [m]. 0.5 m: MPPI that will not push
+        a box hovers in front of it, 0.3-0.45 m from one spot (random_14, 19, 20, 30, 32
+        of Table I ran into the 90 s stuck limit at 0.25 m).
     :param progress_name_distance: a no-progress event names the nearest movable obstacle
         within this distance of the footprint, or ``contact_distance`` if that is larger
         [m]. A robot that hovers in front of a box it will not push is near it, not on
-        it (default: ``contact_distance``, as the paper's conditions).
+        it (0.1 m, ``contact_distance``, names only what it touches, as the paper's
+        conditions do).
     """
 
     epsilon: float = 0.1
@@ -51,8 +54,8 @@ class MonitorSettings:
     tau_replan: float = 30.0
     contact_distance: float = 0.10
     progress_window: float = 25.0
-    progress_radius: float = 0.25
-    progress_name_distance: float = 0.10
+    progress_radius: float = 0.50
+    progress_name_distance: float = 0.50
 
     def __post_init__(self) -> None:
         for name in ('epsilon', 'deviation', 'slip', 'tau_replan', 'contact_distance',

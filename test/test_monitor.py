@@ -135,11 +135,13 @@ def test_rocking_in_place_fires_no_progress_after_its_window():
 
 
 def test_no_progress_can_name_a_box_the_robot_hovers_in_front_of():
-    # The box is some 0.3 m ahead, out of contact: by default no one is named (a replan
-    # without a mark); with progress_name_distance 0.5 it is named, the paper's three
-    # conditions still name only what is within contact_distance.
+    # The box is some 0.3 m ahead, out of contact: naming only within contact distance
+    # (0.1 m) no one is named (a replan without a mark); with progress_name_distance 0.5
+    # (the default) it is named, the paper's three conditions still name only what is
+    # within contact_distance.
     obstacles = [box('ahead', 0.6 + 0.3)]
-    near = MovabilityMonitor(MonitorSettings(tau_replan=30.0, progress_window=10.0))
+    near = MovabilityMonitor(MonitorSettings(tau_replan=30.0, progress_window=10.0,
+                                             progress_name_distance=0.1))
     assert [e.obstacle for e in run(near, rocking(12.0), obstacles)] == [None]
     wide = MovabilityMonitor(MonitorSettings(tau_replan=30.0, progress_window=10.0,
                                              progress_name_distance=0.5))
