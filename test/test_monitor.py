@@ -143,8 +143,7 @@ def test_no_progress_can_name_a_box_the_robot_hovers_in_front_of():
     near = MovabilityMonitor(MonitorSettings(tau_replan=30.0, progress_window=10.0,
                                              progress_name_distance=0.1))
     assert [e.obstacle for e in run(near, rocking(12.0), obstacles)] == [None]
-    wide = MovabilityMonitor(MonitorSettings(tau_replan=30.0, progress_window=10.0,
-                                             progress_name_distance=0.5))
+    wide = MovabilityMonitor(MonitorSettings(tau_replan=30.0, progress_window=10.0))
     events = run(wide, rocking(12.0), obstacles)
     assert [e.obstacle for e in events] == ['ahead']
     assert 0.1 < events[0].distance_m < 0.5
