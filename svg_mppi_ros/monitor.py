@@ -15,7 +15,7 @@ from shapely.geometry import Polygon
 from svg_mppi_ros.geometry import box_corners, FloatArray, obstacle_corners
 from svg_mppi_ros.world import BoxObstacle, World
 
-__all__ = ['beliefs_to_try', 'MonitorEvent', 'MonitorSettings', 'MovabilityMonitor',
+__all__ = ['beliefs_to_try', 'marks_of', 'MonitorEvent', 'MonitorSettings', 'MovabilityMonitor',
            'obstacle_in_contact']
 
 STALLED = 'stalled'
@@ -244,20 +244,40 @@ def obstacle_in_contact(pose: FloatArray, robot_size: tuple[float, float],
     return best
 
 
-def beliefs_to_try(marked: World, before: World, original: World
-                   ) -> list[tuple[World, str]]:
+def beliefs_to_try(marked: World, before: World, original: World,
+                   earlier: Sequence[str] = ()) -> list[tuple[World, str]]:
     """
     Return the beliefs to plan with after a mark, in order, each with why it is tried.
 
-    First with the obstacle marked immovable; if that leaves no path, without this mark
-    (the obstacle may be jammed rather than immovable); if still none, with every
-    earlier mark forgotten (``original``). A belief identical to the one before it is
-    not tried twice.
+    First with the obstacle marked immovable. If that leaves no path, with the mark
+    kept and one earlier mark undone, oldest first (beyond the paper: the robot has
+    given up on every way through, and the box it gave up on first may have been
+    jammed rather than immovable; random_24 hovered in front of one gap for 250 s while
+    the new mark was undone again and again). Then without this mark (the obstacle may
+    be jammed rather than immovable); if still none, with every earlier mark forgotten
+    (``original``). A belief identical to the one before it is not tried twice.
+
+    :param earlier: the obstacles marked before this one, oldest first.
     """
-    tries = [(marked, 'marked immovable'), (before, 'it stays movable'),
-             (original, 'every mark forgotten')]
+    tries = [(marked, 'marked immovable')]
+    for name in earlier:
+        mass = original.obstacle(name).mass
+        if marked.obstacle(name).mass != mass:
+            tries.append((marked.with_obstacle_mass(name, mass),
+                          f'marked immovable, {name} movable again'))
+    tries += [(before, 'it stays movable'), (original, 'every mark forgotten')]
     out: list[tuple[World, str]] = []
     for belief, why in tries:
         if not out or belief is not out[-1][0]:
             out.append((belief, why))
     return out
+
+
+def marks_of(belief: World, original: World, order: Sequence[str]) -> list[str]:
+    """
+    Return the obstacles ``belief`` holds heavier than ``original`` does, in ``order``.
+
+    :param order: names in the order they were marked (names not marked are skipped).
+    """
+    return [n for n in dict.fromkeys(order)
+            if belief.obstacle(n).mass != original.obstacle(n).mass]

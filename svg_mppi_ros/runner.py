@@ -13,7 +13,7 @@ import numpy as np
 
 from svg_mppi_ros.controller import Controller, ControllerSettings
 from svg_mppi_ros.geometry import FloatArray
-from svg_mppi_ros.monitor import beliefs_to_try, MonitorEvent, MonitorSettings, \
+from svg_mppi_ros.monitor import beliefs_to_try, marks_of, MonitorEvent, MonitorSettings, \
     MovabilityMonitor
 from svg_mppi_ros.mppi.batch import RobotState
 from svg_mppi_ros.mppi.optimizer import MPPISettings
@@ -126,10 +126,11 @@ def run_closed_loop(world: World, settings: RunSettings = RunSettings(),
 
     Plans once at the start and again whenever the monitor fires (if ``replan``), from
     the current poses, after setting the named obstacle's believed mass to
-    ``non_movable_mass``; if that leaves no path, the obstacle stays movable, and if
-    there is still none, every earlier mark is forgotten as well. Stops at the goal, at
-    the timeout, when no path exists, or when the robot makes no progress for
-    ``stuck_s``. Simulated time throughout.
+    ``non_movable_mass``; if that leaves no path, one earlier mark at a time is undone
+    (oldest first), then the obstacle stays movable, and if there is still none, every
+    earlier mark is forgotten as well (:func:`svg_mppi_ros.monitor.beliefs_to_try`).
+    Stops at the goal, at the timeout, when no path exists, or when the robot makes no
+    progress for ``stuck_s``. Simulated time throughout.
     """
     planner_name, policy = METHODS[settings.method]
     sim = Simulator(world, settings.sim)
@@ -153,6 +154,7 @@ def run_closed_loop(world: World, settings: RunSettings = RunSettings(),
     obstacle_trajectory = [state.obstacles.copy()]
     paths = [plan.path]
     events: list[MonitorEvent] = []
+    marks: list[str] = []      # obstacles believed immovable now, oldest mark first
     forces: list[float] = []
     reason = 'timeout'
     reached = False
@@ -184,6 +186,7 @@ def run_closed_loop(world: World, settings: RunSettings = RunSettings(),
                 continue
             events.append(event)
             before = belief
+            earlier = [n for n in marks if n != event.obstacle]
             if event.obstacle is not None:
                 log.info('t=%.1f s: %s for %.1f s, %s is not movable (%.1f -> %.1f kg)',
                          event.t, event.condition, event.held_s, event.obstacle,
@@ -192,7 +195,7 @@ def run_closed_loop(world: World, settings: RunSettings = RunSettings(),
                 belief = belief.with_obstacle_mass(event.obstacle, settings.non_movable_mass)
             poses = {n: Pose2D(*state.obstacles[j]) for j, n in enumerate(names)}
             new_plan = None
-            for k, (belief, why) in enumerate(beliefs_to_try(belief, before, world)):
+            for k, (belief, why) in enumerate(beliefs_to_try(belief, before, world, earlier)):
                 if k:
                     log.info('t=%.1f s: no path; %s', state.t, why)
                 new_plan, dt_plan = _plan(belief.with_obstacle_poses(poses), planner_name,
@@ -203,6 +206,8 @@ def run_closed_loop(world: World, settings: RunSettings = RunSettings(),
             if new_plan is None:
                 reason = 'no path after replanning'
                 break
+            named = [event.obstacle] if event.obstacle else []
+            marks = marks_of(belief, world, marks + named)
             plan = new_plan
             paths.append(plan.path)
             controller.mppi.reset()

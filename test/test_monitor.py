@@ -163,3 +163,32 @@ def test_no_progress_needs_a_small_spread_and_a_command():
     # Standing still when told to stand is not stuck.
     idle = MovabilityMonitor(settings)
     assert run(idle, [(np.zeros(3), np.zeros(3), 0.0)] * steps(20.0)) == []
+
+
+def test_a_mark_that_leaves_no_way_undoes_earlier_marks_oldest_first():
+    from conftest import WORLDS
+    from svg_mppi_ros.monitor import beliefs_to_try, marks_of
+    from svg_mppi_ros.world import load_world
+    original = load_world(WORLDS / 'hallway.yaml')
+    masses = {n: original.obstacle(n).mass for n in ('box_a', 'box_b', 'box_c')}
+    # box_c was marked first, box_a second; now box_b is named.
+    before = original.with_obstacle_mass('box_c', 1000.0).with_obstacle_mass('box_a', 1000.0)
+    marked = before.with_obstacle_mass('box_b', 1000.0)
+    tries = beliefs_to_try(marked, before, original, ['box_c', 'box_a'])
+    assert [why for _, why in tries] == [
+        'marked immovable', 'marked immovable, box_c movable again',
+        'marked immovable, box_a movable again', 'it stays movable', 'every mark forgotten']
+    believed = [{n: w.obstacle(n).mass for n in masses} for w, _ in tries]
+    assert believed[0] == {'box_a': 1000.0, 'box_b': 1000.0, 'box_c': 1000.0}
+    assert believed[1] == {'box_a': 1000.0, 'box_b': 1000.0, 'box_c': masses['box_c']}
+    assert believed[2] == {'box_a': masses['box_a'], 'box_b': 1000.0, 'box_c': 1000.0}
+    assert believed[3] == {'box_a': 1000.0, 'box_b': masses['box_b'], 'box_c': 1000.0}
+    assert believed[4] == masses
+    # What stays marked after each try, in the order of marking.
+    order = ['box_c', 'box_a', 'box_b']
+    assert [marks_of(w, original, order) for w, _ in tries] == [
+        order, ['box_a', 'box_b'], ['box_c', 'box_b'], ['box_c', 'box_a'], []]
+    # With nothing marked before, the paper's order is unchanged.
+    first = original.with_obstacle_mass('box_b', 1000.0)
+    assert [why for _, why in beliefs_to_try(first, original, original)] == [
+        'marked immovable', 'it stays movable']

@@ -13,7 +13,7 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
-from svg_mppi_ros.monitor import beliefs_to_try
+from svg_mppi_ros.monitor import beliefs_to_try, marks_of
 from svg_mppi_ros.nodes import params, qos
 from svg_mppi_ros.nodes.common import load_world_parameter, mark_non_movable, measured_world, \
     pose_book, run_node, subscribe_poses
@@ -41,6 +41,7 @@ class GlobalPlanner(Node):
         self.values = params.read(self, params.PLANNER)
         self.planner: Planner = self._make_planner()
         self.beliefs = self.world
+        self.marks: list[str] = []     # obstacles believed non-movable, oldest mark first
         self.goal = self.world.goal
         self.book = pose_book(self.world)
         self.waiting = True
@@ -117,16 +118,19 @@ class GlobalPlanner(Node):
         previous = self.beliefs
         self.beliefs, before = marked
         self.get_logger().info(f'{name} is not movable: believed mass {before} -> {mass} kg')
-        # As the closed-loop runner does: a mark that leaves no way is undone, then every
-        # earlier one (monitor.beliefs_to_try); only the last try publishes a failure.
-        tries = beliefs_to_try(self.beliefs, previous, self.world)
+        # As the closed-loop runner does: a mark that leaves no way first undoes one
+        # earlier mark at a time, oldest first, then itself, then every earlier one
+        # (monitor.beliefs_to_try); only the last try publishes a failure.
+        earlier = [n for n in self.marks if n != name]
+        tries = beliefs_to_try(self.beliefs, previous, self.world, earlier)
         for k, (beliefs, why) in enumerate(tries):
             if k:
                 self.get_logger().warning(f'no path with {name} non-movable: {why}')
             self.beliefs = beliefs
             ok, _ = self.plan(f'{name}: {why}', publish_failure=k == len(tries) - 1)
             if ok or self.waiting:
-                return
+                break
+        self.marks = marks_of(self.beliefs, self.world, self.marks + [name])
 
     def _on_replan(self, request: Trigger.Request, response: Trigger.Response
                    ) -> Trigger.Response:
