@@ -52,6 +52,7 @@ movability_monitor:
     pose_timeout: 0.5  # s
     non_movable_mass: 1000.0  # kg
     goal_tolerance: 0.3  # m
+    mass_threshold: 30.0  # kg (believed at or above: never named)
     epsilon: 0.1  # m/s
     deviation: 0.75
     slip: 0.1  # m/s

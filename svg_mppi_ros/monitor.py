@@ -46,6 +46,11 @@ class MonitorSettings:
         [m]. A robot that hovers in front of a box it will not push is near it, not on
         it (0.1 m, ``contact_distance``, names only what it touches, as the paper's
         conditions do).
+    :param mass_threshold: an obstacle believed at or above this mass [kg] is never named
+        (the planner already goes round it): the one named is the nearest one still
+        believed movable. Beyond the paper; naming a box marked before changes nothing,
+        and random_33 named the same marked box five times while the box in its way,
+        farther off, was never named. Default: the planner's threshold.
     """
 
     epsilon: float = 0.1
@@ -56,10 +61,11 @@ class MonitorSettings:
     progress_window: float = 25.0
     progress_radius: float = 0.50
     progress_name_distance: float = 0.50
+    mass_threshold: float = 30.0
 
     def __post_init__(self) -> None:
         for name in ('epsilon', 'deviation', 'slip', 'tau_replan', 'contact_distance',
-                     'progress_radius', 'progress_name_distance'):
+                     'progress_radius', 'progress_name_distance', 'mass_threshold'):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
                 raise ValueError(f'MonitorSettings.{name} must be a positive number, '
@@ -188,7 +194,8 @@ class MovabilityMonitor:
         reach = self.settings.contact_distance
         if condition == NO_PROGRESS:
             reach = max(reach, self.settings.progress_name_distance)
-        name, distance = obstacle_in_contact(pose, robot_size, obstacles, reach)
+        name, distance = obstacle_in_contact(pose, robot_size, obstacles, reach,
+                                             self.settings.mass_threshold)
         return MonitorEvent(t, condition, duration, name, distance)
 
     def _no_progress(self, t: float, pose: FloatArray, desired: FloatArray) -> float | None:
@@ -225,18 +232,20 @@ class MovabilityMonitor:
 
 
 def obstacle_in_contact(pose: FloatArray, robot_size: tuple[float, float],
-                        obstacles: Sequence[BoxObstacle], contact_distance: float
+                        obstacles: Sequence[BoxObstacle], contact_distance: float,
+                        mass_threshold: float = math.inf
                         ) -> tuple[str | None, float | None]:
     """
     Return the obstacle the robot is pushing, and its distance [m].
 
-    That is the nearest obstacle that is not static within ``contact_distance`` of the
-    robot's footprint; (None, None) if there is none.
+    That is the nearest obstacle that is not static, and believed lighter than
+    ``mass_threshold``, within ``contact_distance`` of the robot's footprint; (None,
+    None) if there is none.
     """
     robot = Polygon(box_corners(pose[0], pose[1], pose[2], robot_size[0], robot_size[1]))
     best: tuple[str | None, float | None] = (None, None)
     for o in obstacles:
-        if o.static or o.mass is None:
+        if o.static or o.mass is None or o.mass >= mass_threshold:
             continue
         d = robot.distance(Polygon(obstacle_corners(o)))
         if d <= contact_distance and (best[1] is None or d < best[1]):

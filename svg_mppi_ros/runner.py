@@ -20,6 +20,7 @@ from svg_mppi_ros.mppi.optimizer import MPPISettings
 from svg_mppi_ros.mppi.policy import ClonePolicy
 from svg_mppi_ros.mppi.rollout import PhysicsRollouts, RolloutEngine
 from svg_mppi_ros.planning import make_planner, Plan, PlannerSettings
+from svg_mppi_ros.planning.retreat import plan_with_retreat
 from svg_mppi_ros.sim import SimSettings, Simulator
 from svg_mppi_ros.world import Pose2D, World
 
@@ -112,10 +113,14 @@ class RunResult:
 
 
 def _plan(world: World, name: str, settings: PlannerSettings, seed: int,
-          start: FloatArray) -> tuple[Plan | None, float]:
+          start: FloatArray, trail: FloatArray | None = None) -> tuple[Plan | None, float]:
+    """Plan from ``start``; given the robot's ``trail`` (ending there), back along it."""
     planner = make_planner(name, settings, seed=seed)
     t0 = time.perf_counter()
-    plan = planner.plan(world, start=(float(start[0]), float(start[1])))
+    if trail is None:
+        plan = planner.plan(world, start=(float(start[0]), float(start[1])))
+    else:
+        plan = plan_with_retreat(planner, world, trail)
     return plan, time.perf_counter() - t0
 
 
@@ -126,11 +131,14 @@ def run_closed_loop(world: World, settings: RunSettings = RunSettings(),
 
     Plans once at the start and again whenever the monitor fires (if ``replan``), from
     the current poses, after setting the named obstacle's believed mass to
-    ``non_movable_mass``; if that leaves no path, one earlier mark at a time is undone
-    (oldest first), then the obstacle stays movable, and if there is still none, every
-    earlier mark is forgotten as well (:func:`svg_mppi_ros.monitor.beliefs_to_try`).
-    Stops at the goal, at the timeout, when no path exists, or when the robot makes no
-    progress for ``stuck_s``. Simulated time throughout.
+    ``non_movable_mass``. Each belief tried plans from where the robot stands or, if no
+    path leaves from there, from a point up to 6 m back along its own trail (the plan
+    retraces the trail to it, :func:`svg_mppi_ros.planning.retreat.plan_with_retreat`).
+    If the mark leaves no path, one earlier mark at a time is undone (oldest first), then
+    the obstacle stays movable, and if there is still none, every earlier mark is
+    forgotten as well (:func:`svg_mppi_ros.monitor.beliefs_to_try`). Stops at the goal,
+    at the timeout, when no path exists, or when the robot makes no progress for
+    ``stuck_s``. Simulated time throughout.
     """
     planner_name, policy = METHODS[settings.method]
     sim = Simulator(world, settings.sim)
@@ -149,7 +157,9 @@ def run_closed_loop(world: World, settings: RunSettings = RunSettings(),
                                        settings.mppi.dt)
     controller = Controller(ControllerSettings(mppi=settings.mppi, policy=policy,
                                                goal_tolerance=settings.goal_tolerance), engine)
-    monitor = MovabilityMonitor(settings.monitor)
+    # The monitor never names what the planner already believes immovable.
+    monitor = MovabilityMonitor(replace(settings.monitor,
+                                        mass_threshold=settings.planner.mass_threshold))
     trajectory = [state.robot.copy()]
     obstacle_trajectory = [state.obstacles.copy()]
     paths = [plan.path]
@@ -199,7 +209,8 @@ def run_closed_loop(world: World, settings: RunSettings = RunSettings(),
                 if k:
                     log.info('t=%.1f s: no path; %s', state.t, why)
                 new_plan, dt_plan = _plan(belief.with_obstacle_poses(poses), planner_name,
-                                          settings.planner, settings.seed, state.robot)
+                                          settings.planner, settings.seed, state.robot,
+                                          np.array(trajectory)[:, :2])
                 planner_time += dt_plan
                 if new_plan is not None:
                     break
@@ -208,6 +219,10 @@ def run_closed_loop(world: World, settings: RunSettings = RunSettings(),
                 break
             named = [event.obstacle] if event.obstacle else []
             marks = marks_of(belief, world, marks + named)
+            if new_plan.lead_in:
+                log.info('t=%.1f s: no path from here; back %.1f m along the trail first',
+                         state.t, float(np.sum(np.linalg.norm(np.diff(
+                             new_plan.path[:new_plan.lead_in + 1], axis=0), axis=1))))
             plan = new_plan
             paths.append(plan.path)
             controller.mppi.reset()

@@ -192,3 +192,22 @@ def test_a_mark_that_leaves_no_way_undoes_earlier_marks_oldest_first():
     first = original.with_obstacle_mass('box_b', 1000.0)
     assert [why for _, why in beliefs_to_try(first, original, original)] == [
         'marked immovable', 'it stays movable']
+
+
+def test_a_box_believed_immovable_is_not_named_again():
+    # Ahead, a box already marked (1000 kg) 0.2 m away and a movable one 0.35 m away,
+    # both within the 0.5 m naming distance: the movable one is named. With both
+    # marked, no one is (a replan without a mark), nor a box at the 30 kg threshold.
+    ahead = [box('marked', 0.6 + 0.2, mass=1000.0), box('movable', 0.6 + 0.35, y=0.3)]
+    monitor = MovabilityMonitor(MonitorSettings(tau_replan=30.0, progress_window=10.0))
+    assert [e.obstacle for e in run(monitor, rocking(12.0), ahead)] == ['movable']
+    both = [ahead[0], box('threshold', 0.6 + 0.35, y=0.3, mass=30.0)]
+    monitor = MovabilityMonitor(MonitorSettings(tau_replan=30.0, progress_window=10.0))
+    assert [e.obstacle for e in run(monitor, rocking(12.0), both)] == [None]
+    # The paper's conditions skip it too: stalled against the marked box, no one named.
+    touching = [box('marked', 0.6 + 0.05, mass=1000.0)]
+    stalled = MovabilityMonitor(MonitorSettings(tau_replan=2.0, progress_window=0.0))
+    events = run(stalled, [(FORWARD, np.zeros(3), 0.0)] * steps(3.0), touching)
+    assert [(e.condition, e.obstacle) for e in events] == [('stalled', None)]
+    assert obstacle_in_contact(np.zeros(3), (0.6, 0.6), touching, 0.1) == ('marked',
+                                                                          pytest.approx(0.05))

@@ -4,6 +4,7 @@
 
 from __future__ import annotations
 
+import collections
 import time
 
 from geometry_msgs.msg import PoseStamped
@@ -20,6 +21,7 @@ from svg_mppi_ros.nodes.common import load_world_parameter, mark_non_movable, me
 from svg_mppi_ros.nodes.conversions import graph_markers, obstacle_markers, path_message, \
     pose_from_message
 from svg_mppi_ros.planning import make_planner, Planner
+from svg_mppi_ros.planning.retreat import plan_with_retreat
 from svg_mppi_ros.world import World
 from visualization_msgs.msg import MarkerArray
 
@@ -58,6 +60,10 @@ class GlobalPlanner(Node):
                                  qos.LATCHED_NAMES)
         self.create_service(Trigger, '/svg_mppi/replan', self._on_replan)
         self.create_timer(0.1, self._wait_for_poses)
+        # The robot's own trail, for a replan with no path from where it stands
+        # (planning.retreat): a point every 5 cm, the last 100 m.
+        self.trail: collections.deque = collections.deque(maxlen=2000)
+        self.create_timer(0.1, self._record_trail)
         self.create_timer(float(self.values['markers_period']), self._publish_obstacles)
         self.get_logger().info(
             f'world {self.world.name} ({self.world.source}); planner {self.planner.name}; '
@@ -91,6 +97,14 @@ class GlobalPlanner(Node):
             return
         self.waiting = False
         self.plan('all poses arrived')
+
+    def _record_trail(self) -> None:
+        robot = self.book.latest(self.world.robot.name)
+        if robot is None or not np.all(np.isfinite(robot.pose[:2])):
+            return
+        here = np.array(robot.pose[:2], float)
+        if not self.trail or np.linalg.norm(here - self.trail[-1]) >= 0.05:
+            self.trail.append(here)
 
     def _on_goal(self, msg: PoseStamped) -> None:
         x, y, _ = pose_from_message(msg)
@@ -160,8 +174,8 @@ class GlobalPlanner(Node):
             return False, 'not planned: the robot pose is not finite'
         world = self.current_world()
         t0 = time.perf_counter()
-        plan = self.planner.plan(world, start=(float(robot.pose[0]), float(robot.pose[1])),
-                                 goal=self.goal)
+        trail = np.array([*self.trail, np.array(robot.pose[:2], float)])
+        plan = plan_with_retreat(self.planner, world, trail, goal=self.goal)
         elapsed = time.perf_counter() - t0
         stamp = self.get_clock().now().to_msg()
         if plan is None:
@@ -177,6 +191,8 @@ class GlobalPlanner(Node):
         self.path_pub.publish(path_message(plan.waypoints, self.world.frame_id, stamp))
         self.graph_pub.publish(graph_markers(plan.roadmap, self.world.frame_id, stamp))
         self.planned_once = True
+        if plan.lead_in:
+            why += f' (no path from here: back along the trail first, {plan.lead_in} points)'
         message = (f'{why}: {plan.planner} path of {plan.length_m:.2f} m, '
                    f'{len(plan.waypoints)} waypoints, {len(plan.passage_ids)} passage nodes, '
                    f'{elapsed * 1e3:.0f} ms')

@@ -145,7 +145,7 @@ CONTROLLER: tuple[Param, ...] = (
 
 _S = MonitorSettings()
 MONITOR: tuple[Param, ...] = (
-    WORLD_FILE, POSE_TIMEOUT, NON_MOVABLE_MASS, GOAL_TOLERANCE,
+    WORLD_FILE, POSE_TIMEOUT, NON_MOVABLE_MASS, GOAL_TOLERANCE, MASS_THRESHOLD,
     Param('epsilon', _S.epsilon, 'Stalled: wheel speed below epsilon while asked to move '
           '[m/s] (Sec. III-C).', 1e-4, 10.0),
     Param('deviation', _S.deviation, 'Deviating: |measured - desired| above lambda '
@@ -266,4 +266,5 @@ def monitor_settings(values: Mapping[str, Value]) -> MonitorSettings:
                            contact_distance=max(1e-6, float(values['contact_distance'])),
                            progress_window=float(values['progress_window']),
                            progress_radius=float(values['progress_radius']),
-                           progress_name_distance=float(values['progress_name_distance']))
+                           progress_name_distance=float(values['progress_name_distance']),
+                           mass_threshold=float(values['mass_threshold']))

@@ -153,9 +153,13 @@ class Plan:
 
     :param path: the path's vertices from start to goal, shape (n, 2).
     :param waypoints: the path resampled every ``waypoint_spacing`` metres, shape (m, 2).
-    :param node_ids: roadmap node index of every path vertex.
+    :param node_ids: roadmap node index of every path vertex after the first
+        ``lead_in``.
     :param length_m: path length [m].
     :param cost: the search objective: length plus the node costs of the path.
+    :param lead_in: how many leading path vertices retrace the robot's own trail to where
+        the roadmap's path starts (:func:`svg_mppi_ros.planning.retreat.plan_with_retreat`);
+        they are no roadmap nodes.
     """
 
     planner: str
@@ -165,6 +169,7 @@ class Plan:
     length_m: float
     cost: float
     roadmap: RoadMap = field(repr=False)
+    lead_in: int = 0
 
     @property
     def passage_ids(self) -> tuple[int, ...]:

@@ -1,0 +1,98 @@
+# Copyright 2026 The svg_mppi_ros authors
+# SPDX-License-Identifier: Apache-2.0
+"""Planning from an earlier point of the robot's own trail when none exists from here."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from typing import Protocol
+
+import numpy as np
+
+from svg_mppi_ros.geometry import ConvexSet, FloatArray, obstacle_corners
+from svg_mppi_ros.planning.roadmap import Plan, PlannerSettings, RoadMap
+from svg_mppi_ros.planning.waypoints import interpolate_waypoints, path_length
+from svg_mppi_ros.world import World
+
+__all__ = ['RETREAT_REACH', 'RETREAT_STEP', 'plan_with_retreat', 'thin_trail']
+
+RETREAT_STEP = 0.5    # m of trail between the points tried
+RETREAT_REACH = 6.0   # m of trail walked back at most
+
+
+class _Planner(Protocol):
+    settings: PlannerSettings
+
+    def build_roadmap(self, world: World, start: tuple[float, float] | None = None,
+                      goal: tuple[float, float] | None = None) -> RoadMap: ...
+
+    def plan(self, world: World, start: tuple[float, float] | None = None,
+             goal: tuple[float, float] | None = None) -> Plan | None: ...
+
+
+def thin_trail(trail: FloatArray, spacing: float = 0.05) -> FloatArray:
+    """
+    Keep the trail's points at least ``spacing`` apart (the first and last always).
+
+    :param trail: positions, oldest first, shape (n, 2).
+    """
+    trail = np.asarray(trail, float).reshape(-1, 2)
+    if len(trail) < 3:
+        return trail.copy()
+    keep = [0]
+    for k in range(1, len(trail) - 1):
+        if np.linalg.norm(trail[k] - trail[keep[-1]]) >= spacing - 1e-9:
+            keep.append(k)
+    keep.append(len(trail) - 1)
+    return trail[keep]
+
+
+def plan_with_retreat(planner: _Planner, world: World, trail: FloatArray,
+                      goal: tuple[float, float] | None = None, step: float = RETREAT_STEP,
+                      reach: float = RETREAT_REACH) -> Plan | None:
+    """
+    Plan from the robot's position, or else back along its trail and on from there.
+
+    Beyond the paper. When the monitor marks the box the robot is stuck at, the robot
+    is often in a pocket that only the marked box opened: no path leaves from where it
+    stands, and undoing the mark sends it into the same jam again (random_33, 34, 41
+    and 49 of Table I named one box 7-11 times). The way it came is a way out: every
+    ``step`` metres back along the trail, up to ``reach``, plan again from that point;
+    the first point with a path gives the plan, which first retraces the trail to it.
+    A point is skipped if the trail back to it crosses an obstacle believed immovable
+    (one pushed there since).
+
+    :param trail: the robot's positions, oldest first, the last where it stands now,
+        shape (n, 2).
+    :param goal: default: the world's.
+    :return: the plan (``lead_in`` counts the retraced vertices before the roadmap's
+        path), or ``None`` if no point within reach has a path.
+    """
+    trail = thin_trail(trail)
+    here = trail[-1]
+    plan = planner.plan(world, start=(float(here[0]), float(here[1])), goal=goal)
+    if plan is not None or len(trail) < 2:
+        return plan
+    back = trail[::-1]                                  # from here, backwards in time
+    arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(back, axis=0), axis=1))])
+    fixed = [obstacle_corners(o) for o in world.obstacles
+             if not o.is_movable(planner.settings.mass_threshold)]
+    blocks = ConvexSet(np.array(fixed).reshape(-1, 4, 2)) if fixed else None
+    spacing = planner.settings.waypoint_spacing
+    distance = step
+    while distance <= min(reach, arc[-1]) + 1e-9:
+        k = int(np.searchsorted(arc, distance - 1e-9))
+        way_back = back[:k + 1]
+        distance = arc[k] + step
+        if blocks is not None and np.any(blocks.crossed(way_back[:-1], way_back[1:])):
+            continue
+        point = way_back[-1]
+        onward = planner.plan(world, start=(float(point[0]), float(point[1])), goal=goal)
+        if onward is None:
+            continue
+        path = np.vstack([way_back[:-1], onward.path])
+        length = path_length(way_back) + onward.length_m
+        return replace(onward, path=path, waypoints=interpolate_waypoints(path, spacing),
+                       length_m=length, cost=onward.cost + path_length(way_back),
+                       lead_in=len(way_back) - 1)
+    return None
