@@ -61,6 +61,7 @@ movability_monitor:
     progress_window: 25.0  # s (0 = off)
     progress_radius: 0.5  # m
     progress_name_distance: 0.5  # m
+    progress_needs_command: false
     rate: 12.5  # Hz
     retry_period: 1.0  # s
 mock_vicon:

@@ -46,6 +46,12 @@ class MonitorSettings:
         [m]. A robot that hovers in front of a box it will not push is near it, not on
         it (0.1 m, ``contact_distance``, names only what it touches, as the paper's
         conditions do).
+    :param progress_needs_command: count a window as no progress only if the robot was
+        asked to move (at or above ``epsilon``) on at least half its samples. Off by
+        default: MPPI that will not push a box often stands still in front of it,
+        commanding nothing (random_30: under 0.01 m/s from t = 20 s until the run ended
+        stuck at 103 s), and that is the same failure as hovering. At the goal the
+        window never fires either way.
     :param mass_threshold: an obstacle believed at or above this mass [kg] is never named
         (the planner already goes round it): the one named is the nearest one still
         believed movable. Beyond the paper; naming a box marked before changes nothing,
@@ -61,6 +67,7 @@ class MonitorSettings:
     progress_window: float = 25.0
     progress_radius: float = 0.50
     progress_name_distance: float = 0.50
+    progress_needs_command: bool = False
     mass_threshold: float = 30.0
 
     def __post_init__(self) -> None:
@@ -212,7 +219,7 @@ class MovabilityMonitor:
         if span < s.progress_window:
             return None
         samples = np.array(window)
-        if samples[:, 3].mean() < 0.5:
+        if s.progress_needs_command and samples[:, 3].mean() < 0.5:
             return None
         xy = samples[:, 1:3]
         spread = float(np.max(np.linalg.norm(xy - xy.mean(axis=0), axis=1)))

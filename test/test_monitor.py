@@ -160,9 +160,18 @@ def test_no_progress_needs_a_small_spread_and_a_command():
     crawl = MovabilityMonitor(settings)
     events = run(crawl, [(FORWARD, FORWARD, 0.04)] * steps(12.0))
     assert [e.condition for e in events] == ['no progress']
-    # Standing still when told to stand is not stuck.
+    # Standing still, even when told to stand, is getting nowhere (MPPI standing in
+    # front of a box it will not push), unless the window asks for a command.
     idle = MovabilityMonitor(settings)
-    assert run(idle, [(np.zeros(3), np.zeros(3), 0.0)] * steps(20.0)) == []
+    assert [e.condition for e in run(idle, [(np.zeros(3), np.zeros(3), 0.0)] * steps(12.0))
+            ] == ['no progress']
+    told = MovabilityMonitor(MonitorSettings(tau_replan=30.0, progress_window=10.0,
+                                             progress_needs_command=True))
+    assert run(told, [(np.zeros(3), np.zeros(3), 0.0)] * steps(20.0)) == []
+    # At the goal it never fires.
+    done = MovabilityMonitor(settings)
+    assert all(done.update(k * DT, np.zeros(3), np.zeros(3), np.zeros(3), [],
+                           goal_reached=True) is None for k in range(steps(20.0)))
 
 
 def test_a_mark_that_leaves_no_way_undoes_earlier_marks_oldest_first():
@@ -209,5 +218,5 @@ def test_a_box_believed_immovable_is_not_named_again():
     stalled = MovabilityMonitor(MonitorSettings(tau_replan=2.0, progress_window=0.0))
     events = run(stalled, [(FORWARD, np.zeros(3), 0.0)] * steps(3.0), touching)
     assert [(e.condition, e.obstacle) for e in events] == [('stalled', None)]
-    assert obstacle_in_contact(np.zeros(3), (0.6, 0.6), touching, 0.1) == ('marked',
-                                                                          pytest.approx(0.05))
+    name, distance = obstacle_in_contact(np.zeros(3), (0.6, 0.6), touching, 0.1)
+    assert name == 'marked' and distance == pytest.approx(0.05)

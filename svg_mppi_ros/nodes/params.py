@@ -157,11 +157,14 @@ MONITOR: tuple[Param, ...] = (
     Param('contact_distance', _S.contact_distance, 'An obstacle this close to the robot '
           'footprint is the one being pushed [m].', 0.0, 2.0),
     Param('progress_window', _S.progress_window, 'Beyond the paper: replan when the robot, '
-          'asked to move, stays within progress_radius for this long [s]; 0 = off.',
+          'away from the goal, stays within progress_radius for this long [s]; 0 = off.',
           0.0, 3600.0),
     Param('progress_radius', _S.progress_radius, 'See progress_window [m].', 0.01, 10.0),
     Param('progress_name_distance', _S.progress_name_distance, 'A no-progress event names '
           'the nearest movable obstacle this close to the robot footprint [m].', 0.01, 10.0),
+    Param('progress_needs_command', _S.progress_needs_command, 'No progress counts only '
+          'if the robot was asked to move on half the window (false: standing still in '
+          'front of a box counts too).'),
     Param('rate', 12.5, 'Rate at which the conditions are judged [Hz].', 0.5, 200.0,
           read_only=True),
     Param('retry_period', 1.0, 'An unanswered or absent /svg_mppi/replan is retried this '
@@ -267,4 +270,5 @@ def monitor_settings(values: Mapping[str, Value]) -> MonitorSettings:
                            progress_window=float(values['progress_window']),
                            progress_radius=float(values['progress_radius']),
                            progress_name_distance=float(values['progress_name_distance']),
+                           progress_needs_command=bool(values['progress_needs_command']),
                            mass_threshold=float(values['mass_threshold']))
