@@ -74,13 +74,15 @@ def test_planner_replans_around_a_box_named_non_movable(graph, probe, tmp_path):
     assert second[:, 1].min() < -0.5  # the lower corridor
     log = graph.wait_log('global_planner', 'upper_box is not movable', 5)
     assert '-> 1000.0 kg' in log
-    # With the lower box immovable as well there is no way at all: it stays movable and
-    # the path through the lower corridor is published again, not an empty one.
+    # With the lower box immovable as well there is no way at all: the lower box stays
+    # marked and the earlier mark is undone (monitor.beliefs_to_try, as the runner
+    # does), so the path over the upper box is published again, not an empty one.
     names.publish(String(data='lower_box'))
     probe.wait_for(lambda: len(probe.messages('/svg_mppi/path')) >= 3, 30, 'a third path')
     third = path_points(probe.messages('/svg_mppi/path')[-1][1])
-    assert len(third) and third[:, 1].min() < -0.5
-    graph.wait_log('global_planner', 'no path with lower_box non-movable: it stays movable', 5)
+    assert len(third) and third[:, 1].max() > 0.5 and third[:, 1].min() > -0.5
+    graph.wait_log('global_planner', 'no path with lower_box non-movable: marked immovable, '
+                   'upper_box movable again', 5)
 
 
 def test_goal_outside_the_room_or_in_a_wall_is_refused(graph, probe):
