@@ -36,8 +36,9 @@ class MonitorSettings:
     :param tau_replan: how long a condition must hold before replanning [s].
     :param contact_distance: how close an obstacle's footprint must be to the robot's to
         count as the one being pushed [m].
-    :param progress_window: beyond the paper: fire when the robot, asked to move, has
-        stayed within ``progress_radius`` of one spot for this long [s]; 0 turns it off.
+    :param progress_window: beyond the paper: fire when the robot, away from the goal,
+        has stayed within ``progress_radius`` of one spot for this long [s]; 0 turns it
+        off.
     :param progress_radius: see ``progress_window`` [m]. 0.5 m: MPPI that will not push
         a box hovers in front of it, 0.3-0.45 m from one spot (random_14, 19, 20, 30, 32
         of Table I ran into the 90 s stuck limit at 0.25 m).

@@ -5,12 +5,12 @@
 from __future__ import annotations
 
 from dataclasses import replace
-from typing import Protocol
 
 import numpy as np
 
 from svg_mppi_ros.geometry import ConvexSet, FloatArray, obstacle_corners
-from svg_mppi_ros.planning.roadmap import Plan, PlannerSettings, RoadMap
+from svg_mppi_ros.planning import Planner
+from svg_mppi_ros.planning.roadmap import Plan
 from svg_mppi_ros.planning.waypoints import interpolate_waypoints, path_length
 from svg_mppi_ros.world import World
 
@@ -18,16 +18,6 @@ __all__ = ['RETREAT_REACH', 'RETREAT_STEP', 'plan_with_retreat', 'thin_trail']
 
 RETREAT_STEP = 0.5    # m of trail between the points tried
 RETREAT_REACH = 6.0   # m of trail walked back at most
-
-
-class _Planner(Protocol):
-    settings: PlannerSettings
-
-    def build_roadmap(self, world: World, start: tuple[float, float] | None = None,
-                      goal: tuple[float, float] | None = None) -> RoadMap: ...
-
-    def plan(self, world: World, start: tuple[float, float] | None = None,
-             goal: tuple[float, float] | None = None) -> Plan | None: ...
 
 
 def thin_trail(trail: FloatArray, spacing: float = 0.05) -> FloatArray:
@@ -47,16 +37,17 @@ def thin_trail(trail: FloatArray, spacing: float = 0.05) -> FloatArray:
     return trail[keep]
 
 
-def plan_with_retreat(planner: _Planner, world: World, trail: FloatArray,
+def plan_with_retreat(planner: Planner, world: World, trail: FloatArray,
                       goal: tuple[float, float] | None = None, step: float = RETREAT_STEP,
                       reach: float = RETREAT_REACH) -> Plan | None:
     """
     Plan from the robot's position, or else back along its trail and on from there.
 
     Beyond the paper. When the monitor marks the box the robot is stuck at, the robot
-    is often in a pocket that only the marked box opened: no path leaves from where it
-    stands, and undoing the mark sends it into the same jam again (random_33, 34, 41
-    and 49 of Table I named one box 7-11 times). The way it came is a way out: every
+    may stand where no path leaves (random_33 after its second mark, even with the
+    first one undone): the planner keeps a start inside a margin from going deeper,
+    and the pocket the robot pushed into may only open past the marked box. Undoing
+    the mark then sends it into the same jam again. The way it came is a way out: every
     ``step`` metres back along the trail, up to ``reach``, plan again from that point;
     the first point with a path gives the plan, which first retraces the trail to it.
     A point is skipped if the trail back to it crosses an obstacle believed immovable
