@@ -21,6 +21,7 @@ from svg_mppi_ros.mppi.policy import ClonePolicy
 from svg_mppi_ros.mppi.rollout import PhysicsRollouts, RolloutEngine
 from svg_mppi_ros.planning import make_planner, Plan, PlannerSettings
 from svg_mppi_ros.planning.retreat import plan_with_retreat
+from svg_mppi_ros.planning.waypoints import path_length
 from svg_mppi_ros.sim import SimSettings, Simulator
 from svg_mppi_ros.world import Pose2D, World
 
@@ -113,14 +114,11 @@ class RunResult:
 
 
 def _plan(world: World, name: str, settings: PlannerSettings, seed: int,
-          start: FloatArray, trail: FloatArray | None = None) -> tuple[Plan | None, float]:
-    """Plan from ``start``; given the robot's ``trail`` (ending there), back along it."""
+          trail: FloatArray) -> tuple[Plan | None, float]:
+    """Plan from the end of the robot's ``trail`` (n, 2), or back along it if need be."""
     planner = make_planner(name, settings, seed=seed)
     t0 = time.perf_counter()
-    if trail is None:
-        plan = planner.plan(world, start=(float(start[0]), float(start[1])))
-    else:
-        plan = plan_with_retreat(planner, world, trail)
+    plan = plan_with_retreat(planner, world, trail)
     return plan, time.perf_counter() - t0
 
 
@@ -146,7 +144,8 @@ def run_closed_loop(world: World, settings: RunSettings = RunSettings(),
     state = sim.state
     start_obstacles = state.obstacles.copy()
     names = [o.name for o in world.obstacles]
-    plan, planner_time = _plan(belief, planner_name, settings.planner, settings.seed, state.robot)
+    plan, planner_time = _plan(belief, planner_name, settings.planner, settings.seed,
+                               state.robot[None, :2])
     if plan is None:
         sim.close()
         return RunResult(world.name, settings.method, False, planner_time, False, 0.0, 0.0, 0,
@@ -204,13 +203,13 @@ def run_closed_loop(world: World, settings: RunSettings = RunSettings(),
                          settings.non_movable_mass)
                 belief = belief.with_obstacle_mass(event.obstacle, settings.non_movable_mass)
             poses = {n: Pose2D(*state.obstacles[j]) for j, n in enumerate(names)}
+            trail = np.array(trajectory)[:, :2]
             new_plan = None
             for k, (belief, why) in enumerate(beliefs_to_try(belief, before, world, earlier)):
                 if k:
                     log.info('t=%.1f s: no path; %s', state.t, why)
                 new_plan, dt_plan = _plan(belief.with_obstacle_poses(poses), planner_name,
-                                          settings.planner, settings.seed, state.robot,
-                                          np.array(trajectory)[:, :2])
+                                          settings.planner, settings.seed, trail)
                 planner_time += dt_plan
                 if new_plan is not None:
                     break
@@ -221,8 +220,7 @@ def run_closed_loop(world: World, settings: RunSettings = RunSettings(),
             marks = marks_of(belief, world, marks + named)
             if new_plan.lead_in:
                 log.info('t=%.1f s: no path from here; back %.1f m along the trail first',
-                         state.t, float(np.sum(np.linalg.norm(np.diff(
-                             new_plan.path[:new_plan.lead_in + 1], axis=0), axis=1))))
+                         state.t, path_length(new_plan.path[:new_plan.lead_in + 1]))
             plan = new_plan
             paths.append(plan.path)
             controller.mppi.reset()

@@ -11,7 +11,7 @@ import numpy as np
 from svg_mppi_ros.geometry import ConvexSet, FloatArray, obstacle_corners
 from svg_mppi_ros.planning import Planner
 from svg_mppi_ros.planning.roadmap import Plan
-from svg_mppi_ros.planning.waypoints import interpolate_waypoints, path_length
+from svg_mppi_ros.planning.waypoints import interpolate_waypoints
 from svg_mppi_ros.world import World
 
 __all__ = ['RETREAT_REACH', 'RETREAT_STEP', 'plan_with_retreat', 'thin_trail']
@@ -82,8 +82,8 @@ def plan_with_retreat(planner: Planner, world: World, trail: FloatArray,
         if onward is None:
             continue
         path = np.vstack([way_back[:-1], onward.path])
-        length = path_length(way_back) + onward.length_m
+        retraced = float(arc[k])
         return replace(onward, path=path, waypoints=interpolate_waypoints(path, spacing),
-                       length_m=length, cost=onward.cost + path_length(way_back),
+                       length_m=retraced + onward.length_m, cost=retraced + onward.cost,
                        lead_in=len(way_back) - 1)
     return None
