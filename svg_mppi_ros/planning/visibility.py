@@ -182,7 +182,7 @@ class VisibilityGraphPlanner:
 
         if self.movability == Movability.NONE:
             scene = replace(scene, movable=np.zeros_like(scene.movable))
-        free, prev_v, next_v, free_relaxed = self._free_nodes(scene, margins, footprints)
+        free, prev_v, next_v, owner = self._free_nodes(scene, margins)
         passages = self._passages(scene, footprints) if self.movability != Movability.NONE \
             else []
         special = np.array([start, goal])
@@ -233,31 +233,31 @@ class VisibilityGraphPlanner:
         pair_of = np.full((len(nodes), 2), -1, dtype=np.intp)
         if passages:
             pair_of[2 + n_free:] = [p.pair for p in passages]
-        edges = self._visible_edges(nodes, n_free, prev_v, next_v, relaxed, clearance,
+        edges = self._visible_edges(nodes, n_free, prev_v, next_v, owner, relaxed, clearance,
                                     pair_of, scene.movable, margins, footprints)
         return RoadMap(self.name, nodes, kinds, costs, edges, 0, 1, tuple(passages), reason)
 
     # -- stages ---------------------------------------------------------------------------
 
-    def _free_nodes(self, scene: Scene, margins: ConvexSet, footprints: ConvexSet
-                    ) -> tuple[FloatArray, FloatArray, FloatArray, NDArray[np.bool_]]:
+    def _free_nodes(self, scene: Scene, margins: ConvexSet
+                    ) -> tuple[FloatArray, FloatArray, FloatArray, NDArray[np.intp]]:
         """
         Vertices of the inflated obstacles usable as nodes (Algorithm 1, lines 4-11).
 
         A vertex in free space (in no margin) and in the room is a node. Returns the
-        positions, each node's neighbouring vertices on its own polygon, and the margins
-        each node lies in (none: the array keeps the shape the caller expects).
+        positions, each node's neighbouring vertices on its own polygon, and the index of
+        that polygon.
         """
         empty = np.zeros((0, 2))
         if len(margins) == 0:
-            return empty, empty, empty, np.zeros((0, 0), dtype=bool)
+            return empty, empty, empty, np.zeros(0, dtype=np.intp)
         verts = margins.vertices                         # (P, 8, 2)
         prev_v = np.roll(verts, 1, axis=1).reshape(-1, 2)
         next_v = np.roll(verts, -1, axis=1).reshape(-1, 2)
         flat = verts.reshape(-1, 2)
-        inside = margins.contains(flat)
-        keep = scene.in_bounds(flat) & ~inside.any(axis=1)
-        return flat[keep], prev_v[keep], next_v[keep], inside[keep]
+        owner = np.repeat(np.arange(verts.shape[0]), verts.shape[1])
+        keep = scene.in_bounds(flat) & ~margins.contains(flat).any(axis=1)
+        return flat[keep], prev_v[keep], next_v[keep], owner[keep]
 
     def _passages(self, scene: Scene, footprints: ConvexSet) -> list[PassageNode]:
         """Passage nodes for every close pair with a movable member (lines 12-19)."""
@@ -301,21 +301,26 @@ class VisibilityGraphPlanner:
         return [p for p, ok in zip(out, valid) if ok]
 
     def _visible_edges(self, nodes: FloatArray, n_free: int, prev_v: FloatArray,
-                       next_v: FloatArray, relaxed: NDArray[np.bool_], clearance: FloatArray,
-                       pair_of: NDArray[np.intp], movable: NDArray[np.bool_], margins: ConvexSet,
+                       next_v: FloatArray, owner: NDArray[np.intp], relaxed: NDArray[np.bool_],
+                       clearance: FloatArray, pair_of: NDArray[np.intp],
+                       movable: NDArray[np.bool_], margins: ConvexSet,
                        footprints: ConvexSet) -> NDArray[np.intp]:
         n = len(nodes)
         iu, ju = np.triu_indices(n, k=1)
         a, b = nodes[iu], nodes[ju]
         keep = np.linalg.norm(b - a, axis=1) > 1e-9
-        # Tangency at free-space vertex ends (indices 2 .. 2 + n_free - 1), except from a
-        # start or goal inside a margin: from inside a convex margin no line to its own
-        # vertices is tangent, and those vertices are the way out.
+        # Tangency at free-space vertex ends (indices 2 .. 2 + n_free - 1), except from
+        # inside the vertex's own margin: from inside a convex margin no line to its own
+        # vertices is tangent, and those vertices are the way out. A start or goal inside
+        # any margin skips the test; so does a passage node inside the vertex's margin
+        # (passage nodes lie within r of their boxes by construction; random_0's path went
+        # 1.5 m out to another vertex and back because the one beside it was refused).
         free_lo, free_hi = 2, 2 + n_free
         r = self.settings.safety_margin
         in_margin = np.zeros(n, dtype=bool)
         if clearance.shape[1]:
             in_margin[:2] = np.any(clearance[:2] < r, axis=1)
+        passage_inside = margins.contains(nodes[free_hi:]) if n > free_hi else None
         for end, other in ((iu, ju), (ju, iu)):
             is_free = (end >= free_lo) & (end < free_hi) & ~in_margin[other]
             k = np.nonzero(is_free & keep)[0]
@@ -323,7 +328,12 @@ class VisibilityGraphPlanner:
             d = nodes[other[k]] - nodes[end[k]]
             s1 = _cross(d, prev_v[idx] - nodes[end[k]])
             s2 = _cross(d, next_v[idx] - nodes[end[k]])
-            keep[k] &= s1 * s2 >= -1e-12
+            tangent = s1 * s2 >= -1e-12
+            if passage_inside is not None:
+                from_passage = other[k] >= free_hi
+                rows = np.nonzero(from_passage)[0]
+                tangent[rows] |= passage_inside[other[k][rows] - free_hi, owner[idx[rows]]]
+            keep[k] &= tangent
         iu, ju, a, b = iu[keep], ju[keep], a[keep], b[keep]
         if len(margins) == 0 or len(iu) == 0:
             return np.stack([iu, ju], axis=1).astype(np.intp)

@@ -262,7 +262,7 @@ def test_a_start_inside_an_immovable_margin_leaves_it(start):
     assert plan.path[1][0] <= -2.6 and plan.path[:, 1].min() < -0.5   # west, then under
 
 
-@pytest.mark.parametrize('seed', [9, 16])
+@pytest.mark.parametrize('seed', [16, 20])
 def test_shortcuts_skip_doubling_back_through_free_space(seed):
     from shapely.geometry import LineString, Polygon
     from svg_mppi_ros.geometry import obstacle_corners
@@ -272,7 +272,8 @@ def test_shortcuts_skip_doubling_back_through_free_space(seed):
     raw = plan_on_roadmap(planner.build_roadmap(world), planner.settings.waypoint_spacing)
     plan = planner.plan(world)
     # These two rooms' A* paths go out and come back (random_16: to a passage node
-    # 0.9 m east of the start, back north-west): the shortcut drops vertices, shortens
+    # 0.9 m east of the start, back north-west; random_9 did too until passage nodes
+    # could reach the vertices of the margins they lie in): the shortcut drops vertices, shortens
     # the path by a metre or more and lowers the search cost by the skipped node costs.
     assert len(plan.path) < len(raw.path)
     assert plan.length_m < raw.length_m - 1.0
