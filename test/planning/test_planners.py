@@ -262,6 +262,33 @@ def test_a_start_inside_an_immovable_margin_leaves_it(start):
     assert plan.path[1][0] <= -2.6 and plan.path[:, 1].min() < -0.5   # west, then under
 
 
+def test_a_passage_node_inside_a_margin_reaches_that_margins_vertices():
+    # A 0.15 m gap between a static pillar and a 5 kg box; Eq. 1 puts both passage nodes
+    # on the box, 0.15 m from the pillar, inside its 0.3 m margin. The goal lies south-east,
+    # round the pillar's corner: from the exit node (3.2, 1.35) the way on is over the
+    # pillar margin's vertex east of that corner, and no line from inside a convex margin
+    # is tangent to its own vertex. With the tangency test applied there, this had no path.
+    from shapely.geometry import Point, Polygon
+    from svg_mppi_ros.geometry import obstacle_corners
+    world = parse_world(corridor([
+        {'name': 'pillar', 'size': [0.4, 1.2, 0.5], 'pose': [3.0, 0.6, 0.0], 'static': True},
+        {'name': 'box', 'size': [0.4, 0.65, 0.5], 'pose': [3.0, 1.675, 0.0], 'mass': 5.0},
+    ], goal=[4.2, 0.45]))
+    planner = make_planner('svg')
+    plan = planner.plan(world)
+    assert plan is not None
+    assert pushed(plan, world) == [{'pillar', 'box'}] * 2
+    kinds = [plan.roadmap.kinds[k] for k in plan.node_ids]
+    assert kinds == [NodeKind.START, NodeKind.PASSAGE, NodeKind.PASSAGE, NodeKind.FREE,
+                     NodeKind.GOAL]
+    pillar = Polygon(obstacle_corners(world.obstacle('pillar')))
+    exit_node, vertex = plan.path[2], plan.path[3]
+    assert pillar.distance(Point(exit_node)) == pytest.approx(0.15, abs=1e-6)
+    r = planner.settings.safety_margin
+    assert pillar.distance(Point(vertex)) == pytest.approx(r, abs=0.03)   # on the margin
+    assert vertex[0] > 3.2 and vertex[1] > 1.2                           # past the corner
+
+
 @pytest.mark.parametrize('seed', [16, 20])
 def test_shortcuts_skip_doubling_back_through_free_space(seed):
     from shapely.geometry import LineString, Polygon
