@@ -13,6 +13,7 @@ global_planner:
     fallback_margin: 0.26  # m
     waypoint_spacing: 0.5  # m
     count_backing: false
+    node_cost_scale: 1.0  # metres of path per kg of Eq. 2 node cost
     rrt_seed: 0
     markers_period: 1.0  # s
 controller:
@@ -33,6 +34,7 @@ controller:
     sampler: halton-spline
     physics_margin: 1000000000.0
     physics_max: 1.0
+    physics_iterations: 20  # clone solver iterations (read-only)
     control.weight: 0.05
     waypoint_distance.weight: 1.0
     progress.weight: 3.0

@@ -29,7 +29,7 @@ def _settings(args: argparse.Namespace) -> PlannerSettings:
     return PlannerSettings(safety_margin=args.safety_margin, mass_threshold=args.mass_threshold,
                            waypoint_spacing=args.waypoint_spacing,
                            fallback_margin=getattr(args, 'fallback_margin', None) or None,
-                           count_backing=args.backing)
+                           count_backing=args.backing, node_cost_scale=args.node_cost_scale)
 
 
 WEIGHT_NAMES = {'control': 'control', 'distance': 'waypoint_distance', 'progress': 'progress',
@@ -61,7 +61,8 @@ def _run_settings(args: argparse.Namespace, seed: int):
     from svg_mppi_ros.runner import RunSettings, with_tau
     settings = RunSettings(timeout_s=args.timeout, seed=seed, planner=_settings(args),
                            mppi=MPPISettings(samples=args.samples, seed=seed,
-                                             weights=_weights(args.weights)))
+                                             weights=_weights(args.weights),
+                                             physics_iterations=args.physics_iterations))
     settings = with_tau(settings, args.tau_replan)
     return replace(settings, monitor=replace(
         settings.monitor, progress_window=args.progress_window,
@@ -78,6 +79,10 @@ def _add_run_settings(parser: argparse.ArgumentParser) -> None:
                         '(default %(default)s: half the robot width + 1.5 mm)')
     parser.add_argument('--samples', type=int, default=MPPISettings().samples,
                         help="MPPI samples K (default %(default)s, the controller's)")
+    parser.add_argument('--physics-iterations', type=int,
+                        default=MPPISettings().physics_iterations,
+                        help='solver iterations of the clones of the controller (default '
+                        '%(default)s; the simulator uses 20)')
     parser.add_argument('--timeout', type=float, default=300.0,
                         help='simulated seconds per run (default %(default)s)')
     parser.add_argument('--tau-replan', type=float, default=30.0,
@@ -125,6 +130,9 @@ def _add_settings(parser: argparse.ArgumentParser) -> None:
                         help='max pushable mass [kg] (default %(default)s)')
     parser.add_argument('--waypoint-spacing', type=float, default=defaults.waypoint_spacing,
                         help='waypoint interval [m] (default %(default)s)')
+    parser.add_argument('--node-cost-scale', type=float, default=defaults.node_cost_scale,
+                        help='SVG: metres of path one kg of Eq. 2 node cost is worth '
+                        '(default %(default)s, the paper)')
     parser.add_argument('--backing', action='store_true',
                         help='SVG, beyond the paper: weigh a pushed box with what lies in '
                         'the way it must move (default: its own mass, Eq. 2 as published)')

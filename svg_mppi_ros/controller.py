@@ -67,8 +67,9 @@ def make_engine(settings: MPPISettings, workers: int = 2,
     """Pybullet clones on ``workers`` processes (1: in this process)."""
     if workers > 1:
         return ParallelRollouts(settings.samples, settings.horizon, settings.dt, robot,
-                                workers=workers)
-    return PhysicsRollouts(settings.samples, settings.horizon, settings.dt, robot)
+                                settings.physics_iterations, workers=workers)
+    return PhysicsRollouts(settings.samples, settings.horizon, settings.dt, robot,
+                           settings.physics_iterations)
 
 
 class Controller:

@@ -153,7 +153,8 @@ def run_closed_loop(world: World, settings: RunSettings = RunSettings(),
                          start_obstacles.copy())
     own_engine = engine is None
     engine = engine or PhysicsRollouts(settings.mppi.samples, settings.mppi.horizon,
-                                       settings.mppi.dt)
+                                       settings.mppi.dt,
+                                       iterations=settings.mppi.physics_iterations)
     controller = Controller(ControllerSettings(mppi=settings.mppi, policy=policy,
                                                goal_tolerance=settings.goal_tolerance), engine)
     # The monitor never names what the planner already believes immovable.

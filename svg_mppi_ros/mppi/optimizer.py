@@ -69,6 +69,11 @@ class MPPISettings:
     :param waypoint_window: how many waypoints ahead of the robot the critics look for a
         rollout's nearest one (4 x 0.5 m covers the 1.1 m a 2 s horizon can travel, with
         room to spare); ``None`` searches the whole rest of the path.
+    :param physics_iterations: solver iterations of the clones' pybullet worlds. 20, as
+        the simulator uses and as box-pushes-box chains need (``../shared/PHYSICS.md``:
+        1.4-5 cm error at 10, under 0.3 cm at 20, for 16 % more time per clone-step);
+        with 10 the clones let a box wedged between the robot and a pillar give way, and
+        MPPI pressed on at 212 N for seconds where the simulator held it (random_0).
     """
 
     samples: int = 32
@@ -85,6 +90,7 @@ class MPPISettings:
     waypoint_window: int | None = 4
     seed: int = 0
     weights: CostWeights = field(default_factory=CostWeights)
+    physics_iterations: int = 20
 
     def __post_init__(self) -> None:
         if self.samples < 2 or self.horizon < 1:
@@ -93,6 +99,9 @@ class MPPISettings:
             raise ValueError(f'MPPISettings.temperature must be > 0, got {self.temperature}')
         if any(lo > hi for lo, hi in zip(self.u_min, self.u_max)):
             raise ValueError('MPPISettings: u_min must not exceed u_max')
+        if self.physics_iterations < 1:
+            raise ValueError('MPPISettings.physics_iterations must be >= 1, got '
+                             f'{self.physics_iterations}')
 
 
 @dataclass(frozen=True, slots=True)

@@ -94,6 +94,8 @@ PLANNER: tuple[Param, ...] = (
           0.05, 5.0),
     Param('count_backing', _P.count_backing, 'SVG: a pushed box weighs with what lies in '
           'the way it must move (beyond the paper; false: Eq. 2 as published).'),
+    Param('node_cost_scale', _P.node_cost_scale, 'SVG: metres of path one kg of Eq. 2 '
+          'node cost is worth in A* (1: the paper).', 0.0, 1000.0),
     Param('rrt_seed', 0, 'Seed of the B-RRT sampler.', 0, 2**31 - 1),
     Param('markers_period', 1.0, 'Obstacle markers are republished this often [s].',
           0.05, 60.0),
@@ -120,6 +122,9 @@ CONTROLLER: tuple[Param, ...] = (
           'this of the best are simulated in pybullet.', 0.0, 1e9),
     Param('physics_max', _M.physics_max, 'At most this fraction of the batch is simulated.',
           0.0, 1.0),
+    Param('physics_iterations', _M.physics_iterations, 'Solver iterations of the clones '
+          '(20: box chains right to a few mm; 10: 16 % faster, centimetres off).', 1, 200,
+          read_only=True),
     Param('control.weight', _W.control, 'Weight of the control cost (Eq. 4).', 0.0, 1e6),
     Param('waypoint_distance.weight', _W.waypoint_distance, 'Weight of the distance to the '
           'next waypoint (Eq. 5).', 0.0, 1e6),
@@ -233,7 +238,8 @@ def planner_settings(values: Mapping[str, Value]) -> PlannerSettings:
                            mass_threshold=float(values['mass_threshold']),
                            waypoint_spacing=float(values['waypoint_spacing']),
                            fallback_margin=float(values['fallback_margin']) or None,
-                           count_backing=bool(values['count_backing']))
+                           count_backing=bool(values['count_backing']),
+                           node_cost_scale=float(values['node_cost_scale']))
 
 
 def cost_weights(values: Mapping[str, Value]) -> CostWeights:
@@ -257,7 +263,9 @@ def mppi_settings(values: Mapping[str, Value], base: MPPISettings = MPPISettings
                                 float(values['noise_sigma_wz'])),
                    sampler=str(values['sampler']),
                    physics_margin=float(values['physics_margin']),
-                   physics_max=float(values['physics_max']), seed=int(values['seed']),
+                   physics_max=float(values['physics_max']),
+                   physics_iterations=int(values['physics_iterations']),
+                   seed=int(values['seed']),
                    weights=cost_weights(values))
 
 

@@ -42,6 +42,8 @@ class PlannerSettings:
     :param count_backing: SVG only, beyond the paper: a pushed box weighs in Eq. 1-2 with
         whatever lies in the way it must move (see
         :func:`svg_mppi_ros.planning.passage.backing_masses`).
+    :param node_cost_scale: SVG: what one kg of Eq. 2 node cost weighs against one metre
+        of path in A* (the paper adds them as they are: 1).
     """
 
     safety_margin: float = 0.30
@@ -53,6 +55,7 @@ class PlannerSettings:
     rrt_max_iterations: int = 5000
     fallback_margin: float | None = None
     count_backing: bool = False
+    node_cost_scale: float = 1.0
 
     def __post_init__(self) -> None:
         for name in ('safety_margin', 'mass_threshold', 'waypoint_spacing', 'rrt_step'):
@@ -71,6 +74,9 @@ class PlannerSettings:
                 and 0.0 < self.fallback_margin < self.safety_margin):
             raise ValueError('PlannerSettings.fallback_margin must be in (0, safety_margin) '
                              f'or None, got {self.fallback_margin!r}')
+        if not (np.isfinite(self.node_cost_scale) and self.node_cost_scale >= 0.0):
+            raise ValueError('PlannerSettings.node_cost_scale must be a number >= 0, '
+                             f'got {self.node_cost_scale!r}')
         if self.rrt_max_iterations < 1:
             raise ValueError('PlannerSettings.rrt_max_iterations must be at least 1')
 

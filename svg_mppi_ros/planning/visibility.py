@@ -192,7 +192,7 @@ class VisibilityGraphPlanner:
                                 np.full(len(free), NodeKind.FREE),
                                 np.full(len(passages), NodeKind.PASSAGE)]).astype(np.int8)
         costs = np.concatenate([[0.0, 0.0], np.zeros(len(free)),
-                                [p.cost for p in passages]])
+                                [self.settings.node_cost_scale * p.cost for p in passages]])
 
         reason = ''
         inside = footprints.contains(special)
