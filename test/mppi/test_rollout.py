@@ -161,3 +161,37 @@ def test_rollouts_report_where_the_pushed_box_ends():
     assert abs(bodies.end[0, 0, 1] - 1.0) < 0.02
     assert bodies.end[1, 0].tolist() == [1.4, 1.0, 0.0]        # untouched: where it was
     assert out.subset(np.array([1])).bodies.end.shape == (1, 1, 3)
+
+
+def test_default_clones_predict_a_stalled_box_chain_as_the_simulator_does():
+    # The robot drives at 0.4 m/s into a 10 kg box resting against a 25 kg one turned by
+    # 0.3 rad: mu (10 + 25) g = 172 N is more than its 150 N, so the chain stalls after
+    # about 8 cm. With the solver iterations the controller uses (20, the simulator's) the
+    # clone's robot follows the simulator's to within a millimetre; with 10 it gets
+    # several centimetres further, the error that let MPPI press on against a wedged box.
+    from svg_mppi_ros.mppi.optimizer import MPPISettings
+    from svg_mppi_ros.sim import Simulator
+    world = parse_world(corridor([
+        {'name': 'a', 'size': [0.4, 0.4, 0.5], 'pose': [1.2, 1.05, 0.0], 'mass': 10.0,
+         'friction': 0.5},
+        {'name': 'b', 'size': [0.4, 0.4, 0.5], 'pose': [1.62, 1.15, 0.3], 'mass': 25.0,
+         'friction': 0.5},
+    ], start=[0.7, 1.0, 0.0]))
+    steps = 25
+    u = np.zeros((1, steps, 3))
+    u[0, :, 0] = 0.4
+    sim = Simulator(world)
+    truth = np.array([sim.step(u[0, t]).robot[:2] for t in range(steps)])
+    sim.close()
+    assert truth[-1, 0] - 0.7 < 0.1                   # stalled well short of 1 m
+    scene = scene_bodies(world.obstacles, ClonePolicy.CONTINUOUS)
+    start = RobotState(np.array([0.7, 1.0, 0.0]), np.zeros(3))
+    error = {}
+    for iterations in (MPPISettings().physics_iterations, 10):
+        engine = PhysicsRollouts(1, steps, iterations=iterations)
+        batch = engine.rollout(start, u, scene)
+        engine.close()
+        error[iterations] = np.linalg.norm(batch.states[0, 1:, :2] - truth, axis=1).max()
+    assert MPPISettings().physics_iterations == 20
+    assert error[20] < 1e-3
+    assert error[10] > 0.01

@@ -54,6 +54,25 @@ def test_svg_prefers_the_gap_beside_the_lighter_box():
     assert plan2.path[:, 1].mean() > plan.path[:, 1].mean()
 
 
+def test_node_cost_scale_weighs_eq2_against_path_length():
+    world = lp2()
+    paper = make_planner('svg').build_roadmap(world)
+    half = make_planner('svg', PlannerSettings(node_cost_scale=0.5)).build_roadmap(world)
+    passage = paper.kinds == NodeKind.PASSAGE
+    assert np.any(paper.costs[passage] > 0.0)
+    assert np.allclose(half.costs, 0.5 * paper.costs)         # search costs, Eq. 2 halved
+    assert [p.cost for p in half.passages] == [p.cost for p in paper.passages]
+    # At scale 0 mass only shifts the nodes (Eq. 1): the search cost is the length, and
+    # swapping the masses mirrors the path about the corridor's axis.
+    free = [make_planner('svg', PlannerSettings(node_cost_scale=0.0)).plan(w)
+            for w in (lp2(), lp2(light=28.0, heavy=8.0))]
+    assert free[0].cost == pytest.approx(free[0].length_m)
+    assert free[0].length_m == pytest.approx(free[1].length_m)
+    assert np.allclose(free[0].path[:, 1] - 1.4, -(free[1].path[:, 1] - 1.4))
+    with pytest.raises(ValueError, match='node_cost_scale'):
+        PlannerSettings(node_cost_scale=-1.0)
+
+
 def backed_lanes():
     """
     Return a 4 m corridor split by a pillar, each lane closed by 0.8 x 0.6 m boxes.
