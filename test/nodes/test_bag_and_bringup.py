@@ -133,7 +133,8 @@ def test_bringup_starts_every_node_and_stops_them_on_ctrl_c(install, graph):
     summary = json.loads(graph.log('bringup').strip().splitlines()[-1])
     assert set(summary['exit_codes']) == {'mock_vicon', 'global_planner', 'controller',
                                           'movability_monitor'}
-    assert all(code == 0 for code in summary['exit_codes'].values()), summary['exit_codes']
+    assert all(code == 0 for code in summary['exit_codes'].values()), \
+        f"{summary['exit_codes']}\n" + graph.log('bringup')[-3000:]
     for name, pid in summary['pids'].items():
         with pytest.raises(ProcessLookupError):   # reaped: nothing left running
             os.kill(pid, 0)
