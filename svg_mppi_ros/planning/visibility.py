@@ -212,10 +212,13 @@ class VisibilityGraphPlanner:
         # of a passage node is a push manoeuvre and may cross any movable box's margin.
         # Edges between free-space nodes respect every margin.
         n_free = len(free)
-        relaxed = np.zeros((len(nodes), len(scene.corners)), dtype=bool)
-        relaxed[:2] = margins.contains(special)
+        within = np.zeros((len(nodes), len(scene.corners)), dtype=bool)   # free: in none
+        within[:2] = margins.contains(special)
         if passages:
-            relaxed[2 + n_free:] = margins.contains(nodes[2 + n_free:]) | scene.movable
+            within[2 + n_free:] = margins.contains(nodes[2 + n_free:])
+        relaxed = within.copy()
+        if passages:
+            relaxed[2 + n_free:] |= scene.movable
         relaxed &= scene.movable
         # How close an edge may come to each immovable obstacle: r between free-space
         # nodes; from a start or goal already closer, that distance (it may leave, never
@@ -233,8 +236,8 @@ class VisibilityGraphPlanner:
         pair_of = np.full((len(nodes), 2), -1, dtype=np.intp)
         if passages:
             pair_of[2 + n_free:] = [p.pair for p in passages]
-        edges = self._visible_edges(nodes, n_free, prev_v, next_v, owner, relaxed, clearance,
-                                    pair_of, scene.movable, margins, footprints)
+        edges = self._visible_edges(nodes, n_free, prev_v, next_v, owner, within, relaxed,
+                                    clearance, pair_of, scene.movable, margins, footprints)
         return RoadMap(self.name, nodes, kinds, costs, edges, 0, 1, tuple(passages), reason)
 
     # -- stages ---------------------------------------------------------------------------
@@ -301,39 +304,32 @@ class VisibilityGraphPlanner:
         return [p for p, ok in zip(out, valid) if ok]
 
     def _visible_edges(self, nodes: FloatArray, n_free: int, prev_v: FloatArray,
-                       next_v: FloatArray, owner: NDArray[np.intp], relaxed: NDArray[np.bool_],
-                       clearance: FloatArray, pair_of: NDArray[np.intp],
-                       movable: NDArray[np.bool_], margins: ConvexSet,
-                       footprints: ConvexSet) -> NDArray[np.intp]:
+                       next_v: FloatArray, owner: NDArray[np.intp], within: NDArray[np.bool_],
+                       relaxed: NDArray[np.bool_], clearance: FloatArray,
+                       pair_of: NDArray[np.intp], movable: NDArray[np.bool_],
+                       margins: ConvexSet, footprints: ConvexSet) -> NDArray[np.intp]:
         n = len(nodes)
         iu, ju = np.triu_indices(n, k=1)
         a, b = nodes[iu], nodes[ju]
         keep = np.linalg.norm(b - a, axis=1) > 1e-9
         # Tangency at free-space vertex ends (indices 2 .. 2 + n_free - 1), except from
-        # inside the vertex's own margin: from inside a convex margin no line to its own
-        # vertices is tangent, and those vertices are the way out. A start or goal inside
-        # any margin skips the test; so does a passage node inside the vertex's margin
-        # (passage nodes lie within r of their boxes by construction; random_0's path went
-        # 1.5 m out to another vertex and back because the one beside it was refused).
+        # inside the vertex's own margin (``within``): from inside a convex margin no line
+        # to its own vertices is tangent, and those vertices are the way out. Passage nodes
+        # lie within r of their boxes by construction (random_0's path went 1.5 m out to
+        # another vertex and back because the one beside it was refused); a start or goal
+        # inside any margin skips the test for every vertex.
         free_lo, free_hi = 2, 2 + n_free
         r = self.settings.safety_margin
         in_margin = np.zeros(n, dtype=bool)
         if clearance.shape[1]:
             in_margin[:2] = np.any(clearance[:2] < r, axis=1)
-        passage_inside = margins.contains(nodes[free_hi:]) if n > free_hi else None
         for end, other in ((iu, ju), (ju, iu)):
-            is_free = (end >= free_lo) & (end < free_hi) & ~in_margin[other]
-            k = np.nonzero(is_free & keep)[0]
+            k = np.nonzero((end >= free_lo) & (end < free_hi) & keep)[0]
             idx = end[k] - free_lo
             d = nodes[other[k]] - nodes[end[k]]
             s1 = _cross(d, prev_v[idx] - nodes[end[k]])
             s2 = _cross(d, next_v[idx] - nodes[end[k]])
-            tangent = s1 * s2 >= -1e-12
-            if passage_inside is not None:
-                from_passage = other[k] >= free_hi
-                rows = np.nonzero(from_passage)[0]
-                tangent[rows] |= passage_inside[other[k][rows] - free_hi, owner[idx[rows]]]
-            keep[k] &= tangent
+            keep[k] &= (s1 * s2 >= -1e-12) | in_margin[other[k]] | within[other[k], owner[idx]]
         iu, ju, a, b = iu[keep], ju[keep], a[keep], b[keep]
         if len(margins) == 0 or len(iu) == 0:
             return np.stack([iu, ju], axis=1).astype(np.intp)
