@@ -5,7 +5,9 @@
 from __future__ import annotations
 
 from pathlib import Path
+import signal
 import sys
+import threading
 from typing import Callable
 
 from geometry_msgs.msg import PoseStamped
@@ -153,6 +155,10 @@ def run_node(make: Callable[[], Node],
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
+        # Shutting down now: a second Ctrl-C, or the interrupt of the first one arriving
+        # after the executor has already returned, must not cut the clean-up short
+        # (the MPPI workers and their shared memory are freed in close()).
+        _ignore_interrupts()
         if node is not None:
             close = getattr(node, 'close', None)
             if close is not None:
@@ -160,3 +166,8 @@ def run_node(make: Callable[[], Node],
             node.destroy_node()
         rclpy.try_shutdown()
     return 0
+
+
+def _ignore_interrupts() -> None:
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, signal.SIG_IGN)

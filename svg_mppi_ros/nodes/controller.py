@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from collections import deque
 from dataclasses import dataclass, replace
+import sys
 import threading
 import time
 
@@ -253,6 +254,12 @@ class ControllerNode(Node):
         """Stop the MPPI thread, then the rollout workers."""
         self.stopping.set()
         self.mppi_thread.join(5.0)
+        if self.mppi_thread.is_alive():
+            # Its rollout may still be reading the workers' shared memory: freeing it now
+            # would fail. The workers are daemons; they go with this process.
+            print('controller: the MPPI thread did not stop in 5 s; leaving its workers '
+                  'to exit with the process', file=sys.stderr)
+            return
         self.core.close()
 
 

@@ -206,3 +206,20 @@ def test_topics_can_be_remapped(graph, probe, vicon):
     # Only if both remaps hold does the controller get a path and command the base.
     probe.wait_for(lambda: any(speed(m) > 0.05 for _, m in probe.messages('/dingo/cmd_vel')),
                    90, 'a non-zero command on /dingo/cmd_vel')
+
+
+def test_a_second_ctrl_c_during_shutdown_still_exits_cleanly(graph, probe, vicon):
+    """Ctrl-C pressed twice: the clean-up of the first (MPPI workers) is not cut short."""
+    import signal
+    import subprocess
+    start_controller_with_planner(graph, probe)
+    proc = graph.processes['controller']
+    proc.send_signal(signal.SIGINT)
+    time.sleep(0.05)
+    proc.send_signal(signal.SIGINT)
+    try:
+        code = proc.wait(20)
+    except subprocess.TimeoutExpired:
+        raise AssertionError('controller did not stop in 20 s:\n' + graph.log('controller'))
+    log = graph.log('controller')
+    assert code == 0 and 'Traceback' not in log, log[-3000:]
