@@ -14,6 +14,7 @@ global_planner:
     waypoint_spacing: 0.5  # m
     count_backing: false
     node_cost_scale: 1.0  # metres of path per kg of Eq. 2 node cost
+    midpoint_fallback: true  # no path through Eq. 1 nodes: try gap midpoints
     rrt_seed: 0
     markers_period: 1.0  # s
 controller:

@@ -29,7 +29,8 @@ def _settings(args: argparse.Namespace) -> PlannerSettings:
     return PlannerSettings(safety_margin=args.safety_margin, mass_threshold=args.mass_threshold,
                            waypoint_spacing=args.waypoint_spacing,
                            fallback_margin=getattr(args, 'fallback_margin', None) or None,
-                           count_backing=args.backing, node_cost_scale=args.node_cost_scale)
+                           count_backing=args.backing, node_cost_scale=args.node_cost_scale,
+                           midpoint_fallback=args.midpoint_fallback)
 
 
 WEIGHT_NAMES = {'control': 'control', 'distance': 'waypoint_distance', 'progress': 'progress',
@@ -136,6 +137,10 @@ def _add_settings(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--backing', action='store_true',
                         help='SVG, beyond the paper: weigh a pushed box with what lies in '
                         'the way it must move (default: its own mass, Eq. 2 as published)')
+    parser.add_argument('--midpoint-fallback', action=argparse.BooleanOptionalAction,
+                        default=defaults.midpoint_fallback,
+                        help='SVG, beyond the paper: with no path through Eq. 1 nodes, plan '
+                        'again with passage nodes at the gap midpoints (default %(default)s)')
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:

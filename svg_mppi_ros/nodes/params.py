@@ -96,6 +96,8 @@ PLANNER: tuple[Param, ...] = (
           'the way it must move (beyond the paper; false: Eq. 2 as published).'),
     Param('node_cost_scale', _P.node_cost_scale, 'SVG: metres of path one kg of Eq. 2 '
           'node cost is worth in A* (1: the paper).', 0.0, 1000.0),
+    Param('midpoint_fallback', _P.midpoint_fallback, 'SVG: with no path through Eq. 1 '
+          'nodes, plan again with passage nodes at the gap midpoints (beyond the paper).'),
     Param('rrt_seed', 0, 'Seed of the B-RRT sampler.', 0, 2**31 - 1),
     Param('markers_period', 1.0, 'Obstacle markers are republished this often [s].',
           0.05, 60.0),
@@ -239,7 +241,8 @@ def planner_settings(values: Mapping[str, Value]) -> PlannerSettings:
                            waypoint_spacing=float(values['waypoint_spacing']),
                            fallback_margin=float(values['fallback_margin']) or None,
                            count_backing=bool(values['count_backing']),
-                           node_cost_scale=float(values['node_cost_scale']))
+                           node_cost_scale=float(values['node_cost_scale']),
+                           midpoint_fallback=bool(values['midpoint_fallback']))
 
 
 def cost_weights(values: Mapping[str, Value]) -> CostWeights:

@@ -13,7 +13,8 @@ from svg_mppi_ros.planning.visibility import Movability, VisibilityGraphPlanner
 from svg_mppi_ros.world import World
 
 __all__ = [
-    'PLANNER_NAMES', 'BinaryRRTPlanner', 'MarginFallback', 'Movability', 'NodeKind',
+    'PLANNER_NAMES', 'BinaryRRTPlanner', 'MarginFallback', 'MidpointFallback', 'Movability',
+    'NodeKind',
     'PassageNode', 'Plan', 'Planner', 'PlannerSettings', 'RoadMap', 'VisibilityGraphPlanner',
     'make_planner',
 ]
@@ -68,23 +69,68 @@ class MarginFallback:
         return replace(plan, planner=f'{plan.planner}@{self.fallback.settings.safety_margin:g}')
 
 
+class MidpointFallback:
+    """
+    SVG that, finding no path through Eq. 1's passage nodes, plans again with midpoints.
+
+    Eq. 1 moves a node toward the lighter obstacle, onto its face when the other side
+    is fixed. Where the gap is corner to corner, that one node can lead nowhere: a
+    pillar 0.55 m from the corner of a 27 kg box in random room 37 left SVG with no
+    path at either margin, while BVG's node in the middle of the same gap connected.
+    Rather than report no path, the planner tries again with every passage node at the
+    middle of its boundary, weighed by Eq. 2 there. Plans found so are named
+    ``svg-mid`` (``svg-mid@0.26`` at the fallback margin).
+    """
+
+    def __init__(self, inner: Planner, fallback: Planner, settings: PlannerSettings) -> None:
+        self.inner = inner
+        self.fallback = fallback
+        self.name = inner.name
+        self.settings = settings
+
+    def build_roadmap(self, world: World, start: tuple[float, float] | None = None,
+                      goal: tuple[float, float] | None = None) -> RoadMap:
+        """Build the roadmap of Eq. 1's nodes (what pictures show)."""
+        return self.inner.build_roadmap(world, start, goal)
+
+    def plan(self, world: World, start: tuple[float, float] | None = None,
+             goal: tuple[float, float] | None = None) -> Plan | None:
+        """Plan with Eq. 1's nodes; if no path exists, with midpoint nodes."""
+        plan = self.inner.plan(world, start, goal)
+        return plan if plan is not None else self.fallback.plan(world, start, goal)
+
+
 def make_planner(name: str, settings: PlannerSettings = PlannerSettings(),
                  seed: int = 0) -> Planner:
     """
     Return the planner called ``name``: one of ``svg``, ``nvg``, ``bvg``, ``rrt``.
 
     With ``settings.fallback_margin`` set, the planner is wrapped in
-    :class:`MarginFallback`.
+    :class:`MarginFallback`; SVG with ``settings.midpoint_fallback`` (the default) in
+    :class:`MidpointFallback` around that.
 
     :param seed: seed of B-RRT's sampler (ignored by the graph planners).
     :raises ValueError: for an unknown name.
     """
+    if name == 'svg' and settings.midpoint_fallback:
+        eq1 = make_planner(name, replace(settings, midpoint_fallback=False), seed)
+        mid = _with_margin_fallback(
+            lambda s: VisibilityGraphPlanner('svg-mid', Movability.CONTINUOUS, s,
+                                             midpoints=True), settings)
+        return MidpointFallback(eq1, mid, settings)
+    return _with_margin_fallback(lambda s: _make_one(name, s, seed), settings)
+
+
+def _with_margin_fallback(make, settings: PlannerSettings) -> Planner:
     if settings.fallback_margin is not None:
         primary = replace(settings, fallback_margin=None)
         fallback = replace(primary, safety_margin=settings.fallback_margin,
                            rrt_margin=min(primary.rrt_margin, settings.fallback_margin / 2))
-        return MarginFallback(make_planner(name, primary, seed),
-                              make_planner(name, fallback, seed))
+        return MarginFallback(make(primary), make(fallback))
+    return make(settings)
+
+
+def _make_one(name: str, settings: PlannerSettings, seed: int) -> Planner:
     if name == 'svg':
         return VisibilityGraphPlanner('svg', Movability.CONTINUOUS, settings)
     if name == 'bvg':

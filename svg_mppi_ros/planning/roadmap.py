@@ -44,6 +44,9 @@ class PlannerSettings:
         :func:`svg_mppi_ros.planning.passage.backing_masses`).
     :param node_cost_scale: SVG: what one kg of Eq. 2 node cost weighs against one metre
         of path in A* (the paper adds them as they are: 1).
+    :param midpoint_fallback: SVG, beyond the paper: with no path through Eq. 1's nodes,
+        plan again with every passage node at its gap's midpoint (see
+        :class:`svg_mppi_ros.planning.MidpointFallback`).
     """
 
     safety_margin: float = 0.30
@@ -56,6 +59,7 @@ class PlannerSettings:
     fallback_margin: float | None = None
     count_backing: bool = False
     node_cost_scale: float = 1.0
+    midpoint_fallback: bool = True
 
     def __post_init__(self) -> None:
         for name in ('safety_margin', 'mass_threshold', 'waypoint_spacing', 'rrt_step'):

@@ -99,13 +99,18 @@ class VisibilityGraphPlanner:
     obstacles only the room the robot's footprint needs (half its width + 1 cm), so a
     push path never squeezes between immovable obstacles the robot does not fit
     between. A start or goal inside a margin may leave it, never go deeper.
+
+    ``midpoints`` (CONTINUOUS only, beyond the paper): every passage node at the middle
+    of its boundary instead of shifted by Eq. 1, still weighed by Eq. 2 there (see
+    :class:`svg_mppi_ros.planning.MidpointFallback`).
     """
 
     def __init__(self, name: str, movability: Movability,
-                 settings: PlannerSettings = PlannerSettings()) -> None:
+                 settings: PlannerSettings = PlannerSettings(), midpoints: bool = False) -> None:
         self.name = name
         self.movability = movability
         self.settings = settings
+        self.midpoints = midpoints
 
     # -- public ---------------------------------------------------------------------------
 
@@ -286,6 +291,8 @@ class VisibilityGraphPlanner:
             masses = np.stack([scene.masses[iu], scene.masses[ju]], axis=1)
             shift = np.where(pushable, masses, math.inf)
             cost = np.where(pushable, masses, 0.0)
+            if self.midpoints:
+                shift = np.ones_like(shift)
         pairs = list(zip(iu.tolist(), ju.tolist()))
         out = passage_nodes(pairs, scene.corners[iu], scene.corners[ju], shift, cost, r)
         if out and self.movability == Movability.CONTINUOUS and self.settings.count_backing:
@@ -296,7 +303,8 @@ class VisibilityGraphPlanner:
                 # (Only pushable sides are swept, so the others get nothing.)
                 behind = np.array([extra.get(p, (0.0, 0.0)) for p in pairs])
                 out = passage_nodes(pairs, scene.corners[iu], scene.corners[ju],
-                                    shift + behind, cost + behind, r, behind)
+                                    shift if self.midpoints else shift + behind,
+                                    cost + behind, r, behind)
         if not out:
             return out
         positions = np.array([p.position for p in out])

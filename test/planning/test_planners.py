@@ -73,6 +73,33 @@ def test_node_cost_scale_weighs_eq2_against_path_length():
         PlannerSettings(node_cost_scale=-1.0)
 
 
+def test_svg_falls_back_to_midpoint_nodes_only_where_eq1_nodes_connect_nothing():
+    # random_37: a pillar 0.55 m from the corner of a 27 kg box. Eq. 1 puts the single
+    # node of that corner-to-corner gap on the box's face, where it leads nowhere; at the
+    # gap's middle (as BVG places it) it connects.
+    settings = PlannerSettings(fallback_margin=0.26)
+    room = random_room(37)
+    paper = make_planner('svg', replace(settings, midpoint_fallback=False))
+    assert paper.plan(room) is None
+    assert make_planner('bvg', settings).plan(room) is not None
+    plan = make_planner('svg', settings).plan(room)
+    assert plan is not None and plan.planner == 'svg-mid'
+    first = len(plan.roadmap.nodes) - len(plan.roadmap.passages)
+    on_path = [plan.roadmap.passages[k - first] for k in plan.passage_ids]
+    assert on_path
+    for node in on_path:
+        # At the midpoint of its boundary, and still weighed by Eq. 2 there.
+        assert node.gamma == 0.5
+        middle = node.boundary.mean(axis=0)
+        assert np.allclose(node.position, middle)
+    assert plan.cost > plan.length_m
+    # Where Eq. 1's nodes find a path, the fallback changes nothing.
+    for world in (lp2(), random_room(0)):
+        a = make_planner('svg', settings).plan(world)
+        b = make_planner('svg', replace(settings, midpoint_fallback=False)).plan(world)
+        assert a.planner == b.planner and np.array_equal(a.path, b.path)
+
+
 def backed_lanes():
     """
     Return a 4 m corridor split by a pillar, each lane closed by 0.8 x 0.6 m boxes.
