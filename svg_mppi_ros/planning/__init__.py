@@ -43,33 +43,36 @@ class MarginFallback:
     the paper's protocol connect start and goal only through gaps the robot fits through
     with less. Rather than report no path, plan again with ``fallback_margin`` (default
     0.26 m: the robot's half-width plus 1.5 mm). The plan's ``planner`` name gets the
-    margin it was found at, e.g. ``svg@0.26``.
+    margin it was found at, e.g. ``svg@0.26``. ``settings`` (default: the primary
+    planner's) are the ones the wrapper reports as its own.
     """
 
-    def __init__(self, inner: Planner, fallback: Planner) -> None:
+    def __init__(self, inner: Planner, fallback: Planner,
+                 settings: PlannerSettings | None = None) -> None:
         self.inner = inner
         self.fallback = fallback
         self.name = inner.name
-        self.settings = inner.settings
+        self.settings = inner.settings if settings is None else settings
 
     def build_roadmap(self, world: World, start: tuple[float, float] | None = None,
                       goal: tuple[float, float] | None = None) -> RoadMap:
-        """Build the roadmap at the primary margin (what pictures show)."""
+        """Build the primary planner's roadmap (what pictures show)."""
         return self.inner.build_roadmap(world, start, goal)
 
     def plan(self, world: World, start: tuple[float, float] | None = None,
              goal: tuple[float, float] | None = None) -> Plan | None:
-        """Plan at r; if no path exists, at the fallback margin."""
+        """Plan with the primary planner; if no path exists, with the fallback."""
         plan = self.inner.plan(world, start, goal)
         if plan is not None:
             return plan
         plan = self.fallback.plan(world, start, goal)
-        if plan is None:
-            return None
+        return None if plan is None else self._name_fallback_plan(plan)
+
+    def _name_fallback_plan(self, plan: Plan) -> Plan:
         return replace(plan, planner=f'{plan.planner}@{self.fallback.settings.safety_margin:g}')
 
 
-class MidpointFallback:
+class MidpointFallback(MarginFallback):
     """
     SVG that, finding no path through Eq. 1's passage nodes, plans again with midpoints.
 
@@ -82,22 +85,8 @@ class MidpointFallback:
     ``svg-mid`` (``svg-mid@0.26`` at the fallback margin).
     """
 
-    def __init__(self, inner: Planner, fallback: Planner, settings: PlannerSettings) -> None:
-        self.inner = inner
-        self.fallback = fallback
-        self.name = inner.name
-        self.settings = settings
-
-    def build_roadmap(self, world: World, start: tuple[float, float] | None = None,
-                      goal: tuple[float, float] | None = None) -> RoadMap:
-        """Build the roadmap of Eq. 1's nodes (what pictures show)."""
-        return self.inner.build_roadmap(world, start, goal)
-
-    def plan(self, world: World, start: tuple[float, float] | None = None,
-             goal: tuple[float, float] | None = None) -> Plan | None:
-        """Plan with Eq. 1's nodes; if no path exists, with midpoint nodes."""
-        plan = self.inner.plan(world, start, goal)
-        return plan if plan is not None else self.fallback.plan(world, start, goal)
+    def _name_fallback_plan(self, plan: Plan) -> Plan:
+        return plan     # named by its own planner: svg-mid, svg-mid@0.26
 
 
 def make_planner(name: str, settings: PlannerSettings = PlannerSettings(),
