@@ -164,7 +164,8 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     }
     if args.png:
         from svg_mppi_ros.bench.figures import save_plan_figure
-        title = (f'{world.name}: {args.planner.upper()}, {elapsed * 1e3:.1f} ms, '
+        name = plan.planner if plan is not None else args.planner
+        title = (f'{world.name}: {name.upper()}, {elapsed * 1e3:.1f} ms, '
                  f'{roadmap.passage_count} passage nodes')
         save_plan_figure(args.png, world, roadmap, plan, settings, title)
         print(f'wrote {args.png}', file=sys.stderr)
