@@ -73,9 +73,11 @@ def test_replan_world_monitor_names_the_box_and_the_robot_arrives(graph, probe):
     first = np.array([[p.pose.position.x, p.pose.position.y] for p in paths[0][1].poses])
     last = np.array([[p.pose.position.x, p.pose.position.y] for p in paths[-1][1].poses])
     assert first[:, 1].max() > 0.5 and last[:, 1].min() < -0.5   # over, then under
-    explained = [d.status[0] for _, d in probe.messages('/diagnostics')
-                 if d.status and d.status[0].name == 'svg_mppi: movability monitor']
-    assert explained, 'the replan was not explained on /diagnostics'
+    # The explanation is a message of its own: it may arrive after the new path.
+    explained = probe.wait_for(lambda: [
+        d.status[0] for _, d in probe.messages('/diagnostics')
+        if d.status and d.status[0].name == 'svg_mppi: movability monitor'], 10,
+        'the replan explained on /diagnostics')
     values = {kv.key: kv.value for kv in explained[0].values}
     assert values['obstacle'] == 'upper_box' and float(values['held_s']) >= 3.0
     assert values['mass_before_kg'] == '5.0' and values['mass_after_kg'] == '1000.0'
