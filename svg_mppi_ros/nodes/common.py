@@ -8,6 +8,7 @@ from pathlib import Path
 import signal
 import sys
 import threading
+import time
 from typing import Callable
 
 from geometry_msgs.msg import PoseStamped
@@ -149,8 +150,9 @@ def run_node(make: Callable[[], Node],
             executor.spin()
         except RuntimeError:
             # rclpy can fail to take a message while Ctrl-C shuts the context down; that
-            # is the shutdown, not an error. With the context still up it is an error.
-            if rclpy.ok():
+            # is the shutdown, not an error. The context can still read as up for a
+            # moment after the failure (seen in CI); if it stays up, it is an error.
+            if not _context_goes_down(1.0):
                 raise
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
@@ -166,6 +168,15 @@ def run_node(make: Callable[[], Node],
             node.destroy_node()
         rclpy.try_shutdown()
     return 0
+
+
+def _context_goes_down(within: float) -> bool:
+    deadline = time.monotonic() + within
+    while rclpy.ok():
+        if time.monotonic() >= deadline:
+            return False
+        time.sleep(0.01)
+    return True
 
 
 def _ignore_interrupts() -> None:
