@@ -14,9 +14,8 @@ from svg_mppi_ros.world import World
 
 __all__ = [
     'PLANNER_NAMES', 'BinaryRRTPlanner', 'MarginFallback', 'MidpointFallback', 'Movability',
-    'NodeKind',
-    'PassageNode', 'Plan', 'Planner', 'PlannerSettings', 'RoadMap', 'VisibilityGraphPlanner',
-    'make_planner',
+    'NodeKind', 'PassageNode', 'Plan', 'Planner', 'PlannerSettings', 'RoadMap',
+    'VisibilityGraphPlanner', 'make_planner',
 ]
 
 PLANNER_NAMES = ('svg', 'nvg', 'bvg', 'rrt')
@@ -101,13 +100,13 @@ def make_planner(name: str, settings: PlannerSettings = PlannerSettings(),
     :param seed: seed of B-RRT's sampler (ignored by the graph planners).
     :raises ValueError: for an unknown name.
     """
+    planner = _with_margin_fallback(lambda s: _make_one(name, s, seed), settings)
     if name == 'svg' and settings.midpoint_fallback:
-        eq1 = make_planner(name, replace(settings, midpoint_fallback=False), seed)
         mid = _with_margin_fallback(
             lambda s: VisibilityGraphPlanner('svg-mid', Movability.CONTINUOUS, s,
                                              midpoints=True), settings)
-        return MidpointFallback(eq1, mid, settings)
-    return _with_margin_fallback(lambda s: _make_one(name, s, seed), settings)
+        return MidpointFallback(planner, mid, settings)
+    return planner
 
 
 def _with_margin_fallback(make, settings: PlannerSettings) -> Planner:
