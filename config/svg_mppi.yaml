@@ -15,6 +15,7 @@ global_planner:
     count_backing: false
     node_cost_scale: 1.0  # metres of path per kg of Eq. 2 node cost
     midpoint_fallback: true  # no path through Eq. 1 nodes: try gap midpoints
+    edge_cost: false  # an edge pays Eq. 2 for boxes it passes deeper than its ends
     rrt_seed: 0
     markers_period: 1.0  # s
 controller:

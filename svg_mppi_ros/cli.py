@@ -30,7 +30,8 @@ def _settings(args: argparse.Namespace) -> PlannerSettings:
                            waypoint_spacing=args.waypoint_spacing,
                            fallback_margin=getattr(args, 'fallback_margin', None) or None,
                            count_backing=args.backing, node_cost_scale=args.node_cost_scale,
-                           midpoint_fallback=args.midpoint_fallback)
+                           midpoint_fallback=args.midpoint_fallback,
+                           edge_cost=args.edge_cost)
 
 
 WEIGHT_NAMES = {'control': 'control', 'distance': 'waypoint_distance', 'progress': 'progress',
@@ -64,7 +65,7 @@ def _run_settings(args: argparse.Namespace, seed: int):
                            mppi=MPPISettings(samples=args.samples, seed=seed,
                                              weights=_weights(args.weights),
                                              physics_iterations=args.physics_iterations))
-    settings = with_tau(settings, args.tau_replan)
+    settings = replace(with_tau(settings, args.tau_replan), clones=args.clones or '')
     return replace(settings, monitor=replace(
         settings.monitor, progress_window=args.progress_window,
         progress_radius=args.progress_radius,
@@ -86,6 +87,10 @@ def _add_run_settings(parser: argparse.ArgumentParser) -> None:
                         '%(default)s; the simulator uses 20)')
     parser.add_argument('--timeout', type=float, default=300.0,
                         help='simulated seconds per run (default %(default)s)')
+    parser.add_argument('--clones', choices=('continuous', 'binary', 'none'), default=None,
+                        help="ablation: the controller's clones see masses so (continuous: "
+                        "SVG-MPPI's, binary: BVG/B-RRT-MPPI's, none: NVG-MPPI's) whatever the "
+                        "method; default: the method's own")
     parser.add_argument('--tau-replan', type=float, default=30.0,
                         help='seconds a condition must hold before replanning (default 30)')
     parser.add_argument('--progress-window', type=float,
@@ -141,6 +146,10 @@ def _add_settings(parser: argparse.ArgumentParser) -> None:
                         default=defaults.midpoint_fallback,
                         help='SVG, beyond the paper: with no path through Eq. 1 nodes, plan '
                         'again with passage nodes at the gap midpoints (default %(default)s)')
+    parser.add_argument('--edge-cost', action=argparse.BooleanOptionalAction,
+                        default=defaults.edge_cost,
+                        help='SVG, beyond the paper: an edge pays Eq. 2 for every box it '
+                        'passes deeper into the margin of than its ends (default %(default)s)')
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:

@@ -50,6 +50,9 @@ class RunSettings:
     :param non_movable_mass: believed mass given to an obstacle the monitor names [kg].
     :param planner: the global planner's numbers (r, threshold, and the fallback margin
         tried where r finds no path, 0.26 m by default as in ``svg-mppi run``).
+    :param clones: how the controller's clones see masses, a :class:`ClonePolicy` value,
+        for ablations (a method's planner with another method's controller); ``''``: the
+        method's own.
     """
 
     method: str = 'svg-mppi'
@@ -64,11 +67,16 @@ class RunSettings:
     goal_tolerance: float = 0.30
     planner: PlannerSettings = field(
         default_factory=lambda: PlannerSettings(fallback_margin=0.26))
+    clones: str = ''
 
     def __post_init__(self) -> None:
         if self.method not in METHODS:
             raise ValueError(f'unknown method {self.method!r}; expected one of '
                              f'{", ".join(METHODS)}')
+        policies = [p.value for p in ClonePolicy]
+        if self.clones and self.clones not in policies:
+            raise ValueError(f'unknown clone policy {self.clones!r}; expected one of '
+                             f'{", ".join(policies)} (or empty: the method\'s own)')
 
 
 @dataclass(frozen=True, slots=True)
@@ -139,6 +147,7 @@ def run_closed_loop(world: World, settings: RunSettings = RunSettings(),
     ``stuck_s``. Simulated time throughout.
     """
     planner_name, policy = METHODS[settings.method]
+    policy = ClonePolicy(settings.clones) if settings.clones else policy
     sim = Simulator(world, settings.sim)
     belief = world
     state = sim.state

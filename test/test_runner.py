@@ -88,6 +88,9 @@ def test_run_command_prints_json_last(tmp_path, capsys):
 def test_unknown_method_is_refused():
     with pytest.raises(ValueError, match='unknown method'):
         RunSettings(method='prm-mppi')
+    with pytest.raises(ValueError, match='unknown clone policy .mass.; expected one of '
+                       'continuous, binary, none'):
+        RunSettings(clones='mass')
 
 
 def test_no_path_with_the_box_immovable_keeps_it_movable():

@@ -98,6 +98,8 @@ PLANNER: tuple[Param, ...] = (
           'node cost is worth in A* (1: the paper).', 0.0, 1000.0),
     Param('midpoint_fallback', _P.midpoint_fallback, 'SVG: with no path through Eq. 1 '
           'nodes, plan again with passage nodes at the gap midpoints (beyond the paper).'),
+    Param('edge_cost', _P.edge_cost, 'SVG: an edge pays Eq. 2 for every box it passes '
+          'deeper into the margin of than its ends lie (beyond the paper).'),
     Param('rrt_seed', 0, 'Seed of the B-RRT sampler.', 0, 2**31 - 1),
     Param('markers_period', 1.0, 'Obstacle markers are republished this often [s].',
           0.05, 60.0),
@@ -242,7 +244,8 @@ def planner_settings(values: Mapping[str, Value]) -> PlannerSettings:
                            fallback_margin=float(values['fallback_margin']) or None,
                            count_backing=bool(values['count_backing']),
                            node_cost_scale=float(values['node_cost_scale']),
-                           midpoint_fallback=bool(values['midpoint_fallback']))
+                           midpoint_fallback=bool(values['midpoint_fallback']),
+                           edge_cost=bool(values['edge_cost']))
 
 
 def cost_weights(values: Mapping[str, Value]) -> CostWeights:

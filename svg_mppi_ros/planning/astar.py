@@ -18,9 +18,10 @@ def astar(roadmap: RoadMap) -> list[int] | None:
     Find the cheapest path from ``roadmap.start`` to ``roadmap.goal`` (paper Sec. III-A).
 
     The cost of a path is its length plus the node cost of every node on it; an edge
-    (u, v) weighs |u - v| + (C_u + C_v) / 2, so an interior node pays its whole cost
-    and start and goal (cost 0) nothing. The Euclidean distance to the goal is an
-    admissible heuristic since node costs are non-negative.
+    (u, v) weighs |u - v| + (C_u + C_v) / 2 (+ its own cost, if the roadmap has edge
+    costs), so an interior node pays its whole cost and start and goal (cost 0) nothing.
+    The Euclidean distance to the goal is an admissible heuristic since node and edge
+    costs are non-negative.
 
     :return: node indices from start to goal, or ``None`` if the goal is unreachable.
     """
@@ -36,6 +37,8 @@ def astar(roadmap: RoadMap) -> list[int] | None:
         return None
     weights = roadmap.edge_lengths() + 0.5 * (roadmap.costs[edges[:, 0]]
                                               + roadmap.costs[edges[:, 1]])
+    if roadmap.edge_costs is not None:
+        weights = weights + roadmap.edge_costs
     # CSR adjacency, both directions.
     src = np.concatenate([edges[:, 0], edges[:, 1]])
     dst = np.concatenate([edges[:, 1], edges[:, 0]])

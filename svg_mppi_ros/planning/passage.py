@@ -14,8 +14,8 @@ from shapely.geometry import MultiPoint, Polygon
 from svg_mppi_ros.geometry import FloatArray
 from svg_mppi_ros.planning.roadmap import PassageNode
 
-__all__ = ['backing_masses', 'boundary_gamma', 'node_cost', 'passage_boundaries',
-           'passage_nodes', 'polygons_overlap']
+__all__ = ['backing_masses', 'boundary_gamma', 'edge_push_costs', 'node_cost',
+           'passage_boundaries', 'passage_nodes', 'polygons_overlap', 'segment_box_distance']
 
 
 def boundary_gamma(mass_i: float, mass_j: float) -> float:
@@ -74,6 +74,102 @@ def _nearest_on_polygons(points: FloatArray, corners: FloatArray
     best = np.argmin(dist, axis=2)[..., None]                    # (M, K, 1)
     nearest = np.take_along_axis(proj, best[..., None], axis=2)[:, :, 0]
     return nearest, np.take_along_axis(dist, best, axis=2)[..., 0]
+
+
+def segment_box_distance(a: FloatArray, b: FloatArray, corners: FloatArray) -> FloatArray:
+    """
+    Euclidean distance from segments to convex polygons, pair by pair (0 if they meet).
+
+    :param a: segment starts, shape (M, 2); ``b`` the ends.
+    :param corners: one polygon per segment, shape (M, V, 2), counter-clockwise.
+    :return: shape (M,).
+
+    >>> box = np.array([[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]])
+    >>> float(segment_box_distance(np.array([[-1.0, 1.5]]), np.array([[2.0, 1.5]]), box)[0])
+    0.5
+    """
+    if len(a) == 0:
+        return np.zeros(0)
+    ab = b - a                                                   # (M, 2)
+    _, d_ends = _nearest_on_polygons(np.stack([a, b], axis=1), corners)   # (M, 2)
+    rel = corners - a[:, None]                                   # (M, V, 2)
+    length2 = np.maximum(np.sum(ab * ab, axis=1), 1e-18)[:, None]
+    t = np.clip(np.einsum('mvi,mi->mv', rel, ab) / length2, 0.0, 1.0)
+    d_vertices = np.linalg.norm(rel - t[..., None] * ab[:, None], axis=2)   # (M, V)
+    dist = np.minimum(d_ends.min(axis=1), d_vertices.min(axis=1))
+    # The segment meets the polygon if an end lies inside or it crosses an edge.
+    p, q = corners, np.roll(corners, -1, axis=1)
+    pq = q - p
+    s1 = _cross2(ab[:, None], p - a[:, None])
+    s2 = _cross2(ab[:, None], q - a[:, None])
+    s3 = _cross2(pq, a[:, None] - p)
+    s4 = _cross2(pq, b[:, None] - p)
+    crossing = np.any((s1 * s2 <= 0.0) & (s3 * s4 <= 0.0), axis=1)
+    return np.where(_inside(a, corners) | _inside(b, corners) | crossing, 0.0, dist)
+
+
+def _inside(points: FloatArray, corners: FloatArray) -> NDArray[np.bool_]:
+    """Tell whether ``points[m]`` lies in convex polygon ``corners[m]``, shape (M,)."""
+    p, q = corners, np.roll(corners, -1, axis=1)
+    side = _cross2(q - p, points[:, None] - p)                  # (M, V)
+    return np.all(side >= 0.0, axis=1) | np.all(side <= 0.0, axis=1)
+
+
+def _cross2(u: FloatArray, v: FloatArray) -> FloatArray:
+    return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
+
+
+def edge_push_costs(a: FloatArray, b: FloatArray, corners: FloatArray, cost_masses: FloatArray,
+                    margin: float, skip: NDArray[np.bool_] | None = None) -> FloatArray:
+    """
+    Charge every edge, by Eq. 2, for the boxes it passes closer to than its ends do.
+
+    Beyond the paper. Eq. 2 weighs a passage node by how deep into each neighbour's
+    margin it lies, max(0, 1 - d / r) m; an edge that runs on past other boxes inside
+    their margins (the robot is 0.52 m wide, r is 0.3 m) pushes them too but paid
+    nothing, so SVG's search, which pays for mass at nodes only, preferred such edges:
+    random_34's plan slid 5.5 m along the north wall, 0.11 m from it, past three boxes
+    lying 0.2 m off the wall, because no node there cost anything. Per edge and box
+    the charge is m (max(0, 1 - d_edge / r) - max(0, 1 - d_end / r)) where it is
+    positive: d_edge the edge's least distance to the box, d_end the nearer end's, so
+    the depth a node already has (and pays for, if the box is its pair's) is not paid
+    again, and an edge that only leaves a margin pays nothing.
+
+    :param a: edge starts, shape (E, 2); ``b`` the ends.
+    :param corners: the obstacles' footprints, shape (P, 4, 2).
+    :param cost_masses: mass charged per obstacle [kg], 0 for those not pushed, (P,).
+    :param margin: the safety margin r [m].
+    :param skip: (E, P) pairs to leave out (an edge through its own gap), or ``None``.
+    :return: cost per edge, shape (E,).
+
+    >>> box = np.array([[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]])
+    >>> round(float(edge_push_costs(np.array([[-1.0, 1.1]]), np.array([[2.0, 1.1]]), box,
+    ...                             np.array([12.0]), 0.3)[0]), 6)
+    8.0
+    """
+    out = np.zeros(len(a))
+    heavy = np.nonzero(cost_masses > 0.0)[0]
+    if len(a) == 0 or len(heavy) == 0:
+        return out
+    lo = corners[heavy].min(axis=1) - margin
+    hi = corners[heavy].max(axis=1) + margin
+    seg_lo, seg_hi = np.minimum(a, b), np.maximum(a, b)
+    near = ((seg_lo[:, None] < hi[None]) & (seg_hi[:, None] > lo[None])).all(axis=2)
+    ei, k = np.nonzero(near)
+    pi = heavy[k]
+    if skip is not None:
+        keep = ~skip[ei, pi]
+        ei, pi = ei[keep], pi[keep]
+    if len(ei) == 0:
+        return out
+    poly = corners[pi]
+    d_edge = segment_box_distance(a[ei], b[ei], poly)
+    _, d_end = _nearest_on_polygons(np.stack([a[ei], b[ei]], axis=1), poly)
+    d_end = np.where(np.stack([_inside(a[ei], poly), _inside(b[ei], poly)], axis=1),
+                     0.0, d_end).min(axis=1)
+    depth = np.maximum(0.0, 1.0 - d_edge / margin) - np.maximum(0.0, 1.0 - d_end / margin)
+    np.add.at(out, ei, cost_masses[pi] * np.maximum(0.0, depth))
+    return out
 
 
 def polygons_overlap(a: FloatArray, b: FloatArray, eps: float = 1e-12) -> NDArray[np.bool_]:

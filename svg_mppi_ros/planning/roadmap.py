@@ -4,6 +4,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 import enum
 
@@ -12,6 +13,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from svg_mppi_ros.geometry import FloatArray
+from svg_mppi_ros.planning.waypoints import path_length
 
 __all__ = ['NodeKind', 'PassageNode', 'Plan', 'PlannerSettings', 'RoadMap']
 
@@ -47,6 +49,9 @@ class PlannerSettings:
     :param midpoint_fallback: SVG, beyond the paper: with no path through Eq. 1's nodes,
         plan again with every passage node at its gap's midpoint (see
         :class:`svg_mppi_ros.planning.MidpointFallback`).
+    :param edge_cost: SVG, beyond the paper: an edge pays Eq. 2 for every box it passes
+        deeper into the margin of than its ends lie (see
+        :func:`svg_mppi_ros.planning.passage.edge_push_costs`).
     """
 
     safety_margin: float = 0.30
@@ -60,6 +65,7 @@ class PlannerSettings:
     count_backing: bool = False
     node_cost_scale: float = 1.0
     midpoint_fallback: bool = True
+    edge_cost: bool = False
 
     def __post_init__(self) -> None:
         for name in ('safety_margin', 'mass_threshold', 'waypoint_spacing', 'rrt_step'):
@@ -122,6 +128,8 @@ class RoadMap:
     :param goal: index of the goal node, or -1 if the roadmap never reached it.
     :param passages: passage node details, in node order of the PASSAGE nodes.
     :param reason: why no path can exist, if that is known while building.
+    :param edge_costs: cost per edge on top of its length (SVG's edge push cost,
+        ``PlannerSettings.edge_cost``), shape (E,); ``None`` for none.
     """
 
     planner: str
@@ -133,10 +141,25 @@ class RoadMap:
     goal: int
     passages: tuple[PassageNode, ...] = ()
     reason: str = ''
+    edge_costs: FloatArray | None = None
 
     @property
     def passage_count(self) -> int:
         return int(np.count_nonzero(self.kinds == NodeKind.PASSAGE))
+
+    def path_cost(self, ids: Sequence[int], path: FloatArray) -> float:
+        """
+        Return the search objective of a path through nodes ``ids`` with vertices ``path``.
+
+        Length plus the node costs, plus the edge costs of its roadmap edges (a shortcut
+        that is no roadmap edge runs in free space and costs its length only).
+        """
+        cost = path_length(path) + float(np.sum(self.costs[list(ids)]))
+        if self.edge_costs is not None and len(ids) > 1 and len(self.edges):
+            lookup = {(int(u), int(v)): float(c) for (u, v), c in zip(self.edges, self.edge_costs)}
+            for u, v in zip(ids[:-1], ids[1:]):
+                cost += lookup.get((min(u, v), max(u, v)), 0.0)
+        return cost
 
     def edge_lengths(self) -> FloatArray:
         """Euclidean length of every edge [m], shape (E,)."""
@@ -166,7 +189,7 @@ class Plan:
     :param node_ids: roadmap node index of every path vertex after the first
         ``lead_in``.
     :param length_m: path length [m].
-    :param cost: the search objective: length plus the node costs of the path.
+    :param cost: the search objective: length plus the node (and edge) costs of the path.
     :param lead_in: how many leading path vertices retrace the robot's own trail to where
         the roadmap's path starts (:func:`svg_mppi_ros.planning.retreat.plan_with_retreat`);
         they are no roadmap nodes.

@@ -13,7 +13,7 @@ from numpy.typing import NDArray
 
 from svg_mppi_ros.geometry import ConvexSet, FloatArray, inflate_box, obstacle_corners
 from svg_mppi_ros.planning.astar import astar
-from svg_mppi_ros.planning.passage import backing_masses, passage_nodes
+from svg_mppi_ros.planning.passage import backing_masses, edge_push_costs, passage_nodes
 from svg_mppi_ros.planning.roadmap import NodeKind, PassageNode, Plan, PlannerSettings, RoadMap
 from svg_mppi_ros.planning.waypoints import interpolate_waypoints, path_length
 from svg_mppi_ros.world import World
@@ -161,9 +161,8 @@ class VisibilityGraphPlanner:
             return plan
         ids = tuple(plan.node_ids[k] for k in keep)
         new_path = path[keep]
-        length = path_length(new_path)
-        return replace(plan, path=new_path, node_ids=ids, length_m=length,
-                       cost=length + float(np.sum(plan.roadmap.costs[list(ids)])),
+        return replace(plan, path=new_path, node_ids=ids, length_m=path_length(new_path),
+                       cost=plan.roadmap.path_cost(ids, new_path),
                        waypoints=interpolate_waypoints(new_path,
                                                        self.settings.waypoint_spacing))
 
@@ -243,7 +242,12 @@ class VisibilityGraphPlanner:
             pair_of[2 + n_free:] = [p.pair for p in passages]
         edges = self._visible_edges(nodes, n_free, prev_v, next_v, owner, within, relaxed,
                                     clearance, pair_of, scene.movable, margins, footprints)
-        return RoadMap(self.name, nodes, kinds, costs, edges, 0, 1, tuple(passages), reason)
+        edge_costs = None
+        if self.movability == Movability.CONTINUOUS and self.settings.edge_cost:
+            edge_costs = self.settings.node_cost_scale * self._edge_costs(
+                nodes, edges, pair_of, scene)
+        return RoadMap(self.name, nodes, kinds, costs, edges, 0, 1, tuple(passages), reason,
+                       edge_costs)
 
     # -- stages ---------------------------------------------------------------------------
 
@@ -310,6 +314,19 @@ class VisibilityGraphPlanner:
         positions = np.array([p.position for p in out])
         valid = scene.in_bounds(positions) & ~footprints.contains(positions).any(axis=1)
         return [p for p, ok in zip(out, valid) if ok]
+
+    def _edge_costs(self, nodes: FloatArray, edges: NDArray[np.intp],
+                    pair_of: NDArray[np.intp], scene: Scene) -> FloatArray:
+        """Eq. 2 along every edge (:func:`edge_push_costs`); a gap's own edge skips its pair."""
+        masses = np.where(scene.movable, scene.masses, 0.0)
+        u, v = edges[:, 0], edges[:, 1]
+        skip = np.zeros((len(edges), len(scene.corners)), dtype=bool)
+        same = (pair_of[u, 0] >= 0) & np.all(pair_of[u] == pair_of[v], axis=1)
+        rows = np.nonzero(same)[0]
+        skip[rows, pair_of[u[rows], 0]] = True
+        skip[rows, pair_of[u[rows], 1]] = True
+        return edge_push_costs(nodes[u], nodes[v], scene.corners, masses,
+                               self.settings.safety_margin, skip)
 
     def _visible_edges(self, nodes: FloatArray, n_free: int, prev_v: FloatArray,
                        next_v: FloatArray, owner: NDArray[np.intp], within: NDArray[np.bool_],
@@ -384,7 +401,6 @@ def plan_on_roadmap(roadmap: RoadMap, spacing: float) -> Plan | None:
     if ids is None:
         return None
     path = roadmap.nodes[ids]
-    length = path_length(path)
-    cost = length + float(np.sum(roadmap.costs[ids]))
     return Plan(planner=roadmap.planner, path=path, waypoints=interpolate_waypoints(path, spacing),
-                node_ids=tuple(ids), length_m=length, cost=cost, roadmap=roadmap)
+                node_ids=tuple(ids), length_m=path_length(path),
+                cost=roadmap.path_cost(ids, path), roadmap=roadmap)

@@ -6,10 +6,11 @@ import math
 
 import numpy as np
 import pytest
+from shapely.geometry import LineString, Polygon
 from svg_mppi_ros.geometry import box_corners
-from svg_mppi_ros.planning.passage import (backing_masses, boundary_gamma, node_cost,
-                                           passage_boundaries, passage_nodes,
-                                           polygons_overlap)
+from svg_mppi_ros.planning.passage import (backing_masses, boundary_gamma, edge_push_costs,
+                                           node_cost, passage_boundaries, passage_nodes,
+                                           polygons_overlap, segment_box_distance)
 
 R = 0.3
 # Two unit squares side by side: i spans x [-0.5, 0.5], j spans x [0.9, 1.9]; gap 0.4.
@@ -137,3 +138,48 @@ def test_backed_masses_move_the_node_and_enter_eq2():
         assert node.position[0] == pytest.approx(0.5 + d_i)
         assert node.behind == (12.0, 0.0)
         assert node.cost == pytest.approx((1 - d_i / R) * 17.0 + (1 - (0.4 - d_i) / R) * 20.0)
+
+
+def test_segment_box_distance_matches_shapely():
+    rng = np.random.default_rng(4)
+    boxes = np.array([box_corners(*rng.uniform(-1, 1, 2), rng.uniform(-3, 3),
+                                  *rng.uniform(0.2, 1.0, 2)) for _ in range(300)])
+    a = rng.uniform(-2, 2, (300, 2))
+    b = a + rng.uniform(-1.5, 1.5, (300, 2))
+    b[:20] = a[:20]                      # points, too
+    got = segment_box_distance(a, b, boxes)
+    want = [LineString([p, q]).distance(Polygon(c)) if np.any(p != q)
+            else Polygon(c).distance(LineString([p, p + 1e-12])) for p, q, c in zip(a, b, boxes)]
+    assert got == pytest.approx(want, abs=1e-9)
+    assert np.count_nonzero(got == 0.0) > 10 and np.count_nonzero(got > 0.3) > 20
+
+
+def test_edge_push_cost_is_eq2_of_the_depth_beyond_the_ends():
+    # BOX_I spans x, y in [-0.5, 0.5]; 12 kg. An edge along y = 0.6 from x = -2 to 2 comes
+    # 0.1 m from it (depth 1 - 0.1 / 0.3 = 2/3), its ends are far: 12 * 2/3 = 8.
+    masses = np.array([12.0])
+    a, b = np.array([[-2.0, 0.6]]), np.array([[2.0, 0.6]])
+    assert edge_push_costs(a, b, BOX_I[None], masses, R) == pytest.approx([8.0])
+    # An end already 0.1 m deep pays nothing more, nor does an edge whose deepest point
+    # is its end. One cutting the corner (0.5, 0.5) along x + y = 1.05, 0.05 / sqrt(2) m
+    # from it, with both ends 0.25 m off the faces, pays the difference of the depths.
+    assert edge_push_costs(np.array([[0.0, 0.6]]), b, BOX_I[None], masses, R) == \
+        pytest.approx([0.0])
+    assert edge_push_costs(np.array([[-2.0, 0.7]]), np.array([[0.0, 0.6]]), BOX_I[None],
+                           masses, R) == pytest.approx([0.0])
+    corner = edge_push_costs(np.array([[0.3, 0.75]]), np.array([[0.75, 0.3]]), BOX_I[None],
+                             masses, R)
+    assert corner == pytest.approx([12.0 * ((1 - 0.05 / math.sqrt(2) / R) - (1 - 0.25 / R))])
+    passing = edge_push_costs(np.array([[-2.0, 0.62]]), np.array([[2.0, 0.62]]), BOX_I[None],
+                              masses, R)
+    assert passing == pytest.approx([12.0 * (1.0 - 0.12 / R)])
+    # Outside the margin, an immovable obstacle (mass 0) or a skipped pair: nothing.
+    assert edge_push_costs(np.array([[-2.0, 0.85]]), np.array([[2.0, 0.85]]), BOX_I[None],
+                           masses, R) == pytest.approx([0.0])
+    assert edge_push_costs(a, b, BOX_I[None], np.array([0.0]), R) == pytest.approx([0.0])
+    assert edge_push_costs(a, b, BOX_I[None], masses, R, np.array([[True]])) == \
+        pytest.approx([0.0])
+    # Two boxes along one edge add up.
+    both = np.stack([BOX_I, box_corners(0.0, 1.2, 0.0, 1.0, 1.0)])
+    assert edge_push_costs(a, b, both, np.array([12.0, 6.0]), R) == \
+        pytest.approx([12.0 * 2 / 3 + 6.0 * 2 / 3])

@@ -364,3 +364,44 @@ def test_shortcuts_skip_doubling_back_through_free_space(seed):
         assert min(line.distance(f) for f in footprints) >= r * np.cos(np.pi / 8) - 1e-6
     assert plan.waypoints[0] == pytest.approx(raw.waypoints[0])
     assert plan.waypoints[-1] == pytest.approx(raw.waypoints[-1])
+
+
+def door_and_box():
+    """
+    Return a corridor with a 0.35 m door beside a pillar and a 25 kg box past it.
+
+    The door (5 kg) must be pushed; from the passage node beyond it the straight edge to
+    the goal passes 0.23 m below the box, inside its margin, which the paper's graph
+    lets a passage node's edges cross at no cost.
+    """
+    return parse_world(corridor([
+        {'name': 'pillar', 'size': [0.2, 1.4, 0.5], 'pose': [2.0, 1.3, 0.0], 'static': True},
+        {'name': 'door', 'size': [0.2, 0.25, 0.5], 'pose': [2.0, 0.125, 0.0], 'mass': 5.0},
+        {'name': 'box', 'size': [0.6, 0.4, 0.5], 'pose': [3.5, 1.1, 0.0], 'mass': 25.0},
+    ]))
+
+
+def test_svg_edge_cost_charges_eq2_for_a_box_an_edge_passes_and_steers_round_it():
+    from shapely.geometry import LineString, Polygon
+    from svg_mppi_ros.geometry import obstacle_corners
+    world = door_and_box()
+    box = Polygon(obstacle_corners(world.obstacles[-1]))
+    paper = make_planner('svg').plan(world)
+    assert pushed(paper, world) == [{'pillar', 'door'}]
+    gap = LineString(paper.path).distance(box)
+    assert gap < 0.25                                   # it brushes the 25 kg box
+    assert paper.cost == pytest.approx(paper.length_m + 5.0)
+    charged = make_planner('svg', PlannerSettings(edge_cost=True))
+    plan = charged.plan(world)
+    assert pushed(plan, world) == [{'pillar', 'door'}]
+    # Now it goes round below the box's margin (a few mm longer) and pays nothing more.
+    assert LineString(plan.path).distance(box) >= 0.3 - 1e-6
+    assert plan.length_m == pytest.approx(paper.length_m, abs=0.05)
+    assert plan.cost == pytest.approx(plan.length_m + 5.0)
+    # The paper's path on the charged graph pays Eq. 2 for the depth it reached.
+    roadmap = charged.build_roadmap(world)
+    assert roadmap.path_cost(paper.node_ids, paper.path) == pytest.approx(
+        paper.cost + 25.0 * (1.0 - gap / 0.3))
+    # BVG knows no masses: the edge cost does not apply to it.
+    assert make_planner('bvg', PlannerSettings(edge_cost=True)).build_roadmap(
+        world).edge_costs is None
