@@ -140,6 +140,8 @@ class GlobalPlanner(Node):
         for k, (beliefs, why) in enumerate(tries):
             if k:
                 self.get_logger().warning(f'no path with {name} non-movable: {why}')
+            if not self.context.ok():
+                break                          # shutting down: no more tries
             self.beliefs = beliefs
             ok, _ = self.plan(f'{name}: {why}', publish_failure=k == len(tries) - 1)
             if ok or self.waiting:
@@ -175,8 +177,11 @@ class GlobalPlanner(Node):
         world = self.current_world()
         t0 = time.perf_counter()
         trail = np.array([*self.trail, np.array(robot.pose[:2], float)])
-        plan = plan_with_retreat(self.planner, world, trail, goal=self.goal)
+        plan = plan_with_retreat(self.planner, world, trail, goal=self.goal,
+                                 cancelled=lambda: not self.context.ok())
         elapsed = time.perf_counter() - t0
+        if not self.context.ok():
+            return False, 'not planned: shutting down'
         stamp = self.get_clock().now().to_msg()
         if plan is None:
             message = (f'{why}: no path from ({robot.pose[0]:.2f}, {robot.pose[1]:.2f}) to '

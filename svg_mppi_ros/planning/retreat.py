@@ -4,6 +4,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import replace
 
 import numpy as np
@@ -39,7 +40,8 @@ def thin_trail(trail: FloatArray, spacing: float = 0.05) -> FloatArray:
 
 def plan_with_retreat(planner: Planner, world: World, trail: FloatArray,
                       goal: tuple[float, float] | None = None, step: float = RETREAT_STEP,
-                      reach: float = RETREAT_REACH) -> Plan | None:
+                      reach: float = RETREAT_REACH,
+                      cancelled: Callable[[], bool] | None = None) -> Plan | None:
     """
     Plan from the robot's position, or else back along its trail and on from there.
 
@@ -56,6 +58,9 @@ def plan_with_retreat(planner: Planner, world: World, trail: FloatArray,
     :param trail: the robot's positions, oldest first, the last where it stands now,
         shape (n, 2).
     :param goal: default: the world's.
+    :param cancelled: asked before every point after the first; when it returns true the
+        search stops with ``None`` (a node shutting down: up to 13 points of four graph
+        builds each must not hold up its exit).
     :return: the plan (``lead_in`` counts the retraced vertices before the roadmap's
         path), or ``None`` if no point within reach has a path.
     """
@@ -72,6 +77,8 @@ def plan_with_retreat(planner: Planner, world: World, trail: FloatArray,
     spacing = planner.settings.waypoint_spacing
     distance = step
     while distance <= min(reach, arc[-1]) + 1e-9:
+        if cancelled is not None and cancelled():
+            return None
         k = int(np.searchsorted(arc, distance - 1e-9))
         way_back = back[:k + 1]
         distance = arc[k] + step

@@ -83,3 +83,16 @@ def test_the_way_back_may_not_cross_an_immovable_obstacle_and_reach_is_bounded()
 def test_thin_trail_keeps_the_ends_and_drops_points_closer_than_the_spacing():
     trail = np.array([[0.0, 0.0], [0.01, 0.0], [0.06, 0.0], [0.07, 0.0], [0.08, 0.0]])
     assert thin_trail(trail).tolist() == [[0.0, 0.0], [0.06, 0.0], [0.08, 0.0]]
+
+
+def test_a_cancelled_search_stops_before_the_next_point():
+    planner = NoPathBeyond(x_max=2.9)
+    asked = []
+
+    def cancelled():
+        asked.append(len(planner.starts))
+        return len(planner.starts) >= 2
+    assert plan_with_retreat(planner, world(), TRAIL, cancelled=cancelled) is None
+    # Here (x = 4) and 3.5 were tried; asked before 3.5 and before 3.0, stopped there.
+    assert [round(s[0], 6) for s in planner.starts] == [4.0, 3.5]
+    assert asked == [1, 2]
