@@ -31,7 +31,7 @@ def _settings(args: argparse.Namespace) -> PlannerSettings:
                            fallback_margin=getattr(args, 'fallback_margin', None) or None,
                            count_backing=args.backing, node_cost_scale=args.node_cost_scale,
                            midpoint_fallback=args.midpoint_fallback,
-                           edge_cost=args.edge_cost)
+                           edge_cost=args.edge_cost, eq1_shift=args.eq1_shift)
 
 
 WEIGHT_NAMES = {'control': 'control', 'distance': 'waypoint_distance', 'progress': 'progress',
@@ -146,6 +146,10 @@ def _add_settings(parser: argparse.ArgumentParser) -> None:
                         default=defaults.midpoint_fallback,
                         help='SVG, beyond the paper: with no path through Eq. 1 nodes, plan '
                         'again with passage nodes at the gap midpoints (default %(default)s)')
+    parser.add_argument('--eq1-shift', action=argparse.BooleanOptionalAction,
+                        default=defaults.eq1_shift,
+                        help='SVG: place passage nodes by Eq. 1 (default %(default)s); '
+                        '--no-eq1-shift, an ablation: at the gap midpoints, weighed by Eq. 2')
     parser.add_argument('--edge-cost', action=argparse.BooleanOptionalAction,
                         default=defaults.edge_cost,
                         help='SVG, beyond the paper: an edge pays Eq. 2 for every box it '

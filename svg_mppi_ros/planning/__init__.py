@@ -120,7 +120,8 @@ def _with_margin_fallback(make, settings: PlannerSettings) -> Planner:
 
 def _make_one(name: str, settings: PlannerSettings, seed: int) -> Planner:
     if name == 'svg':
-        return VisibilityGraphPlanner('svg', Movability.CONTINUOUS, settings)
+        return VisibilityGraphPlanner('svg', Movability.CONTINUOUS, settings,
+                                      midpoints=not settings.eq1_shift)
     if name == 'bvg':
         return VisibilityGraphPlanner('bvg', Movability.BINARY, settings)
     if name == 'nvg':

@@ -49,6 +49,8 @@ class PlannerSettings:
     :param midpoint_fallback: SVG, beyond the paper: with no path through Eq. 1's nodes,
         plan again with every passage node at its gap's midpoint (see
         :class:`svg_mppi_ros.planning.MidpointFallback`).
+    :param eq1_shift: SVG: place passage nodes by Eq. 1 (the paper); false, for
+        ablations: every node at its boundary's midpoint (as BVG), still weighed by Eq. 2.
     :param edge_cost: SVG, beyond the paper: an edge pays Eq. 2 for every box it passes
         deeper into the margin of than its ends lie (see
         :func:`svg_mppi_ros.planning.passage.edge_push_costs`).
@@ -66,6 +68,7 @@ class PlannerSettings:
     node_cost_scale: float = 1.0
     midpoint_fallback: bool = True
     edge_cost: bool = False
+    eq1_shift: bool = True
 
     def __post_init__(self) -> None:
         for name in ('safety_margin', 'mass_threshold', 'waypoint_spacing', 'rrt_step'):

@@ -405,3 +405,16 @@ def test_svg_edge_cost_charges_eq2_for_a_box_an_edge_passes_and_steers_round_it(
     # BVG knows no masses: the edge cost does not apply to it.
     assert make_planner('bvg', PlannerSettings(edge_cost=True)).build_roadmap(
         world).edge_costs is None
+
+
+def test_svg_without_eq1_shift_puts_nodes_midway_and_still_weighs_them():
+    world = lp2()
+    paper = make_planner('svg').build_roadmap(world)
+    mid = make_planner('svg', PlannerSettings(eq1_shift=False)).build_roadmap(world)
+    assert paper.passages and any(abs(p.gamma - 0.5) > 0.1 for p in paper.passages)
+    assert mid.passages and all(p.gamma == pytest.approx(0.5) for p in mid.passages)
+    for p in mid.passages:
+        masses = [world.obstacles[k].mass if world.obstacles[k].is_movable(30.0) else 0.0
+                  for k in p.pair]
+        assert p.cost == pytest.approx(node_cost(*p.distances, *masses, 0.3))
+    assert max(p.cost for p in mid.passages) > 0.0
