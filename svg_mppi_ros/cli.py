@@ -142,18 +142,16 @@ def _add_settings(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--backing', action='store_true',
                         help='SVG, beyond the paper: weigh a pushed box with what lies in '
                         'the way it must move (default: its own mass, Eq. 2 as published)')
-    parser.add_argument('--midpoint-fallback', action=argparse.BooleanOptionalAction,
-                        default=defaults.midpoint_fallback,
-                        help='SVG, beyond the paper: with no path through Eq. 1 nodes, plan '
-                        'again with passage nodes at the gap midpoints (default %(default)s)')
-    parser.add_argument('--eq1-shift', action=argparse.BooleanOptionalAction,
-                        default=defaults.eq1_shift,
-                        help='SVG: place passage nodes by Eq. 1 (default %(default)s); '
-                        '--no-eq1-shift, an ablation: at the gap midpoints, weighed by Eq. 2')
-    parser.add_argument('--edge-cost', action=argparse.BooleanOptionalAction,
-                        default=defaults.edge_cost,
-                        help='SVG, beyond the paper: an edge pays Eq. 2 for every box it '
-                        'passes deeper into the margin of than its ends (default %(default)s)')
+    for name, text in (
+            ('midpoint_fallback', 'SVG, beyond the paper: with no path through Eq. 1 nodes, '
+             'plan again with passage nodes at the gap midpoints'),
+            ('eq1_shift', 'SVG: place passage nodes by Eq. 1; --no-eq1-shift, an ablation: '
+             'at the gap midpoints, weighed by Eq. 2'),
+            ('edge_cost', 'SVG, beyond the paper: an edge pays Eq. 2 for every box it passes '
+             'deeper into the margin of than its ends')):
+        parser.add_argument('--' + name.replace('_', '-'), action=argparse.BooleanOptionalAction,
+                            default=getattr(defaults, name),
+                            help=text + ' (default %(default)s)')
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
