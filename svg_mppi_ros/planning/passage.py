@@ -11,7 +11,7 @@ from numpy.typing import NDArray
 from shapely import STRtree
 from shapely.geometry import MultiPoint, Polygon
 
-from svg_mppi_ros.geometry import FloatArray
+from svg_mppi_ros.geometry import ConvexSet, FloatArray
 from svg_mppi_ros.planning.roadmap import PassageNode
 
 __all__ = ['backing_masses', 'boundary_gamma', 'edge_push_costs', 'node_cost',
@@ -97,26 +97,10 @@ def segment_box_distance(a: FloatArray, b: FloatArray, corners: FloatArray) -> F
     t = np.clip(np.einsum('mvi,mi->mv', rel, ab) / length2, 0.0, 1.0)
     d_vertices = np.linalg.norm(rel - t[..., None] * ab[:, None], axis=2)   # (M, V)
     dist = np.minimum(d_ends.min(axis=1), d_vertices.min(axis=1))
-    # The segment meets the polygon if an end lies inside or it crosses an edge.
-    p, q = corners, np.roll(corners, -1, axis=1)
-    pq = q - p
-    s1 = _cross2(ab[:, None], p - a[:, None])
-    s2 = _cross2(ab[:, None], q - a[:, None])
-    s3 = _cross2(pq, a[:, None] - p)
-    s4 = _cross2(pq, b[:, None] - p)
-    crossing = np.any((s1 * s2 <= 0.0) & (s3 * s4 <= 0.0), axis=1)
-    return np.where(_inside(a, corners) | _inside(b, corners) | crossing, 0.0, dist)
-
-
-def _inside(points: FloatArray, corners: FloatArray) -> NDArray[np.bool_]:
-    """Tell whether ``points[m]`` lies in convex polygon ``corners[m]``, shape (M,)."""
-    p, q = corners, np.roll(corners, -1, axis=1)
-    side = _cross2(q - p, points[:, None] - p)                  # (M, V)
-    return np.all(side >= 0.0, axis=1) | np.all(side <= 0.0, axis=1)
-
-
-def _cross2(u: FloatArray, v: FloatArray) -> FloatArray:
-    return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
+    # Zero where the segment (or the point, if a = b) enters the polygon.
+    rows = np.arange(len(a))
+    meets = ConvexSet(corners).clip(a, b, rows, rows)
+    return np.where(meets, 0.0, dist)
 
 
 def edge_push_costs(a: FloatArray, b: FloatArray, corners: FloatArray, cost_masses: FloatArray,
@@ -164,9 +148,8 @@ def edge_push_costs(a: FloatArray, b: FloatArray, corners: FloatArray, cost_mass
         return out
     poly = corners[pi]
     d_edge = segment_box_distance(a[ei], b[ei], poly)
-    _, d_end = _nearest_on_polygons(np.stack([a[ei], b[ei]], axis=1), poly)
-    d_end = np.where(np.stack([_inside(a[ei], poly), _inside(b[ei], poly)], axis=1),
-                     0.0, d_end).min(axis=1)
+    d_end = np.minimum(segment_box_distance(a[ei], a[ei], poly),
+                       segment_box_distance(b[ei], b[ei], poly))
     depth = np.maximum(0.0, 1.0 - d_edge / margin) - np.maximum(0.0, 1.0 - d_end / margin)
     np.add.at(out, ei, cost_masses[pi] * np.maximum(0.0, depth))
     return out
