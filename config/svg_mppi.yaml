@@ -42,6 +42,7 @@ controller:
     progress.weight: 3.0
     rotation.weight: 0.3
     contact_force.weight: 1.0
+    contact_force.eps: 0.000001  # N over the horizon (Eq. 8's epsilon)
     path_clearance.weight: 1.0
     movability: continuous
     nominal_mass: 20.0  # kg

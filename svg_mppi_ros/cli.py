@@ -35,7 +35,8 @@ def _settings(args: argparse.Namespace) -> PlannerSettings:
 
 
 WEIGHT_NAMES = {'control': 'control', 'distance': 'waypoint_distance', 'progress': 'progress',
-                'rotation': 'rotation', 'force': 'contact_force', 'clearance': 'path_clearance'}
+                'rotation': 'rotation', 'force': 'contact_force', 'clearance': 'path_clearance',
+                'force_eps': 'contact_force_eps'}
 
 
 def _weights(text: str):

@@ -38,6 +38,7 @@ class CostWeights:
     rotation: float = 0.3
     contact_force: float = 1.0
     path_clearance: float = 1.0
+    contact_force_eps: float = 1e-6
 
 
 @dataclass(frozen=True, slots=True)
@@ -143,7 +144,7 @@ def make_critics(weights: CostWeights) -> list[Critic]:
     """Return the paper's five cost terms and the path-clearance term, with their weights."""
     return [ControlCritic(weights.control), WaypointDistanceCritic(weights.waypoint_distance),
             ProgressCritic(weights.progress), RotationCritic(weights.rotation),
-            ContactForceCritic(weights.contact_force),
+            ContactForceCritic(weights.contact_force, eps=weights.contact_force_eps),
             PathClearanceCritic(weights.path_clearance)]
 
 

@@ -136,6 +136,9 @@ CONTROLLER: tuple[Param, ...] = (
     Param('rotation.weight', _W.rotation, 'Weight of the rotation cost (Eq. 7).', 0.0, 1e6),
     Param('contact_force.weight', _W.contact_force, 'Weight of the contact force cost '
           '(Eq. 8).', 0.0, 1e6),
+    Param('contact_force.eps', _W.contact_force_eps, 'Epsilon of the contact force cost '
+          '(Eq. 8) [N over the horizon]: 1e-6 is relative to the batch; ~1000 makes light '
+          'pushes cheaper than heavy ones.', 1e-9, 1e6),
     Param('path_clearance.weight', _W.path_clearance, 'Weight of the path-clearance cost '
           '(beyond the paper: pushed boxes should end beside the path).', 0.0, 1e6),
     Param('movability', 'continuous', 'Masses in the clones: continuous (SVG-MPPI), binary '
@@ -255,7 +258,8 @@ def cost_weights(values: Mapping[str, Value]) -> CostWeights:
                        progress=float(values['progress.weight']),
                        rotation=float(values['rotation.weight']),
                        contact_force=float(values['contact_force.weight']),
-                       path_clearance=float(values['path_clearance.weight']))
+                       path_clearance=float(values['path_clearance.weight']),
+                       contact_force_eps=float(values['contact_force.eps']))
 
 
 def mppi_settings(values: Mapping[str, Value], base: MPPISettings = MPPISettings()

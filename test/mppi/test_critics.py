@@ -92,6 +92,20 @@ def test_force_cost_eq8(data):
     assert cost == pytest.approx([1.0, 10.0 / 60.0, 0.0], rel=1e-6)
 
 
+def test_force_cost_eq8_epsilon_makes_a_light_batch_cheap(data):
+    # Sums 60, 10, 0 N; epsilon 140 N: 60 / 200, 10 / 200, 0. Forces ten times larger
+    # (a heavy batch) come back near the relative term: 600 / 740, 100 / 740.
+    cost = ContactForceCritic(weight=2.0, eps=140.0)(data)
+    assert cost == pytest.approx([0.6, 0.1, 0.0], rel=1e-9)
+    b = data.batch
+    heavy = CriticData.build(RolloutBatch(b.controls, b.states, b.velocities, 10 * b.forces,
+                                          b.physics_steps), WAYPOINTS, U_MAX)
+    assert ContactForceCritic(weight=1.0, eps=140.0)(heavy) == pytest.approx(
+        [600 / 740, 100 / 740, 0.0], rel=1e-9)
+    with pytest.raises(ValueError, match='eps'):
+        ContactForceCritic(eps=0.0)
+
+
 def test_force_cost_without_contact_is_zero_not_nan():
     b = batch()
     free = CriticData.build(RolloutBatch(b.controls, b.states, b.velocities,

@@ -21,12 +21,23 @@ class ContactForceCritic:
     measure beyond accelerating the robot). Normalised over the batch: no contact in any
     rollout gives zeros, not NaN.
 
-    :param eps: guard of the normalisation [N].
+    Eq. 8's epsilon is also a scale. At the guard's 1e-6 N the term is relative: the
+    batch's hardest push costs the full weight whether it moves a 5 kg or a 30 kg box.
+    An epsilon of the order of a push's force summed over the horizon makes it absolute
+    below that order: a light push then costs less than a heavy one, which lets the
+    continuous clones' masses count (with a batch of heavy pushes, max f_robot dominates
+    and the term is relative again).
+
+    :param eps: epsilon of Eq. 8 [N, summed over the horizon], > 0.
     """
 
     weight: float = 1.0
     eps: float = 1e-6
     name: str = 'contact_force'
+
+    def __post_init__(self) -> None:
+        if not self.eps > 0.0:
+            raise ValueError(f'ContactForceCritic: eps must be > 0 N, got {self.eps}')
 
     def __call__(self, data: CriticData) -> FloatArray:
         total = data.batch.forces.sum(axis=1)
