@@ -81,3 +81,19 @@ def test_readme_names_the_two_commands():
     readme = (REPO / 'README.md').read_text(encoding='utf-8')
     assert 'make demo' in readme and 'make test' in readme
     assert 'make test' in (REPO / '.ci' / 'run').read_text(encoding='utf-8')
+
+
+def test_readme_table_command_resumes_the_stored_table(tmp_path):
+    # The README's Table I command must find its stored settings equal to what it would
+    # run now: a setting added later has to be recorded there at the value it had.
+    from svg_mppi_ros.bench.closed_loop import _check_settings
+    from svg_mppi_ros.cli import _run_settings, build_parser
+    stored = REPO / 'docs' / 'bench' / 'table1_50' / 'settings.json'
+    shutil.copy(stored, tmp_path / 'settings.json')
+    args = build_parser().parse_args(['bench', 'closed-loop', '--random', '50', '--seed', '0',
+                                      '--workers', '2', '--out', str(tmp_path)])
+    _check_settings(tmp_path / 'settings.json', _run_settings(args, 0))
+    changed = build_parser().parse_args(['bench', 'closed-loop', '--random', '50',
+                                         '--weights', 'force_eps=1000', '--out', str(tmp_path)])
+    with pytest.raises(ValueError, match='other settings'):
+        _check_settings(tmp_path / 'settings.json', _run_settings(changed, 0))
