@@ -54,6 +54,8 @@ def _weights(text: str):
             raise SystemExit(f'--weights: {item!r}: {value!r} is not a number') from None
         if not (math.isfinite(number) and number >= 0.0):
             raise SystemExit(f'--weights: {item!r}: expected a finite number >= 0')
+        if name.strip() == 'force_eps' and number == 0.0:
+            raise SystemExit(f'--weights: {item!r}: the epsilon of Eq. 8 must be > 0')
         values[WEIGHT_NAMES[name.strip()]] = number
     return CostWeights(**values)
 
@@ -108,7 +110,8 @@ def _add_run_settings(parser: argparse.ArgumentParser) -> None:
                         'within this distance of the robot [m] (default %(default)s)')
     parser.add_argument('--weights', default='',
                         help='MPPI cost weights NAME=VALUE,... with NAME in '
-                        f'{", ".join(WEIGHT_NAMES)}')
+                        f'{", ".join(WEIGHT_NAMES)} (force_eps: the epsilon of Eq. 8 [N], '
+                        'default 1e-6)')
 
 
 def _names(text: str, allowed: Sequence[str], command: str, what: str) -> list[str]:

@@ -97,3 +97,18 @@ def test_readme_table_command_resumes_the_stored_table(tmp_path):
                                          '--weights', 'force_eps=1000', '--out', str(tmp_path)])
     with pytest.raises(ValueError, match='other settings'):
         _check_settings(tmp_path / 'settings.json', _run_settings(changed, 0))
+
+
+@pytest.mark.parametrize('text, message', [('force=-1', '>= 0'), ('speed=2', 'NAME=VALUE'),
+                                           ('force_eps=0', 'must be > 0')])
+def test_bad_weights_are_refused_naming_the_item(text, message, capsys):
+    with pytest.raises(SystemExit) as stop:
+        main(['run', str(WORLDS / 'empty.yaml'), '--weights', text])
+    assert message in str(stop.value) and text in str(stop.value)
+
+
+def test_weights_parse_into_cost_weights():
+    from svg_mppi_ros.cli import _weights
+    weights = _weights('force=2, force_eps=1000')
+    assert (weights.contact_force, weights.contact_force_eps) == (2.0, 1000.0)
+    assert weights.path_clearance == 1.0                        # the others at defaults

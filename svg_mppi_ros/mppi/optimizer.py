@@ -30,6 +30,8 @@ class CostWeights:
     behind, progress in [0, 1]) outweighs facing the waypoint (in [0, 1], half weight)
     and a full-batch push costs about as much as one waypoint of lag: the robot detours
     around a box when the detour is short and pushes the lightest one when it must.
+    ``contact_force_eps`` is not a weight but Eq. 8's epsilon [N over the horizon]; its
+    1e-6 keeps the force term relative to the batch (see :class:`ContactForceCritic`).
     """
 
     control: float = 0.05
