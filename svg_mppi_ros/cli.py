@@ -45,7 +45,8 @@ def _weights(text: str):
     values = {}
     for item in (t.strip() for t in text.split(',') if t.strip()):
         name, sep, value = item.partition('=')
-        if not sep or name.strip() not in WEIGHT_NAMES:
+        name = name.strip()
+        if not sep or name not in WEIGHT_NAMES:
             raise SystemExit(f'--weights: {item!r} is not NAME=VALUE with NAME one of '
                              f'{", ".join(WEIGHT_NAMES)}')
         try:
@@ -54,9 +55,9 @@ def _weights(text: str):
             raise SystemExit(f'--weights: {item!r}: {value!r} is not a number') from None
         if not (math.isfinite(number) and number >= 0.0):
             raise SystemExit(f'--weights: {item!r}: expected a finite number >= 0')
-        if name.strip() == 'force_eps' and number == 0.0:
+        if name == 'force_eps' and number == 0.0:
             raise SystemExit(f'--weights: {item!r}: the epsilon of Eq. 8 must be > 0')
-        values[WEIGHT_NAMES[name.strip()]] = number
+        values[WEIGHT_NAMES[name]] = number
     return CostWeights(**values)
 
 
