@@ -44,6 +44,7 @@ controller:
     contact_force.weight: 1.0
     contact_force.eps: 0.000001  # N over the horizon (Eq. 8's epsilon)
     path_clearance.weight: 1.0
+    path_clearance.measure: circle  # or footprint
     movability: continuous
     nominal_mass: 20.0  # kg
     workers: 2

@@ -68,7 +68,8 @@ def _run_settings(args: argparse.Namespace, seed: int):
     settings = RunSettings(timeout_s=args.timeout, seed=seed, planner=_settings(args),
                            mppi=MPPISettings(samples=args.samples, seed=seed,
                                              weights=_weights(args.weights),
-                                             physics_iterations=args.physics_iterations))
+                                             physics_iterations=args.physics_iterations,
+                                             clearance_measure=args.clearance_measure))
     settings = replace(with_tau(settings, args.tau_replan), clones=args.clones or '')
     return replace(settings, monitor=replace(
         settings.monitor, progress_window=args.progress_window,
@@ -78,7 +79,7 @@ def _run_settings(args: argparse.Namespace, seed: int):
 
 def _add_run_settings(parser: argparse.ArgumentParser) -> None:
     from svg_mppi_ros.monitor import MonitorSettings
-    from svg_mppi_ros.mppi.optimizer import MPPISettings
+    from svg_mppi_ros.mppi.optimizer import CLEARANCE_MEASURES, MPPISettings
     _add_settings(parser)
     parser.add_argument('--fallback-margin', type=float, default=0.26,
                         help='plan at this smaller r when r finds no path; 0 = never '
@@ -89,6 +90,11 @@ def _add_run_settings(parser: argparse.ArgumentParser) -> None:
                         default=MPPISettings().physics_iterations,
                         help='solver iterations of the clones of the controller (default '
                         '%(default)s; the simulator uses 20)')
+    parser.add_argument('--clearance-measure', choices=CLEARANCE_MEASURES,
+                        default=MPPISettings().clearance_measure,
+                        help="how the path-clearance term measures a box's reach towards "
+                        'the path: footprint (its extent along the direction to the path) or '
+                        'circle (its circumscribed radius) (default %(default)s)')
     parser.add_argument('--timeout', type=float, default=300.0,
                         help='simulated seconds per run (default %(default)s)')
     parser.add_argument('--clones', choices=('continuous', 'binary', 'none'), default=None,

@@ -112,3 +112,19 @@ def test_weights_parse_into_cost_weights():
     weights = _weights('force=2, force_eps=1000')
     assert (weights.contact_force, weights.contact_force_eps) == (2.0, 1000.0)
     assert weights.path_clearance == 1.0                        # the others at defaults
+
+
+def test_clearance_measure_reaches_the_controller_settings():
+    from svg_mppi_ros.cli import _run_settings, build_parser
+    from svg_mppi_ros.mppi.optimizer import MPPI, MPPISettings
+    from svg_mppi_ros.mppi.rollout import KinematicRollouts
+    args = build_parser().parse_args(['run', str(WORLDS / 'empty.yaml'),
+                                      '--clearance-measure', 'footprint'])
+    settings = _run_settings(args, 0).mppi
+    assert settings.clearance_measure == 'footprint'
+    critic = MPPI(settings, KinematicRollouts(settings.samples, settings.horizon)).critics[-1]
+    assert critic.name == 'path_clearance' and critic.circle is False
+    with pytest.raises(ValueError, match='clearance_measure'):
+        MPPISettings(clearance_measure='square')
+    with pytest.raises(SystemExit):
+        build_parser().parse_args(['run', 'w.yaml', '--clearance-measure', 'square'])

@@ -43,16 +43,22 @@ class BodyOutcome:
     :param start: poses at the start, shape (B, 3).
     :param end: poses after the horizon per rollout, shape (K, B, 3) (the start pose for a
         rollout that never touched them).
-    :param radius: circumscribed radius of each footprint [m], shape (B,).
+    :param half_extents: half the footprint's sides (along the body's x and y) [m],
+        shape (B, 2).
     """
 
     start: FloatArray
     end: FloatArray
-    radius: FloatArray
+    half_extents: FloatArray
+
+    @property
+    def radius(self) -> FloatArray:
+        """Circumscribed radius of each footprint [m], shape (B,)."""
+        return np.hypot(self.half_extents[:, 0], self.half_extents[:, 1])
 
     def subset(self, index: NDArray[np.intp]) -> BodyOutcome:
         """Return the outcome of rollouts ``index`` only."""
-        return BodyOutcome(self.start, self.end[index], self.radius)
+        return BodyOutcome(self.start, self.end[index], self.half_extents)
 
 
 @dataclass(frozen=True, slots=True)

@@ -18,7 +18,9 @@ from svg_mppi_ros.mppi.critics import (ContactForceCritic, ControlCritic, Critic
 from svg_mppi_ros.mppi.rollout import RolloutEngine, SceneBody
 from svg_mppi_ros.mppi.sampling import make_sampler
 
-__all__ = ['CostWeights', 'MPPI', 'MPPIResult', 'MPPISettings']
+__all__ = ['CLEARANCE_MEASURES', 'CostWeights', 'MPPI', 'MPPIResult', 'MPPISettings']
+
+CLEARANCE_MEASURES = ('footprint', 'circle')
 
 
 @dataclass(frozen=True, slots=True)
@@ -77,6 +79,10 @@ class MPPISettings:
         1.4-5 cm error at 10, under 0.3 cm at 20, for 16 % more time per clone-step);
         with 10 the clones let a box wedged between the robot and a pillar give way, and
         MPPI pressed on at 212 N for seconds where the simulator held it (random_0).
+    :param clearance_measure: how the path-clearance term measures a box's reach towards
+        the path: ``footprint`` (its extent along the direction to the path) or
+        ``circle`` (its circumscribed radius, the term's first form; see
+        :class:`PathClearanceCritic`).
     """
 
     samples: int = 32
@@ -94,6 +100,7 @@ class MPPISettings:
     seed: int = 0
     weights: CostWeights = field(default_factory=CostWeights)
     physics_iterations: int = 20
+    clearance_measure: str = 'circle'
 
     def __post_init__(self) -> None:
         if self.samples < 2 or self.horizon < 1:
@@ -105,6 +112,9 @@ class MPPISettings:
         if self.physics_iterations < 1:
             raise ValueError('MPPISettings.physics_iterations must be >= 1, got '
                              f'{self.physics_iterations}')
+        if self.clearance_measure not in CLEARANCE_MEASURES:
+            raise ValueError(f'MPPISettings.clearance_measure must be one of '
+                             f'{", ".join(CLEARANCE_MEASURES)}, got {self.clearance_measure!r}')
 
 
 @dataclass(frozen=True, slots=True)
@@ -142,12 +152,12 @@ class MPPIResult:
         return sum(self.costs.values())
 
 
-def make_critics(weights: CostWeights) -> list[Critic]:
+def make_critics(weights: CostWeights, clearance_measure: str) -> list[Critic]:
     """Return the paper's five cost terms and the path-clearance term, with their weights."""
     return [ControlCritic(weights.control), WaypointDistanceCritic(weights.waypoint_distance),
             ProgressCritic(weights.progress), RotationCritic(weights.rotation),
             ContactForceCritic(weights.contact_force, eps=weights.contact_force_eps),
-            PathClearanceCritic(weights.path_clearance)]
+            PathClearanceCritic(weights.path_clearance, circle=clearance_measure == 'circle')]
 
 
 class MPPI:
@@ -166,7 +176,8 @@ class MPPI:
                              f'the settings {settings.horizon}/{settings.dt}')
         self.engine = engine
         self.settings = settings
-        self.critics = list(critics) if critics is not None else make_critics(settings.weights)
+        self.critics = (list(critics) if critics is not None
+                        else make_critics(settings.weights, settings.clearance_measure))
         self.rng = np.random.default_rng(settings.seed)
         self.sampler = make_sampler(settings.sampler, settings.horizon, settings.noise_sigma)
         self.u_min = np.asarray(settings.u_min, float)
@@ -183,7 +194,7 @@ class MPPI:
             raise ValueError('MPPI.configure: a new horizon, or more samples than the engine '
                              'has, need a new engine')
         self.settings = settings
-        self.critics = make_critics(settings.weights)
+        self.critics = make_critics(settings.weights, settings.clearance_measure)
         self.sampler = make_sampler(settings.sampler, settings.horizon, settings.noise_sigma)
         self.u_min = np.asarray(settings.u_min, float)
         self.u_max = np.asarray(settings.u_max, float)

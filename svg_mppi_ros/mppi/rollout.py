@@ -578,8 +578,8 @@ def body_outcome(near: Sequence[SceneBody], held: Sequence[SceneBody],
         j = column.get(body.spec.name)
         if j is not None and len(contact):
             end[contact, i] = ends[:, j]
-    radius = np.array([math.hypot(*b.spec.half_extents[:2]) for b in movable], float)
-    return BodyOutcome(start, end, radius)
+    half = np.array([b.spec.half_extents[:2] for b in movable], float).reshape(-1, 2)
+    return BodyOutcome(start, end, half)
 
 
 def placement(bodies: Sequence[SceneBody], near: Sequence[SceneBody], touched: NDArray[np.bool_],

@@ -12,7 +12,7 @@ from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescr
 from rclpy.node import Node
 
 from svg_mppi_ros.monitor import MonitorSettings
-from svg_mppi_ros.mppi.optimizer import CostWeights, MPPISettings
+from svg_mppi_ros.mppi.optimizer import CLEARANCE_MEASURES, CostWeights, MPPISettings
 from svg_mppi_ros.planning import PLANNER_NAMES, PlannerSettings
 
 __all__ = [
@@ -141,6 +141,9 @@ CONTROLLER: tuple[Param, ...] = (
           'pushes cheaper than heavy ones.', 1e-9, 1e6),
     Param('path_clearance.weight', _W.path_clearance, 'Weight of the path-clearance cost '
           '(beyond the paper: pushed boxes should end beside the path).', 0.0, 1e6),
+    Param('path_clearance.measure', _M.clearance_measure, 'How the path-clearance cost '
+          "measures a box's reach towards the path: footprint (its extent towards the "
+          'path) or circle (its circumscribed radius).', choices=CLEARANCE_MEASURES),
     Param('movability', 'continuous', 'Masses in the clones: continuous (SVG-MPPI), binary '
           '(BVG/B-RRT-MPPI), none (NVG-MPPI).', choices=('continuous', 'binary', 'none')),
     Param('nominal_mass', 20.0, 'Mass of every movable box under the binary policy [kg].',
@@ -275,6 +278,7 @@ def mppi_settings(values: Mapping[str, Value], base: MPPISettings = MPPISettings
                    physics_margin=float(values['physics_margin']),
                    physics_max=float(values['physics_max']),
                    physics_iterations=int(values['physics_iterations']),
+                   clearance_measure=str(values['path_clearance.measure']),
                    seed=int(values['seed']),
                    weights=cost_weights(values))
 

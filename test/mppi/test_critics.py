@@ -11,7 +11,7 @@ from svg_mppi_ros.mppi.batch import BodyOutcome, RolloutBatch
 from svg_mppi_ros.mppi.critics import (ContactForceCritic, ControlCritic, CriticData,
                                        PathClearanceCritic, ProgressCritic, RotationCritic,
                                        WaypointDistanceCritic)
-from svg_mppi_ros.mppi.critics.clearance import distance_to_polyline
+from svg_mppi_ros.mppi.critics.clearance import distance_to_polyline, nearest_on_polyline
 
 WAYPOINTS = np.array([[0.0, 0.0], [0.5, 0.0], [1.0, 0.0], [1.5, 0.0]])
 U_MAX = np.array([0.4, 0.4, 0.4])
@@ -150,16 +150,37 @@ def test_distance_to_polyline():
     assert distance_to_polyline(points[:1], line[:1]) == pytest.approx([math.hypot(0.5, 0.3)])
 
 
+def test_nearest_on_polyline_gives_the_direction_from_the_line():
+    line = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]])
+    points = np.array([[0.5, 0.3], [0.5, -0.2], [2.0, 0.5], [0.5, 0.0], [1.5, 1.5]])
+    d, n = nearest_on_polyline(points, line)
+    assert d == pytest.approx([0.3, 0.2, 1.0, 0.0, math.hypot(0.5, 0.5)])
+    # Above, below, right of the second segment; on the line: its left normal; past the
+    # end: from the end vertex.
+    expected = [[0, 1], [0, -1], [1, 0], [0, 1], [math.sqrt(0.5), math.sqrt(0.5)]]
+    assert n == pytest.approx(np.array(expected, float))
+
+
 def test_path_clearance_cost():
-    # One box, radius 0.3, starting on the path at x = 1.0. Rollout 0 leaves it there
-    # (d = 0: excess 0.3 + 0.2585 = 0.5585), rollout 1 shoves it along to x = 1.4 (d = 0:
-    # the same), rollout 2 pushes it aside to y = 0.4 (excess 0.5585 - 0.4 = 0.1585).
+    # One box 1.0 x 0.3 m (half extents 0.5, 0.15), starting on the path at x = 1.0,
+    # its long side along the path. Rollout 0 leaves it there (d = 0, extent towards
+    # the path 0.15: excess 0.15 + 0.2585 = 0.4085); rollout 1 pushes it aside to
+    # y = 0.45 (its face 0.30 m from the path, beyond the robot's half-width: 0);
+    # rollout 2 to y = 0.3 and turns it across the path (extent 0.5: 0.5 + 0.2585 - 0.3
+    # = 0.4585).
     start = np.array([[1.0, 0.0, 0.0]])
-    end = np.array([[[1.0, 0.0, 0.0]], [[1.4, 0.0, 0.0]], [[1.0, 0.4, 0.0]]])
-    pushed = replace(batch(), bodies=BodyOutcome(start, end, np.array([0.3])))
+    end = np.array([[[1.0, 0.0, 0.0]], [[1.0, 0.45, 0.0]], [[1.0, 0.3, math.pi / 2]]])
+    pushed = replace(batch(), bodies=BodyOutcome(start, end, np.array([[0.5, 0.15]])))
     data = CriticData.build(pushed, WAYPOINTS, U_MAX)
     cost = PathClearanceCritic(weight=2.0)(data)
-    # Minus the batch minimum (0.1585), over the spread (0.4): [1, 1, 0], times 2.
-    assert cost == pytest.approx([2.0, 2.0, 0.0])
+    # Minus the batch minimum (0), over the spread (0.4585), times 2.
+    assert cost == pytest.approx([2.0 * 0.4085 / 0.4585, 0.0, 2.0])
+    # Measured by its circumscribed circle (radius 0.5220), the box beside the path is
+    # still 0.5220 + 0.2585 - 0.45 = 0.3305 in the way: excess 0.7805, 0.3305, 0.4805.
+    circle = PathClearanceCritic(weight=2.0, circle=True)(data)
+    radius = math.hypot(0.5, 0.15)
+    e = np.array([radius + 0.2585, radius + 0.2585 - 0.45, radius + 0.2585 - 0.3])
+    assert circle == pytest.approx(2.0 * (e - e.min()) / (e.max() - e.min()))
+    assert circle[1] == 0.0 and circle[2] > 0.0    # the circle prefers the box beside
     # No physics (kinematic engine) or no boxes: nothing to judge.
     assert PathClearanceCritic()(CriticData.build(batch(), WAYPOINTS, U_MAX)).tolist() == [0, 0, 0]

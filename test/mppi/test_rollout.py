@@ -155,6 +155,7 @@ def test_rollouts_report_where_the_pushed_box_ends():
         engine.close()
     bodies = out.bodies
     assert bodies.start.tolist() == [[1.4, 1.0, 0.0]]          # the walls are fixed: left out
+    assert bodies.half_extents.tolist() == [[0.3, 0.3]]
     assert bodies.radius == pytest.approx([math.hypot(0.3, 0.3)])
     pushed = bodies.end[0, 0, 0] - 1.4
     assert 0.1 < pushed < 0.3

@@ -11,7 +11,7 @@ import numpy as np
 from svg_mppi_ros.geometry import FloatArray
 from svg_mppi_ros.mppi.critics.base import CriticData
 
-__all__ = ['PathClearanceCritic', 'distance_to_polyline']
+__all__ = ['PathClearanceCritic', 'distance_to_polyline', 'nearest_on_polyline']
 
 
 def distance_to_polyline(points: FloatArray, line: FloatArray) -> FloatArray:
@@ -22,17 +22,45 @@ def distance_to_polyline(points: FloatArray, line: FloatArray) -> FloatArray:
     :param line: vertices, shape (n, 2), n >= 1.
     :return: shape (...).
     """
+    return nearest_on_polyline(points, line)[0]
+
+
+def nearest_on_polyline(points: FloatArray, line: FloatArray
+                        ) -> tuple[FloatArray, FloatArray]:
+    """
+    Return each point's distance to a polyline and the unit direction from it.
+
+    The direction points from the nearest point of the line to the point; for a point
+    on the line, it is the left normal of the segment it lies on (of +x for a
+    one-vertex line).
+
+    :param points: shape (..., 2).
+    :param line: vertices, shape (n, 2), n >= 1.
+    :return: distances, shape (...), and directions, shape (..., 2).
+    """
     p = np.asarray(points, float)
     line = np.asarray(line, float).reshape(-1, 2)
     if len(line) == 1:
-        return np.linalg.norm(p - line[0], axis=-1)
-    a, b = line[:-1], line[1:]                              # (S, 2)
-    ab = b - a
-    length2 = np.maximum(np.sum(ab * ab, axis=1), 1e-12)
-    rel = p[..., None, :] - a                               # (..., S, 2)
-    t = np.clip(np.sum(rel * ab, axis=-1) / length2, 0.0, 1.0)
-    nearest = a + t[..., None] * ab
-    return np.min(np.linalg.norm(p[..., None, :] - nearest, axis=-1), axis=-1)
+        a = line[:1]
+        ab = np.array([[1.0, 0.0]])
+        t = np.zeros(p.shape[:-1] + (1,))
+    else:
+        a, b = line[:-1], line[1:]                          # (S, 2)
+        ab = b - a
+        length2 = np.maximum(np.sum(ab * ab, axis=1), 1e-12)
+        t = np.clip(np.sum((p[..., None, :] - a) * ab, axis=-1) / length2, 0.0, 1.0)
+    nearest = a + t[..., None] * ab                         # (..., S, 2)
+    gap = p[..., None, :] - nearest
+    dist = np.linalg.norm(gap, axis=-1)                     # (..., S)
+    best = np.argmin(dist, axis=-1)[..., None]
+    d = np.take_along_axis(dist, best, axis=-1)[..., 0]
+    g = np.take_along_axis(gap, best[..., None], axis=-2)[..., 0, :]
+    seg = ab[best[..., 0]]
+    normal = np.stack([-seg[..., 1], seg[..., 0]], axis=-1)
+    normal /= np.maximum(np.linalg.norm(normal, axis=-1, keepdims=True), 1e-12)
+    on_line = d < 1e-9
+    direction = np.where(on_line[..., None], normal, g / np.maximum(d, 1e-12)[..., None])
+    return d, direction
 
 
 @dataclass(frozen=True, slots=True)
@@ -40,15 +68,24 @@ class PathClearanceCritic:
     """
     c_clear = how far the movable boxes end up inside the robot's corridor along the path.
 
-    For every movable box near the robot and every rollout, with d the distance of its
-    final centre from the rest of the path (from the robot's waypoint to the goal) and
-    c = its circumscribed radius + half the robot's width: e = max(0, c - d), summed over
-    the boxes. A box shoved along the path stays in the corridor (e stays c); one pushed
-    aside leaves it. Normalised over the batch to [0, 1] (min subtracted, so boxes that
-    no rollout moves add nothing); zeros without physics or without boxes.
+    For every movable box near the robot and every rollout: d is the distance of its
+    final centre from the rest of the path (from the robot's waypoint to the goal), n the
+    direction from the path to the centre, and h = |hx (n . u_x)| + |hy (n . u_y)| the
+    box's extent towards the path (the support of its footprint along n, with u_x, u_y
+    its axes at its final yaw). The box intrudes e = max(0, h + half_width - d) into the
+    corridor the robot's footprint sweeps along the path: its near face is d - h from
+    the path, and the robot needs half its width. Summed over the boxes. A box shoved
+    along the path stays in the corridor (e stays h + half_width); one pushed aside leaves
+    it. Normalised over the batch to [0, 1] (min subtracted, so boxes that no rollout
+    moves add nothing); zeros without physics or without boxes.
 
     The paper has no such term; without it MPPI, which sees 2 s ahead, pushes a box in
     front of itself down the path until box and robot jam at the goal or against a wall.
+
+    ``circle`` measures the box by its circumscribed radius instead of h (the first form
+    of this term). That counts a long box lying beside the path, its face already half
+    the robot's width away, as up to its half-diagonal minus its half-width in the way,
+    and so pays the robot for shoving boxes that are out of its way further still.
 
     :param half_width: half the robot's width [m].
     """
@@ -56,6 +93,7 @@ class PathClearanceCritic:
     weight: float = 1.0
     half_width: float = 0.2585
     eps: float = 1e-9
+    circle: bool = False
     name: str = 'path_clearance'
 
     def __call__(self, data: CriticData) -> FloatArray:
@@ -66,7 +104,15 @@ class PathClearanceCritic:
         start = data.batch.states[0, 0, :2]
         first = int(np.argmin(np.linalg.norm(data.waypoints - start, axis=1)))
         rest = data.waypoints[first:]
-        d = distance_to_polyline(bodies.end[:, :, :2], rest)           # (K, B)
-        excess = np.maximum(0.0, bodies.radius[None] + self.half_width - d).sum(axis=1)
+        d, n = nearest_on_polyline(bodies.end[:, :, :2], rest)          # (K, B), (K, B, 2)
+        if self.circle:
+            extent = np.broadcast_to(bodies.radius[None], d.shape)
+        else:
+            yaw = bodies.end[:, :, 2]
+            c, s = np.cos(yaw), np.sin(yaw)
+            hx, hy = bodies.half_extents[None, :, 0], bodies.half_extents[None, :, 1]
+            extent = (hx * np.abs(n[..., 0] * c + n[..., 1] * s)
+                      + hy * np.abs(-n[..., 0] * s + n[..., 1] * c))
+        excess = np.maximum(0.0, extent + self.half_width - d).sum(axis=1)
         spread = excess - excess.min()
         return self.weight * spread / (spread.max() + self.eps)
