@@ -111,7 +111,11 @@ def test_goal_reached_gives_zero():
 
 
 @pytest.mark.parametrize('light_first', [True, False])
-def test_where_it_must_push_it_pushes_the_lighter_box(light_first):
+@pytest.mark.parametrize('weights, measure', [
+    (CostWeights(path_clearance=0.0), 'circle'),     # the paper's five terms
+    (CostWeights(), 'footprint'),                    # with path clearance, by footprint
+])
+def test_where_it_must_push_it_pushes_the_lighter_box(light_first, weights, measure):
     # Two boxes 0.14 m apart straddle the path: the robot has to move one of them.
     light, heavy = (5.0, 25.0) if light_first else (25.0, 5.0)
     boxes = [{'name': 'a', 'size': [0.5, 0.5, 0.5], 'pose': [2.0, 0.68, 0.0], 'mass': light,
@@ -121,10 +125,11 @@ def test_where_it_must_push_it_pushes_the_lighter_box(light_first):
     world = parse_world(corridor(boxes, length=4.5, width=2.0, start=[0.6, 1.0, 0.0],
                                  goal=[3.9, 1.0]))
     waypoints = np.stack([np.linspace(0.6, 3.9, 8), np.full(8, 1.0)], axis=1)
-    # The paper's five terms: with the path-clearance term on (the default) the heavy
-    # box is also shoved aside by 0.2-0.7 m here (README, "Closed loop": a known cost).
-    settings = ControllerSettings(mppi=MPPISettings(
-        samples=32, weights=CostWeights(path_clearance=0.0)))
+    # With the path-clearance term measuring boxes by their circumscribed circle (Table
+    # I's default) the heavy box is shoved aside too, 0.4-1.6 m here (README, "Path
+    # clearance": a known cost); measured by footprint it is left in place.
+    settings = ControllerSettings(mppi=MPPISettings(samples=32, weights=weights,
+                                                    clearance_measure=measure))
     state, force, reason = closed_loop(world, waypoints, settings, 200)
     assert reason == 'goal reached'
     moved = np.linalg.norm(state.obstacles[4:6, :2] - [[2.0, 0.68], [2.0, 1.32]], axis=1)
