@@ -82,7 +82,8 @@ class MPPISettings:
     :param clearance_measure: how the path-clearance term measures a box's reach towards
         the path: ``footprint`` (its extent along the direction to the path) or
         ``circle`` (its circumscribed radius, the term's first form; see
-        :class:`PathClearanceCritic`).
+        :class:`PathClearanceCritic`). Default ``circle``, as Table I was computed (the
+        footprint measure is compared with it in the README, "Path clearance").
     """
 
     samples: int = 32
@@ -113,7 +114,7 @@ class MPPISettings:
             raise ValueError('MPPISettings.physics_iterations must be >= 1, got '
                              f'{self.physics_iterations}')
         if self.clearance_measure not in CLEARANCE_MEASURES:
-            raise ValueError(f'MPPISettings.clearance_measure must be one of '
+            raise ValueError('MPPISettings.clearance_measure must be one of '
                              f'{", ".join(CLEARANCE_MEASURES)}, got {self.clearance_measure!r}')
 
 
