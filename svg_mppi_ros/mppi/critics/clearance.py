@@ -22,7 +22,7 @@ def distance_to_polyline(points: FloatArray, line: FloatArray) -> FloatArray:
     :param line: vertices, shape (n, 2), n >= 1.
     :return: shape (...).
     """
-    return nearest_on_polyline(points, line)[0]
+    return _nearest(points, line)[0]
 
 
 def nearest_on_polyline(points: FloatArray, line: FloatArray
@@ -38,6 +38,17 @@ def nearest_on_polyline(points: FloatArray, line: FloatArray
     :param line: vertices, shape (n, 2), n >= 1.
     :return: distances, shape (...), and directions, shape (..., 2).
     """
+    d, gap, seg = _nearest(points, line)
+    normal = np.stack([-seg[..., 1], seg[..., 0]], axis=-1)
+    normal /= np.maximum(np.linalg.norm(normal, axis=-1, keepdims=True), 1e-12)
+    on_line = d < 1e-9
+    direction = np.where(on_line[..., None], normal, gap / np.maximum(d, 1e-12)[..., None])
+    return d, direction
+
+
+def _nearest(points: FloatArray, line: FloatArray
+             ) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Distance to the polyline, offset from its nearest point, and that segment's vector."""
     p = np.asarray(points, float)
     line = np.asarray(line, float).reshape(-1, 2)
     if len(line) == 1:
@@ -49,18 +60,12 @@ def nearest_on_polyline(points: FloatArray, line: FloatArray
         ab = b - a
         length2 = np.maximum(np.sum(ab * ab, axis=1), 1e-12)
         t = np.clip(np.sum((p[..., None, :] - a) * ab, axis=-1) / length2, 0.0, 1.0)
-    nearest = a + t[..., None] * ab                         # (..., S, 2)
-    gap = p[..., None, :] - nearest
+    gap = p[..., None, :] - (a + t[..., None] * ab)         # (..., S, 2)
     dist = np.linalg.norm(gap, axis=-1)                     # (..., S)
     best = np.argmin(dist, axis=-1)[..., None]
     d = np.take_along_axis(dist, best, axis=-1)[..., 0]
     g = np.take_along_axis(gap, best[..., None], axis=-2)[..., 0, :]
-    seg = ab[best[..., 0]]
-    normal = np.stack([-seg[..., 1], seg[..., 0]], axis=-1)
-    normal /= np.maximum(np.linalg.norm(normal, axis=-1, keepdims=True), 1e-12)
-    on_line = d < 1e-9
-    direction = np.where(on_line[..., None], normal, g / np.maximum(d, 1e-12)[..., None])
-    return d, direction
+    return d, g, ab[best[..., 0]]
 
 
 @dataclass(frozen=True, slots=True)
@@ -104,10 +109,11 @@ class PathClearanceCritic:
         start = data.batch.states[0, 0, :2]
         first = int(np.argmin(np.linalg.norm(data.waypoints - start, axis=1)))
         rest = data.waypoints[first:]
-        d, n = nearest_on_polyline(bodies.end[:, :, :2], rest)          # (K, B), (K, B, 2)
         if self.circle:
-            extent = np.broadcast_to(bodies.radius[None], d.shape)
+            d = distance_to_polyline(bodies.end[:, :, :2], rest)        # (K, B)
+            extent = bodies.radius[None]
         else:
+            d, n = nearest_on_polyline(bodies.end[:, :, :2], rest)      # (K, B), (K, B, 2)
             yaw = bodies.end[:, :, 2]
             c, s = np.cos(yaw), np.sin(yaw)
             hx, hy = bodies.half_extents[None, :, 0], bodies.half_extents[None, :, 1]
