@@ -70,7 +70,8 @@ def _run_settings(args: argparse.Namespace, seed: int):
                                              weights=_weights(args.weights),
                                              physics_iterations=args.physics_iterations,
                                              clearance_measure=args.clearance_measure))
-    settings = replace(with_tau(settings, args.tau_replan), clones=args.clones or '')
+    settings = replace(with_tau(settings, args.tau_replan), clones=args.clones or '',
+                       replan=not args.no_replan)
     return replace(settings, monitor=replace(
         settings.monitor, progress_window=args.progress_window,
         progress_radius=args.progress_radius,
@@ -101,6 +102,9 @@ def _add_run_settings(parser: argparse.ArgumentParser) -> None:
                         help="ablation: the controller's clones see masses so (continuous: "
                         "SVG-MPPI's, binary: BVG/B-RRT-MPPI's, none: NVG-MPPI's) whatever the "
                         "method; default: the method's own")
+    parser.add_argument('--no-replan', action='store_true',
+                        help='ignore the movability monitor: plan once (the paper ran its '
+                        'baselines so)')
     parser.add_argument('--tau-replan', type=float, default=30.0,
                         help='seconds a condition must hold before replanning (default 30)')
     parser.add_argument('--progress-window', type=float,
@@ -248,8 +252,7 @@ def _cmd_bench_planners(args: argparse.Namespace) -> int:
 def _cmd_run(args: argparse.Namespace) -> int:
     from svg_mppi_ros.runner import run_closed_loop
     world = load_world(args.world)
-    settings = replace(_run_settings(args, args.seed), method=args.method,
-                       replan=not args.no_replan)
+    settings = replace(_run_settings(args, args.seed), method=args.method)
     result = run_closed_loop(world, settings)
     if args.png:
         from svg_mppi_ros.bench.figures import save_run_figure
@@ -359,7 +362,6 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument('world', help='world YAML file')
     run.add_argument('--method', default='svg-mppi',
                      choices=('svg-mppi', 'nvg-mppi', 'bvg-mppi', 'rrt-mppi'))
-    run.add_argument('--no-replan', action='store_true', help='ignore the movability monitor')
     run.add_argument('--seed', type=int, default=0)
     _add_run_settings(run)
     run.add_argument('--png', help='picture of the run')

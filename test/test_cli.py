@@ -114,6 +114,26 @@ def test_weights_parse_into_cost_weights():
     assert weights.path_clearance == 1.0                        # the others at defaults
 
 
+def test_no_replan_reaches_the_benchmark_settings(tmp_path):
+    # The paper ran its baselines without replanning; the benchmark can do the same, and
+    # a folder computed so records it (and refuses to resume with replanning on).
+    from svg_mppi_ros.bench.closed_loop import _check_settings
+    from svg_mppi_ros.cli import _run_settings, build_parser
+    from svg_mppi_ros.runner import RunSettings
+    parse = build_parser().parse_args
+    assert RunSettings().replan is True
+    plain = parse(['bench', 'closed-loop', '--random', '1', '--out', 'o'])
+    once = parse(['bench', 'closed-loop', '--random', '1', '--no-replan', '--out', 'o'])
+    assert _run_settings(plain, 0).replan is True
+    assert _run_settings(once, 0).replan is False
+    assert _run_settings(parse(['run', 'w.yaml', '--no-replan']), 0).replan is False
+    stored = tmp_path / 'settings.json'
+    _check_settings(stored, _run_settings(once, 0))
+    assert json.loads(stored.read_text())['replan'] is False
+    with pytest.raises(ValueError, match='other settings'):
+        _check_settings(stored, _run_settings(plain, 0))
+
+
 def test_clearance_measure_reaches_the_controller_settings():
     from svg_mppi_ros.cli import _run_settings, build_parser
     from svg_mppi_ros.mppi.optimizer import MPPI, MPPISettings
