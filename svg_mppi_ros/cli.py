@@ -103,7 +103,7 @@ def _add_run_settings(parser: argparse.ArgumentParser) -> None:
                         "SVG-MPPI's, binary: BVG/B-RRT-MPPI's, none: NVG-MPPI's) whatever the "
                         "method; default: the method's own")
     parser.add_argument('--no-replan', action='store_true',
-                        help='ignore the movability monitor: plan once (as the paper\'s '
+                        help="ignore the movability monitor: plan once (as the paper's "
                         'baselines may have run)')
     parser.add_argument('--tau-replan', type=float, default=30.0,
                         help='seconds a condition must hold before replanning (default 30)')
