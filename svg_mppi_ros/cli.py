@@ -66,12 +66,12 @@ def _run_settings(args: argparse.Namespace, seed: int):
     from svg_mppi_ros.mppi.optimizer import MPPISettings
     from svg_mppi_ros.runner import RunSettings, with_tau
     settings = RunSettings(timeout_s=args.timeout, seed=seed, planner=_settings(args),
+                           replan=not args.no_replan,
                            mppi=MPPISettings(samples=args.samples, seed=seed,
                                              weights=_weights(args.weights),
                                              physics_iterations=args.physics_iterations,
                                              clearance_measure=args.clearance_measure))
-    settings = replace(with_tau(settings, args.tau_replan), clones=args.clones or '',
-                       replan=not args.no_replan)
+    settings = replace(with_tau(settings, args.tau_replan), clones=args.clones or '')
     return replace(settings, monitor=replace(
         settings.monitor, progress_window=args.progress_window,
         progress_radius=args.progress_radius,

@@ -115,8 +115,9 @@ def test_weights_parse_into_cost_weights():
 
 
 def test_no_replan_reaches_the_benchmark_settings(tmp_path):
-    # The paper ran its baselines without replanning; the benchmark can do the same, and
-    # a folder computed so records it (and refuses to resume with replanning on).
+    # The paper's baselines may have planned once (it says so of Fig. 4); the benchmark
+    # can do the same, and a folder computed so records it (and refuses to resume with
+    # replanning on).
     from svg_mppi_ros.bench.closed_loop import _check_settings
     from svg_mppi_ros.cli import _run_settings, build_parser
     from svg_mppi_ros.runner import RunSettings
