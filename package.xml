@@ -24,7 +24,9 @@
   <exec_depend>python3-networkx</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
-  <exec_depend>python3-pybullet</exec_depend>
+  <!-- Ubuntu 24.04 has no pybullet package: rosdep installs it with pip
+       (PIP_BREAK_SYSTEM_PACKAGES=1 on Noble, or a venv; see docs/robot.md). -->
+  <exec_depend>python3-pybullet-pip</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>builtin_interfaces</exec_depend>
