@@ -9,6 +9,10 @@ PYTHON ?= python3
 VENV ?= .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
+# ROS 2 Jazzy's launch system is not on PyPI: where its sources are at hand, the tests run
+# the launch files with it; elsewhere those tests skip and say why.
+LAUNCH_SRC ?= ../shared/ros2_launch
+LAUNCH_STAMP := $(VENV)/.launch-installed
 
 # Every process that may join a ROS graph stays on this machine.
 export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
@@ -26,6 +30,10 @@ $(STAMP): setup.py setup.cfg package.xml requirements-dev.txt Makefile
 	$(BIN)/python -m pip install --quiet -e .
 	touch $(STAMP)
 
+$(LAUNCH_STAMP): $(STAMP)
+	@if [ -x $(LAUNCH_SRC)/install.sh ]; then $(LAUNCH_SRC)/install.sh $(BIN)/python && touch $@; \
+	else echo "make: no ROS 2 launch sources here; the launch-file tests will skip"; fi
+
 venv: $(STAMP)
 
 demo: $(STAMP)
@@ -36,7 +44,7 @@ demo: $(STAMP)
 		| tee out/demo/run_hallway_ros.json
 	@echo "demo: the ROS graph drove the hallway; plan, run picture, bag and JSON in out/demo/"
 
-test: $(STAMP)
+test: $(STAMP) $(LAUNCH_STAMP)
 	$(BIN)/python -m pytest -q test
 
 clean:

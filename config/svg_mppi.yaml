@@ -2,10 +2,14 @@
 #   ros2 run svg_mppi_ros controller --ros-args --params-file config/svg_mppi.yaml
 # world_file: a path, or a name under the package's config/worlds/.
 # Descriptions and ranges: ros2 param describe /controller <name>, or nodes/params.py.
-global_planner:
+# Keys are /**/<node>: they apply in any namespace (namespace:=r1, -r __ns:=/r1).
+/**/global_planner:
   ros__parameters:
     world_file: hallway.yaml
     pose_timeout: 0.5  # s
+    obstacle_pose_timeout: 10.0  # s: then unknown (kept, believed immovable)
+    stamp_source: header  # or receipt (no clock sync with the Vicon PC)
+    plan_on_start: false  # true: plan to the world file's goal; false: wait for goal_pose
     non_movable_mass: 1000.0  # kg
     mass_threshold: 30.0  # kg
     planner: svg
@@ -18,14 +22,19 @@ global_planner:
     edge_cost: false  # an edge pays Eq. 2 for boxes it passes deeper than its ends
     rrt_seed: 0
     markers_period: 1.0  # s
-controller:
+/**/controller:
   ros__parameters:
     world_file: hallway.yaml
     pose_timeout: 0.5  # s
+    obstacle_pose_timeout: 10.0  # s
+    stamp_source: header
     non_movable_mass: 1000.0  # kg
     mass_threshold: 30.0  # kg
     goal_tolerance: 0.3  # m
-    control_rate: 12.5  # Hz
+    control_rate: 12.5  # Hz: MPPI (1 / dt)
+    command_rate: 12.5  # Hz: cmd_vel (25 for a base with a 0.1 s command timeout)
+    command_type: auto  # auto | twist | twist_stamped (Clearpath Jazzy: TwistStamped)
+    base_frame: base_link  # frame_id of a TwistStamped
     samples: 32
     max_samples: 128
     horizon: 25
@@ -52,10 +61,14 @@ controller:
     rollouts_shown: 16
     diagnostics_period: 1.0  # s
     seed: 0
-movability_monitor:
+/**/movability_monitor:
   ros__parameters:
     world_file: hallway.yaml
     pose_timeout: 0.5  # s
+    obstacle_pose_timeout: 10.0  # s
+    stamp_source: header
+    odom_timeout: 2.0  # s: no odometry this long -> stalled and slipping are off
+    diagnostics_period: 1.0  # s
     non_movable_mass: 1000.0  # kg
     goal_tolerance: 0.3  # m
     mass_threshold: 30.0  # kg (believed at or above: never named)
@@ -70,9 +83,12 @@ movability_monitor:
     progress_needs_command: false
     rate: 12.5  # Hz
     retry_period: 1.0  # s
-mock_vicon:
+/**/mock_vicon:
   ros__parameters:
     world_file: hallway.yaml
+    occluded: ''  # comma-separated bodies whose poses are withheld (a fault to test with)
+    occlude_in_contact: 0.0  # m: withhold a box's pose while the robot is this close; 0 = off
+    occluded_as: silence  # or origin: a pose at (0, 0, 0) with a zero quaternion
     rate: 100.0  # Hz
     sim_dt: 0.08  # s
     iterations: 20

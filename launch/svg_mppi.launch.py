@@ -11,45 +11,84 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""On the robot: global_planner, controller and movability_monitor with one params file."""
+"""
+On the robot: global_planner, controller and movability_monitor with one params file.
+
+    ros2 launch svg_mppi_ros svg_mppi.launch.py world_file:=lab.yaml namespace:=r1
+
+The Vicon bridge and the base come from the robot; every relative topic and service
+(cmd_vel, odom, goal_pose, svg_mppi/...) moves under ``namespace``. For a Clearpath
+Dingo-O use dingo.launch.py, for simulation sim.launch.py.
+"""
 
 import os
 
 from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument
+from launch.actions import DeclareLaunchArgument, GroupAction
+from launch.conditions import IfCondition
 from launch.substitutions import LaunchConfiguration
-from launch_ros.actions import Node
+from launch_ros.actions import Node, PushROSNamespace
 from launch_ros.parameter_descriptions import ParameterValue
 
 NODES = ('global_planner', 'controller', 'movability_monitor')
+BOOLEAN = ('true', 'false')
 
 
-def nodes(names):
-    """Return the launch actions of the named svg_mppi_ros executables."""
-    params = LaunchConfiguration('params_file')
-    overrides = {
-        'world_file': LaunchConfiguration('world_file'),
-        'use_sim_time': ParameterValue(LaunchConfiguration('use_sim_time'), value_type=bool),
-    }
-    return [Node(package='svg_mppi_ros', executable=name, name=name, output='screen',
-                 emulate_tty=True, parameters=[params, overrides]) for name in names]
-
-
-def arguments():
-    """Return the launch arguments shared by both launch files."""
+def arguments(**defaults):
+    """Return the launch arguments, with ``defaults`` replacing the robot's defaults."""
     share = get_package_share_directory('svg_mppi_ros')
-    return [
-        DeclareLaunchArgument('params_file',
-                              default_value=os.path.join(share, 'config', 'svg_mppi.yaml'),
-                              description='Parameters of every node.'),
-        DeclareLaunchArgument('world_file', default_value='hallway.yaml',
-                              description='World YAML: a path or a name in config/worlds.'),
-        DeclareLaunchArgument('use_sim_time', default_value='false',
-                              description='Follow /clock (replayed bags, mock_vicon).'),
+    table = [
+        ('namespace', '', None, 'Namespace of every node, topic and service of the package '
+         '(e.g. r1); /diagnostics, /clock and the Vicon topics of the world file stay '
+         'absolute. Empty: none.'),
+        ('world_file', 'hallway.yaml', None, 'World YAML (robot, obstacles, Vicon topics, '
+         "goal): a path, or a name under the package's config/worlds."),
+        ('params_file', os.path.join(share, 'config', 'svg_mppi.yaml'), None,
+         'Parameters of every node (keys /**/<node>: any namespace).'),
+        ('use_sim_time', 'false', BOOLEAN, 'Follow /clock (mock_vicon with use_sim_time, or '
+         'a bag played with --clock).'),
+        ('command_type', 'auto', ('auto', 'twist', 'twist_stamped'), 'Message type of '
+         'cmd_vel: auto takes the type of its subscribers (Clearpath Jazzy: TwistStamped).'),
+        ('command_rate', '12.5', None, 'Rate of cmd_vel [Hz], at least the MPPI rate 12.5; '
+         '25 for a base that stops after 0.1 s without a command.'),
+        ('odom_topic', 'odom', None, 'Wheel odometry for the movability monitor, relative '
+         'to the namespace (Clearpath: platform/odom).'),
+        ('plan_on_start', 'false', BOOLEAN, "Plan to the world file's goal at start (true) "
+         'or wait for a goal on goal_pose, e.g. RViz 2D Goal Pose (false).'),
+        ('rviz', 'false', BOOLEAN, "Start RViz with the package's config."),
     ]
+    return [DeclareLaunchArgument(name, default_value=defaults.get(name, default),
+                                  choices=choices, description=description)
+            for name, default, choices, description in table]
+
+
+def nodes():
+    """Return the package's robot-side nodes, in the namespace, and RViz if asked for."""
+    share = get_package_share_directory('svg_mppi_ros')
+    config = LaunchConfiguration
+    common = {'world_file': config('world_file'),
+              'use_sim_time': ParameterValue(config('use_sim_time'), value_type=bool)}
+    own = {
+        'global_planner': {'plan_on_start': ParameterValue(config('plan_on_start'),
+                                                           value_type=bool)},
+        'controller': {'command_type': config('command_type'),
+                       'command_rate': ParameterValue(config('command_rate'),
+                                                      value_type=float)},
+        'movability_monitor': {},
+    }
+    remaps = {'movability_monitor': [('odom', config('odom_topic'))]}
+    actions = [PushROSNamespace(config('namespace'))]
+    actions += [Node(package='svg_mppi_ros', executable=name, name=name, output='screen',
+                     emulate_tty=True, remappings=remaps.get(name, []),
+                     parameters=[config('params_file'), common, own[name]])
+                for name in NODES]
+    actions.append(Node(package='rviz2', executable='rviz2', name='rviz2', output='log',
+                        arguments=['-d', os.path.join(share, 'config', 'svg_mppi.rviz')],
+                        parameters=[common], condition=IfCondition(config('rviz'))))
+    return actions
 
 
 def generate_launch_description():
     """Planner, controller, monitor: the Vicon bridge and the base come from the robot."""
-    return LaunchDescription(arguments() + nodes(NODES))
+    return LaunchDescription(arguments() + [GroupAction(nodes())])

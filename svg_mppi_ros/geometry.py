@@ -24,7 +24,7 @@ from numpy.typing import NDArray
 from svg_mppi_ros.world import BoxObstacle
 
 __all__ = [
-    'ConvexSet', 'FloatArray', 'box_corners', 'inflate_box', 'obstacle_corners',
+    'ConvexSet', 'FloatArray', 'box_corners', 'inflate_box', 'obstacle_corners', 'separation',
 ]
 
 FloatArray = NDArray[np.float64]
@@ -49,6 +49,41 @@ def obstacle_corners(obstacle: BoxObstacle) -> FloatArray:
     """Return the obstacle's footprint corners, shape (4, 2), counter-clockwise."""
     p = obstacle.pose
     return box_corners(p.x, p.y, p.yaw, obstacle.size[0], obstacle.size[1])
+
+
+def separation(pose_a: Sequence[float], size_a: Sequence[float], pose_b: Sequence[float],
+               size_b: Sequence[float]) -> FloatArray:
+    """
+    Return the shortest translation of rectangle b that ends its overlap with rectangle a.
+
+    Separating-axis test over the four edge normals; zero when they do not overlap.
+
+    :param pose_a: (x, y, yaw) of a; ``size_a`` its (length, width) [m].
+    :return: shape (2,), the move of b [m].
+
+    >>> separation((0, 0, 0), (1, 1), (0.9, 0, 0), (1, 1)).round(3).tolist()
+    [0.1, 0.0]
+    """
+    centre = np.asarray(pose_b[:2], float) - np.asarray(pose_a[:2], float)
+    axes_a = _box_axes(pose_a[2])
+    axes_b = _box_axes(pose_b[2])
+    half_a = 0.5 * np.asarray(size_a[:2], float)
+    half_b = 0.5 * np.asarray(size_b[:2], float)
+    best = (math.inf, np.zeros(2))
+    for axis in np.vstack([axes_a, axes_b]):
+        reach = np.abs(axes_a @ axis) @ half_a + np.abs(axes_b @ axis) @ half_b
+        offset = float(centre @ axis)
+        overlap = reach - abs(offset)
+        if overlap <= 0.0:
+            return np.zeros(2)
+        if overlap < best[0]:
+            best = (overlap, axis * overlap * (1.0 if offset >= 0.0 else -1.0))
+    return best[1]
+
+
+def _box_axes(yaw: float) -> FloatArray:
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([[c, s], [-s, c]])
 
 
 def inflate_box(corners: FloatArray, margin: float) -> FloatArray:

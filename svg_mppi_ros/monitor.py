@@ -155,24 +155,30 @@ class MovabilityMonitor:
             return 0.0
         return self._last_t - self._since
 
-    def conditions(self, desired: FloatArray, wheels: FloatArray, measured: FloatArray
+    def conditions(self, desired: FloatArray, wheels: FloatArray | None, measured: FloatArray
                    ) -> list[str]:
-        """Return the conditions that hold for these body-frame velocities (vx, vy, wz)."""
+        """
+        Return the conditions that hold for these body-frame velocities (vx, vy, wz).
+
+        Without wheel velocities (``wheels`` is ``None``: no odometry) only deviating can
+        be judged: stalled and slipping compare the wheels with the command or the motion.
+        """
         s = self.settings
         want = float(np.hypot(desired[0], desired[1]))
-        turn = float(np.hypot(wheels[0], wheels[1]))
         move = float(np.hypot(measured[0], measured[1]))
         gap = float(np.hypot(measured[0] - desired[0], measured[1] - desired[1]))
         held = []
-        if want >= s.epsilon and turn < s.epsilon:
-            held.append(STALLED)
+        if wheels is not None:
+            turn = float(np.hypot(wheels[0], wheels[1]))
+            if want >= s.epsilon and turn < s.epsilon:
+                held.append(STALLED)
         if want >= s.epsilon and gap > s.deviation * want:
             held.append(DEVIATING)
-        if turn > s.slip and move < s.slip:
+        if wheels is not None and turn > s.slip and move < s.slip:
             held.append(SLIPPING)
         return held
 
-    def update(self, t: float, desired: FloatArray, wheels: FloatArray, pose: FloatArray,
+    def update(self, t: float, desired: FloatArray, wheels: FloatArray | None, pose: FloatArray,
                obstacles: Sequence[BoxObstacle],
                robot_size: tuple[float, float] = (0.517, 0.517),
                goal_reached: bool = False) -> MonitorEvent | None:
@@ -181,16 +187,17 @@ class MovabilityMonitor:
 
         :param t: time [s].
         :param desired: commanded body-frame velocity (vx, vy, wz).
-        :param wheels: body-frame velocity the wheels report (odometry twist).
+        :param wheels: body-frame velocity the wheels report (odometry twist); ``None``
+            without odometry (then only deviating and no progress are judged).
         :param pose: robot pose (x, y, yaw).
         :param obstacles: obstacles with current poses and believed masses.
         """
         pose = np.asarray(pose, float)
         desired = np.asarray(desired, float)
-        wheels = np.asarray(wheels, float)
+        wheels = None if wheels is None else np.asarray(wheels, float)
         measured = self._measured(t, pose)
-        if goal_reached or measured is None or not (np.all(np.isfinite(desired))
-                                                    and np.all(np.isfinite(wheels))):
+        finite = np.all(np.isfinite(desired)) and (wheels is None or np.all(np.isfinite(wheels)))
+        if goal_reached or measured is None or not finite:
             self._since = None
             if goal_reached:
                 self._window.clear()

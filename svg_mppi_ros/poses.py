@@ -11,61 +11,162 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""The latest pose of every tracked body, and whether they are fit to act on."""
+"""Motion-capture poses: checked, kept per body, and turned into the world the nodes act on."""
 
 from __future__ import annotations
 
 from collections import deque
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 import math
 import threading
 from typing import Sequence
 
 import numpy as np
 
-from svg_mppi_ros.geometry import FloatArray
+from svg_mppi_ros.geometry import FloatArray, separation
+from svg_mppi_ros.world import Pose2D, World
 
-__all__ = ['PoseBook', 'StampedPose']
+__all__ = ['BodyState', 'measured_pose', 'observed_world', 'ObservedWorld', 'PoseBook',
+           'StampedPose', 'STAMP_SOURCES']
+
+STAMP_SOURCES = ('header', 'receipt')
+# A position of exactly (0, 0, 0) is what Vicon bridges publish for an occluded body.
+_ORIGIN = 1e-9
+# A quaternion whose norm is this far from 1 is not a rotation a tracker would send.
+_QUATERNION_TOLERANCE = 1e-3
+
+
+def measured_pose(position: Sequence[float], quaternion: Sequence[float], frame_id: str,
+                  expected_frame: str) -> tuple[FloatArray | None, str | None]:
+    """
+    Check one motion-capture pose; return (x, y, yaw) or ``None`` and why it is refused.
+
+    Refused: a NaN or infinity; a position at exactly the origin (an occluded body, as
+    ros2-vicon-receiver and vrpn bridges publish it); a quaternion of norm 0 or further
+    than 1e-3 from 1; a frame other than ``expected_frame``.
+
+    :param position: (x, y, z) [m].
+    :param quaternion: (x, y, z, w).
+    """
+    p = np.asarray(position, float)
+    q = np.asarray(quaternion, float)
+    if not (np.all(np.isfinite(p)) and np.all(np.isfinite(q))):
+        return None, f'not finite: position {p.tolist()}, orientation {q.tolist()}'
+    if frame_id != expected_frame:
+        return None, f'in frame {frame_id!r}, expected {expected_frame!r}'
+    if np.all(np.abs(p) < _ORIGIN):
+        return None, 'at the origin (0, 0, 0): an occluded body'
+    norm = float(np.linalg.norm(q))
+    if abs(norm - 1.0) > _QUATERNION_TOLERANCE:
+        return None, f'orientation is not a unit quaternion (norm {norm:.4g})'
+    x, y, z, w = q / norm
+    yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+    return np.array([p[0], p[1], yaw]), None
 
 
 @dataclass(frozen=True, slots=True)
 class StampedPose:
-    """A pose (x, y, yaw) with the time it was measured [s] and its frame."""
+    """
+    A valid pose (x, y, yaw) with when it was measured and when it arrived [s].
+
+    Its age counts from the earlier of the two: a stamp from the future (a clock ahead of
+    this one) cannot keep a pose fresh after it stops arriving.
+    """
 
     pose: FloatArray
     stamp: float
     frame_id: str
+    received: float
+
+    def age(self, now: float) -> float:
+        """Return how old the pose is at ``now`` [s]."""
+        return now - min(self.stamp, self.received)
+
+
+class BodyState:
+    """What the book knows of a body: ``fresh``, ``held``, ``unknown`` or ``waiting``."""
+
+    FRESH = 'fresh'       # a valid pose within pose_timeout
+    HELD = 'held'         # older: the last valid pose stands in (an occluded box)
+    UNKNOWN = 'unknown'   # no valid pose for obstacle_pose_timeout
+    WAITING = 'waiting'   # never measured, and obstacle_pose_timeout has not passed
 
 
 class PoseBook:
     """
-    Latest pose per body name, with freshness, NaN and frame checks (thread-safe).
+    The latest valid pose of every tracked body, with freshness and rejections (thread-safe).
 
-    Motion-capture poses arrive on their own threads; the nodes act on a consistent
-    snapshot. A body's velocity is estimated from its poses over ``velocity_window``.
+    Poses arrive on their own threads; the nodes act on a consistent snapshot. Invalid
+    messages (:func:`measured_pose`) never replace a valid pose; for the robot they make
+    its pose unfit at once. A body's velocity is estimated from its poses over
+    ``velocity_window``.
+
+    :param robot: the robot's name (its pose must be fresh; the others may be held).
+    :param stamp_source: ``header`` (the pose's own stamp) or ``receipt`` (arrival time),
+        the time a pose counts as measured.
+    :param started: when tracking began [s]: a body never measured becomes unknown
+        ``obstacle_pose_timeout`` after it. Default: the arrival of the first pose of any
+        body (a replayed bag's clock may start anywhere).
     """
 
-    def __init__(self, names: Sequence[str], frame_id: str,
+    def __init__(self, names: Sequence[str], frame_id: str, robot: str | None = None,
+                 stamp_source: str = 'header', started: float | None = None,
                  velocity_window: float = 0.16) -> None:
+        if stamp_source not in STAMP_SOURCES:
+            raise ValueError(f'stamp_source {stamp_source!r}: expected one of '
+                             f'{", ".join(STAMP_SOURCES)}')
         self.names = tuple(names)
         self.frame_id = frame_id
+        self.robot = robot if robot is not None else (self.names[0] if self.names else '')
+        self.stamp_source = stamp_source
+        self.started = started
         self.velocity_window = velocity_window
         self._lock = threading.Lock()
         self._latest: dict[str, StampedPose] = {}
+        self._invalid: dict[str, str] = {}
         self._history: dict[str, deque[tuple[float, FloatArray]]] = {
             n: deque(maxlen=64) for n in self.names}
+        self._skews: dict[str, deque[float]] = {n: deque(maxlen=25) for n in self.names}
+        self.rejected: dict[str, int] = dict.fromkeys(self.names, 0)
 
-    def update(self, name: str, pose: FloatArray, stamp: float, frame_id: str) -> None:
-        """Record a measurement of ``name`` (names not tracked are ignored)."""
+    def update(self, name: str, pose: FloatArray, stamp: float, frame_id: str,
+               received: float | None = None) -> None:
+        """
+        Record a valid measurement of ``name`` (names not tracked are ignored).
+
+        :param stamp: the pose's header stamp [s].
+        :param received: when it arrived [s] (default: ``stamp``).
+        """
         if name not in self._history:
             return
-        entry = StampedPose(np.asarray(pose, float).copy(), float(stamp), frame_id)
+        received = stamp if received is None else float(received)
+        measured = float(stamp) if self.stamp_source == 'header' else received
+        entry = StampedPose(np.asarray(pose, float).copy(), measured, frame_id, received)
         with self._lock:
+            if self.started is None:
+                self.started = received
             self._latest[name] = entry
+            self._invalid.pop(name, None)
+            self._skews[name].append(received - float(stamp))
             history = self._history[name]
-            if np.all(np.isfinite(entry.pose)) and frame_id == self.frame_id and (
-                    not history or stamp > history[-1][0]):
-                history.append((entry.stamp, entry.pose))
+            if not history or measured > history[-1][0]:
+                history.append((measured, entry.pose))
+
+    def reject(self, name: str, reason: str) -> None:
+        """Count a refused message of ``name``; the robot's pose is unfit until the next."""
+        if name not in self._history:
+            return
+        with self._lock:
+            self.rejected[name] += 1
+            if name == self.robot:
+                self._invalid[name] = reason
+
+    def hold(self, name: str, pose: FloatArray) -> None:
+        """Replace the stand-in pose of a held body (its stamps stay: it is an estimate)."""
+        with self._lock:
+            entry = self._latest.get(name)
+            if entry is not None:
+                self._latest[name] = replace(entry, pose=np.asarray(pose, float).copy())
 
     def missing(self) -> list[str]:
         """Return the names never measured."""
@@ -73,35 +174,51 @@ class PoseBook:
             return [n for n in self.names if n not in self._latest]
 
     def latest(self, name: str) -> StampedPose | None:
-        """Return the latest measurement of ``name``, or ``None``."""
+        """Return the latest valid measurement of ``name``, or ``None``."""
         with self._lock:
             return self._latest.get(name)
 
-    def problem(self, now: float, timeout: float, names: Sequence[str] | None = None
-                ) -> str | None:
-        """
-        Return why the poses must not be acted on, or ``None`` if all are fit.
-
-        A pose is unfit when it never arrived, is older than ``timeout`` at ``now`` (by
-        its stamp), has a NaN or infinity, or is in a frame other than ``frame_id``.
-        """
+    def robot_problem(self, now: float, timeout: float) -> str | None:
+        """Return why the robot's pose must not be acted on at ``now``, or ``None``."""
         with self._lock:
-            for name in (self.names if names is None else names):
-                entry = self._latest.get(name)
-                if entry is None:
-                    return f'no pose of {name} yet'
-                if entry.frame_id != self.frame_id:
-                    return (f'pose of {name} is in frame {entry.frame_id!r}, '
-                            f'expected {self.frame_id!r}')
-                if not np.all(np.isfinite(entry.pose)):
-                    return f'pose of {name} is not finite: {entry.pose.tolist()}'
-                age = now - entry.stamp
-                if age > timeout:
-                    return f'pose of {name} is {age:.2f} s old (pose_timeout {timeout:g} s)'
+            entry = self._latest.get(self.robot)
+            invalid = self._invalid.get(self.robot)
+        if invalid is not None:
+            return f'pose of {self.robot} is {invalid}'
+        if entry is None:
+            return f'no pose of {self.robot} yet'
+        age = entry.age(now)
+        if age > timeout:
+            return f'pose of {self.robot} is {age:.2f} s old (pose_timeout {timeout:g} s)'
         return None
 
+    def state(self, name: str, now: float, pose_timeout: float,
+              obstacle_timeout: float) -> str:
+        """Return the :class:`BodyState` of ``name`` at ``now``."""
+        with self._lock:
+            entry = self._latest.get(name)
+        if entry is None:
+            if self.started is None or now - self.started <= obstacle_timeout:
+                return BodyState.WAITING
+            return BodyState.UNKNOWN
+        age = entry.age(now)
+        if age <= pose_timeout:
+            return BodyState.FRESH
+        return BodyState.HELD if age <= obstacle_timeout else BodyState.UNKNOWN
+
+    def skew(self, name: str) -> float | None:
+        """
+        Return receipt minus header stamp of ``name``'s recent poses [s] (median), or None.
+
+        Transport latency is in it too (a millisecond or so on a LAN); more than that is
+        the motion-capture computer's clock against this one.
+        """
+        with self._lock:
+            skews = list(self._skews.get(name, ()))
+        return float(np.median(skews)) if len(skews) >= 10 else None
+
     def poses(self) -> dict[str, FloatArray]:
-        """Return the latest pose of every measured body."""
+        """Return the latest valid pose of every measured body."""
         with self._lock:
             return {n: e.pose.copy() for n, e in self._latest.items()}
 
@@ -127,3 +244,56 @@ class PoseBook:
             return np.zeros(3)
         dyaw = (p1[2] - p0[2] + math.pi) % (2 * math.pi) - math.pi
         return np.array([(p1[0] - p0[0]) / dt, (p1[1] - p0[1]) / dt, dyaw / dt])
+
+
+@dataclass(frozen=True, slots=True)
+class ObservedWorld:
+    """
+    The beliefs at the measured poses, and the obstacles whose poses are not fresh.
+
+    :param held: obstacles whose last valid pose stands in (occluded, or silent less than
+        ``obstacle_pose_timeout``), moved out of the robot's footprint where it overlaps
+        them (the robot is pushing a box it hides from the cameras).
+    :param unknown: obstacles with no valid pose for ``obstacle_pose_timeout``: at their
+        last pose (or the world file's) and believed immovable.
+    """
+
+    world: World
+    held: tuple[str, ...]
+    unknown: tuple[str, ...]
+
+
+def observed_world(beliefs: World, book: PoseBook, now: float, pose_timeout: float,
+                   obstacle_timeout: float, unknown_mass: float) -> ObservedWorld:
+    """
+    Return the world the nodes act on: every tracked obstacle at its latest valid pose.
+
+    A held obstacle that the robot's footprint overlaps is moved out of it along the
+    shortest way and the book remembers the move, so a box pushed while the robot hides
+    it travels with the robot. An unknown obstacle keeps its last pose and gets
+    ``unknown_mass`` (neither planned through nor pushed in the clones).
+    """
+    robot = book.latest(beliefs.robot.name)
+    poses: dict[str, Pose2D] = {}
+    held, unknown = [], []
+    for obstacle in beliefs.obstacles:
+        if obstacle.static or obstacle.name not in book.names:
+            continue
+        state = book.state(obstacle.name, now, pose_timeout, obstacle_timeout)
+        entry = book.latest(obstacle.name)
+        pose = None if entry is None else entry.pose
+        if state == BodyState.HELD and robot is not None and pose is not None:
+            shift = separation(robot.pose, beliefs.robot.size, pose, obstacle.size)
+            if np.any(shift):
+                pose = pose + np.array([shift[0], shift[1], 0.0])
+                book.hold(obstacle.name, pose)
+            held.append(obstacle.name)
+        elif state == BodyState.UNKNOWN:
+            unknown.append(obstacle.name)
+        if pose is not None:
+            poses[obstacle.name] = Pose2D(*map(float, pose))
+    world = beliefs.with_obstacle_poses(poses)
+    for name in unknown:
+        if (world.obstacle(name).mass or 0.0) < unknown_mass:
+            world = world.with_obstacle_mass(name, unknown_mass)
+    return ObservedWorld(world, tuple(held), tuple(unknown))

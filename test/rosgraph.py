@@ -94,8 +94,14 @@ class Graph:
         self.processes: dict[str, subprocess.Popen] = {}
 
     def start(self, name: str, *params: str, executable: str | None = None,
-              args: tuple[str, ...] = (), remaps: tuple[str, ...] = ()) -> subprocess.Popen:
-        """Start an installed executable with ``-p name:=value`` parameters and remaps."""
+              args: tuple[str, ...] = (), remaps: tuple[str, ...] = (),
+              session: bool = False) -> subprocess.Popen:
+        """
+        Start an installed executable with ``-p name:=value`` parameters and remaps.
+
+        :param session: in a process group of its own, as a terminal runs it (a Ctrl-C
+            there reaches the node and every process it started).
+        """
         exe = self.install.executable(executable or name)
         cmd = [str(exe), *args]
         if params or remaps:
@@ -103,7 +109,7 @@ class Graph:
             cmd += [a for r in remaps for a in ('-r', r)]
         log = open(self.logs / f'{name}.log', 'w', encoding='utf-8')
         proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=self.env,
-                                cwd=self.logs)
+                                cwd=self.logs, start_new_session=session)
         log.close()
         self.processes[name] = proc
         return proc
@@ -127,17 +133,30 @@ class Graph:
         return log
 
     def stop(self) -> None:
-        """Interrupt every process, then kill what does not end."""
+        """Interrupt every process (a group leader with its group), then kill what is left."""
         for proc in self.processes.values():
             if proc.poll() is None:
-                proc.send_signal(signal.SIGINT)
+                _signal(proc, signal.SIGINT)
         deadline = time.monotonic() + 10.0
         for proc in self.processes.values():
             try:
                 proc.wait(max(0.1, deadline - time.monotonic()))
             except subprocess.TimeoutExpired:
-                proc.kill()
+                _signal(proc, signal.SIGKILL)
                 proc.wait(5)
+        for proc in self.processes.values():
+            _signal(proc, signal.SIGKILL)     # what a launch left in its group
+
+
+def _signal(proc: subprocess.Popen, sig: int) -> None:
+    """Send ``sig`` to ``proc``, or to its whole group if it leads one (a launch)."""
+    try:
+        if os.getpgid(proc.pid) == proc.pid:
+            os.killpg(proc.pid, sig)
+        elif proc.poll() is None:
+            proc.send_signal(sig)
+    except (ProcessLookupError, PermissionError):
+        pass
 
 
 @pytest.fixture

@@ -22,7 +22,7 @@ REPO = Path(__file__).resolve().parents[1]
 @pytest.mark.flake8
 @pytest.mark.linter
 def test_flake8():
-    paths = [str(REPO / p) for p in ('svg_mppi_ros', 'test', 'setup.py')]
+    paths = [str(REPO / p) for p in ('svg_mppi_ros', 'test', 'launch', 'setup.py')]
     rc, errors = main_with_errors(argv=paths)
     assert rc == 0, f'Found {len(errors)} code style errors / warnings:\n' + '\n'.join(errors)
 

@@ -231,3 +231,18 @@ def test_a_box_believed_immovable_is_not_named_again():
     assert [(e.condition, e.obstacle) for e in events] == [('stalled', None)]
     name, distance = obstacle_in_contact(np.zeros(3), (0.6, 0.6), touching, 0.1)
     assert name == 'marked' and distance == pytest.approx(0.05)
+
+
+def test_without_odometry_it_judges_deviation_from_the_poses_alone():
+    # No wheel velocities: stalled (wheels vs command) and slipping (wheels vs motion)
+    # cannot be judged; a robot asked for 0.3 m/s that crawls at 0.05 m/s still deviates
+    # (|0.05 - 0.3| = 0.25 > 0.75 * 0.3 = 0.225) and fires after tau.
+    monitor = MovabilityMonitor(MonitorSettings(tau_replan=2.0))
+    assert monitor.conditions(FORWARD, None, np.array([0.05, 0.0, 0.0])) == ['deviating']
+    assert monitor.conditions(FORWARD, None, np.array([0.3, 0.0, 0.0])) == []
+    assert monitor.conditions(np.zeros(3), None, np.zeros(3)) == []      # no slipping
+    events = run(monitor, [(FORWARD, None, 0.05)] * steps(2.5))
+    assert [e.condition for e in events] == ['deviating']
+    # Following the command without odometry: nothing.
+    assert run(MovabilityMonitor(MonitorSettings(tau_replan=2.0)),
+               [(FORWARD, None, 0.3)] * steps(5.0)) == []

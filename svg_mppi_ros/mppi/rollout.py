@@ -20,6 +20,9 @@ import math
 import multiprocessing as mp
 from multiprocessing import shared_memory
 import os
+import signal
+import threading
+import time
 from typing import Protocol, Sequence
 
 import numpy as np
@@ -372,6 +375,8 @@ class _Shared:
             if create:
                 block = shared_memory.SharedMemory(create=True, size=size)
             else:
+                # A spawned worker shares its parent's resource tracker, so attaching
+                # registers nothing new; the parent unlinks the block.
                 block = shared_memory.SharedMemory(name=names[key])
             self.blocks[key] = block
             self.arrays[key] = np.ndarray(shape, dtype=np.float64, buffer=block.buf)
@@ -383,23 +388,45 @@ class _Shared:
     def close(self, unlink: bool) -> None:
         self.arrays.clear()
         for block in self.blocks.values():
-            block.close()
             if unlink:
                 try:
                     block.unlink()
                 except FileNotFoundError:
                     pass
+            try:
+                block.close()
+            except BufferError:
+                pass    # an array still maps it (a rollout cut short): freed at exit
+
+
+def _watch_parent(parent: int) -> None:
+    """End this worker when its parent is gone (killed before it could stop us)."""
+    while True:
+        time.sleep(0.5)
+        if os.getppid() != parent:
+            os._exit(0)
 
 
 def _worker(conn, names: dict, samples: int, horizon: int, dt: float, robot: RobotModel,
-            iterations: int, count: int) -> None:
-    """Worker loop: owns ``count`` clones; simulates the rollouts it is sent."""
+            iterations: int, count: int, parent: int) -> None:
+    """
+    Worker loop: owns ``count`` clones; simulates the rollouts it is sent.
+
+    Ctrl-C in a terminal reaches the whole process group: the worker ignores it and is
+    stopped by its parent, which frees the shared memory. If the parent dies without
+    stopping it (SIGKILL), the worker notices within a second and ends.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    threading.Thread(target=_watch_parent, args=(parent,), daemon=True).start()
     shared = _Shared(samples, horizon, create=False, names=names)
     engine = PhysicsRollouts(count, horizon, dt, robot, iterations)
     specs: list[BodySpec] = []
     try:
         while True:
-            message = conn.recv()
+            try:
+                message = conn.recv()
+            except (EOFError, OSError):
+                break                      # the parent has gone
             if message[0] == 'stop':
                 break
             if message[0] == 'scene':
@@ -470,7 +497,7 @@ class ParallelRollouts:
                 parent, child = context.Pipe()
                 proc = context.Process(target=_worker, daemon=True,
                                        args=(child, self.shared.names, samples, horizon, dt,
-                                             robot, iterations, per))
+                                             robot, iterations, per, os.getpid()))
                 proc.start()
                 child.close()
                 self._conns.append(parent)
@@ -555,18 +582,23 @@ class ParallelRollouts:
             conn.recv()
 
     def close(self) -> None:
-        """Stop the workers and free the shared memory."""
+        """Stop the workers and free the shared memory (within about 2 s)."""
         for conn in getattr(self, '_conns', []):
             try:
                 conn.send(('stop',))
             except (BrokenPipeError, OSError):
                 pass
+        deadline = time.monotonic() + 1.5
         for proc in getattr(self, '_procs', []):
-            proc.join(timeout=5)
+            proc.join(timeout=max(0.0, deadline - time.monotonic()))
             if proc.is_alive():
-                proc.terminate()
+                proc.kill()
+                proc.join(timeout=0.5)
+        for conn in getattr(self, '_conns', []):
+            conn.close()
         if hasattr(self, 'shared'):
             self.shared.close(unlink=True)
+            del self.shared
         self._conns, self._procs = [], []
 
     def __del__(self) -> None:

@@ -239,7 +239,8 @@ def run_bringup(sim: bool, world_file: str | None, params_file: str | None,
     if world_path is None:
         import yaml
         doc = yaml.safe_load(params.read_text(encoding='utf-8'))
-        world_path = resolve_world_file(doc['global_planner']['ros__parameters']['world_file'])
+        section = doc.get('/**/global_planner', doc.get('global_planner', {}))
+        world_path = resolve_world_file(section['ros__parameters']['world_file'])
     try:
         world = load_world(world_path)
     except WorldFileError as error:
@@ -250,6 +251,9 @@ def run_bringup(sim: bool, world_file: str | None, params_file: str | None,
         print(f'error: {bag} exists already; the recorder never overwrites a bag',
               file=sys.stderr)
         return 2
+    if sim:
+        # In simulation the goal is the world file's; on the robot it comes from goal_pose.
+        extra = ('global_planner:plan_on_start:=true', *extra)
     bringup = Bringup(SIM_NODES if sim else ROBOT_NODES, params, world_path, extra, bag, quiet)
     print(f'bringup: {", ".join(bringup.nodes)} on world {world.name} '
           f'(ROS_DOMAIN_ID={os.environ.get("ROS_DOMAIN_ID", "0")}, params {params})',

@@ -15,6 +15,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 import signal
 import sys
@@ -23,20 +24,18 @@ import time
 from typing import Callable
 
 from geometry_msgs.msg import PoseStamped
-import numpy as np
 import rclpy
 from rclpy.callback_groups import CallbackGroup
 from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 
 from svg_mppi_ros.nodes import qos
-from svg_mppi_ros.nodes.conversions import pose_from_message, stamp_seconds
-from svg_mppi_ros.poses import PoseBook
-from svg_mppi_ros.world import load_world, Pose2D, World, WorldFileError
+from svg_mppi_ros.nodes.conversions import stamp_seconds
+from svg_mppi_ros.poses import measured_pose, observed_world, ObservedWorld, PoseBook
+from svg_mppi_ros.world import load_world, World, WorldFileError
 
-__all__ = ['NodeStartError', 'load_world_parameter', 'mark_non_movable', 'measured_world',
-           'now_seconds', 'package_share', 'pose_book', 'resolve_world_file', 'run_node',
-           'subscribe_poses', 'tracked_bodies']
+__all__ = ['NodeStartError', 'PoseInput', 'load_world_parameter', 'mark_non_movable',
+           'now_seconds', 'package_share', 'resolve_world_file', 'run_node', 'tracked_bodies']
 
 
 class NodeStartError(RuntimeError):
@@ -103,19 +102,6 @@ def tracked_bodies(world: World) -> list[tuple[str, str]]:
         (o.name, o.topic) for o in world.obstacles if not o.static]
 
 
-def pose_book(world: World) -> PoseBook:
-    """Return an empty :class:`PoseBook` of the world's tracked bodies."""
-    return PoseBook([name for name, _ in tracked_bodies(world)], world.frame_id)
-
-
-def measured_world(beliefs: World, book: PoseBook) -> World:
-    """Return the beliefs with every tracked obstacle at its latest finite measured pose."""
-    robot = beliefs.robot.name
-    return beliefs.with_obstacle_poses(
-        {n: Pose2D(*map(float, p)) for n, p in book.poses().items()
-         if n != robot and np.all(np.isfinite(p))})
-
-
 def mark_non_movable(beliefs: World, name: str, mass: float
                      ) -> tuple[World, float | None] | None:
     """
@@ -130,14 +116,91 @@ def mark_non_movable(beliefs: World, name: str, mass: float
     return beliefs.with_obstacle_mass(name, mass), before
 
 
-def subscribe_poses(node: Node, world: World, book: PoseBook,
-                    group: CallbackGroup | None = None) -> None:
-    """Subscribe to the PoseStamped topic of every tracked body into ``book``."""
-    for name, topic in tracked_bodies(world):
-        def store(msg: PoseStamped, name: str = name) -> None:
-            book.update(name, pose_from_message(msg), stamp_seconds(msg.header.stamp),
-                        msg.header.frame_id)
-        node.create_subscription(PoseStamped, topic, store, qos.POSES, callback_group=group)
+class PoseInput:
+    """
+    The PoseStamped topic of every tracked body, checked message by message into a book.
+
+    A refused message (:func:`~svg_mppi_ros.poses.measured_pose`) is logged, at most every
+    2 s per body. A receipt-minus-stamp skew above 0.1 s (the motion-capture computer's
+    clock against this one) is logged once, with the value.
+    """
+
+    WARN_EVERY = 2.0
+    SKEW_LIMIT = 0.1
+
+    def __init__(self, node: Node, world: World, group: CallbackGroup | None = None) -> None:
+        self.node = node
+        self.world = world
+        self.values = {p: node.get_parameter(p).value
+                       for p in ('pose_timeout', 'obstacle_pose_timeout', 'stamp_source')}
+        self.book = PoseBook([name for name, _ in tracked_bodies(world)], world.frame_id,
+                             robot=world.robot.name,
+                             stamp_source=str(self.values['stamp_source']))
+        self.topics = dict(tracked_bodies(world))
+        self._warned: dict[str, float] = {}
+        self._skew_told = False
+        self._held: tuple[str, ...] = ()
+        self._unknown: tuple[str, ...] = ()
+        for name, topic in self.topics.items():
+            node.create_subscription(PoseStamped, topic,
+                                     lambda msg, name=name: self._store(name, msg),
+                                     qos.POSES, callback_group=group)
+
+    def _store(self, name: str, msg: PoseStamped) -> None:
+        received = now_seconds(self.node)
+        p, q = msg.pose.position, msg.pose.orientation
+        pose, problem = measured_pose((p.x, p.y, p.z), (q.x, q.y, q.z, q.w),
+                                      msg.header.frame_id, self.world.frame_id)
+        if problem is not None:
+            self.book.reject(name, problem)
+            if received - self._warned.get(name, -math.inf) >= self.WARN_EVERY:
+                self._warned[name] = received
+                self.node.get_logger().warning(
+                    f'pose of {name} on {self.topics[name]} refused: {problem} '
+                    f'({self.book.rejected[name]} refused so far)')
+            return
+        self.book.update(name, pose, stamp_seconds(msg.header.stamp), msg.header.frame_id,
+                         received)
+        if not self._skew_told:
+            self._tell_skew(name)
+
+    def _tell_skew(self, name: str) -> None:
+        skew = self.book.skew(name)
+        if skew is None or abs(skew) <= self.SKEW_LIMIT:
+            return
+        self._skew_told = True
+        when = 'after' if skew > 0 else 'before'
+        if self.book.stamp_source == 'header':
+            advice = ('a pose counts as that much older (pose_timeout '
+                      f'{self.values["pose_timeout"]} s): synchronise the clocks (chrony, '
+                      'docs/robot.md) or set stamp_source:=receipt')
+        else:
+            advice = 'stamp_source is receipt: ages count from arrival'
+        self.node.get_logger().warning(
+            f'poses of {name} arrive {abs(skew):.3f} s {when} their header stamps (median '
+            f'of the last poses): the motion-capture clock differs from this one; {advice}')
+
+    def robot_problem(self, now: float, lookahead: float = 0.0) -> str | None:
+        """Return why the robot's pose must not be acted on (``now + lookahead``)."""
+        return self.book.robot_problem(now + lookahead, float(self.values['pose_timeout']))
+
+    def observe(self, beliefs: World, now: float, unknown_mass: float) -> ObservedWorld:
+        """Return the beliefs at the measured poses; log obstacles going unknown or back."""
+        observed = observed_world(beliefs, self.book, now, float(self.values['pose_timeout']),
+                                  float(self.values['obstacle_pose_timeout']), unknown_mass)
+        log = self.node.get_logger()
+        for name in observed.unknown:
+            if name not in self._unknown:
+                log.warning(f'{name}: no valid pose for {self.values["obstacle_pose_timeout"]}'
+                            ' s; unknown: kept at its last pose and believed immovable')
+        for name in self._unknown:
+            if name not in observed.unknown:
+                log.info(f'{name}: tracked again')
+        for name in observed.held:
+            if name not in self._held:
+                log.info(f'{name}: no fresh pose; its last valid pose stands in')
+        self._held, self._unknown = observed.held, observed.unknown
+        return observed
 
 
 def run_node(make: Callable[[], Node],

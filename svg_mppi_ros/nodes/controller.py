@@ -11,7 +11,7 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""``controller``: MPPI over pybullet clones, /cmd_vel from a fixed 12.5 Hz timer."""
+"""``controller``: MPPI over pybullet clones; cmd_vel from a fixed-rate timer."""
 
 from __future__ import annotations
 
@@ -22,22 +22,21 @@ import threading
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from geometry_msgs.msg import Twist
 from nav_msgs.msg import Path
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
 import rclpy
-from rclpy.exceptions import ROSInterruptException
 from rclpy.node import Node
 from std_msgs.msg import String
 from svg_mppi_ros.controller import Controller, ControllerSettings, make_engine
 from svg_mppi_ros.geometry import FloatArray
 from svg_mppi_ros.mppi.batch import RobotState
 from svg_mppi_ros.mppi.policy import ClonePolicy
-from svg_mppi_ros.nodes import params, qos
-from svg_mppi_ros.nodes.common import load_world_parameter, mark_non_movable, measured_world, \
-    now_seconds, pose_book, run_node, subscribe_poses
-from svg_mppi_ros.nodes.conversions import rollout_markers, twist, waypoints_from_path
+from svg_mppi_ros.nodes import params, qos, topics
+from svg_mppi_ros.nodes.commands import CommandPublisher, KINDS
+from svg_mppi_ros.nodes.common import load_world_parameter, mark_non_movable, NodeStartError, \
+    now_seconds, PoseInput, run_node
+from svg_mppi_ros.nodes.conversions import rollout_markers, waypoints_from_path
 from svg_mppi_ros.world import World
 from visualization_msgs.msg import MarkerArray
 
@@ -55,12 +54,13 @@ class Decision:
 
 class ControllerNode(Node):
     """
-    Publishes ``/cmd_vel`` every period; MPPI runs beside it on the latest snapshot.
+    Publishes ``cmd_vel`` every command period; MPPI runs beside it on the latest snapshot.
 
     The publishing timer runs in the executor, the MPPI update on its own thread, so a
     slow update never delays a command: the timer sends the element of the latest MPPI
-    plan that is due now, or zero when the path is missing, a pose is stale, NaN or in
-    the wrong frame, the goal is reached, or the plan has run out.
+    plan that is due now, or zero when the path is missing, the robot's pose is stale
+    or refused, the goal is reached, or the plan has run out. Obstacles whose poses
+    drop out are held at their last valid pose (:class:`~svg_mppi_ros.poses.PoseBook`).
     """
 
     def __init__(self) -> None:
@@ -69,12 +69,13 @@ class ControllerNode(Node):
         self.world: World = load_world_parameter(self)
         self.values = params.read(self, params.CONTROLLER)
         self.settings = self._settings(self.values)
-        capacity = max(int(self.values['max_samples']), self.settings.mppi.samples)
-        engine = make_engine(replace(self.settings.mppi, samples=capacity),
-                             workers=int(self.values['workers']))
-        self.core = Controller(self.settings, engine)
-        self.period = 1.0 / float(self.values['control_rate'])
-        self.book = pose_book(self.world)
+        self.dt = 1.0 / float(self.values['control_rate'])
+        self.command_period = 1.0 / float(self.values['command_rate'])
+        if self.command_period > self.dt + 1e-9:
+            raise NodeStartError(f'command_rate {self.values["command_rate"]} Hz is below '
+                                 f'control_rate {self.values["control_rate"]} Hz: every MPPI '
+                                 'step needs a command')
+        self.poses = PoseInput(self, self.world)
         self.beliefs = self.world
         self.lock = threading.Lock()
         self.waypoints: FloatArray | None = None
@@ -83,31 +84,41 @@ class ControllerNode(Node):
         self.loop_times: deque[float] = deque(maxlen=500)
         self.last_reason = ''
         self.last_rollouts = 0.0
+        self.held: tuple[str, ...] = ()
+        self.unknown: tuple[str, ...] = ()
+        self.command_why = ''
         self.add_on_set_parameters_callback(self._check_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
 
-        self.cmd_pub = self.create_publisher(Twist, '/cmd_vel', qos.COMMAND)
-        self.rollouts_pub = self.create_publisher(MarkerArray, '/svg_mppi/rollouts',
-                                                  qos.MARKERS)
-        self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
-        subscribe_poses(self, self.world, self.book)
-        self.create_subscription(Path, '/svg_mppi/path', self._on_path, qos.LATCHED_PATH)
-        self.create_subscription(String, '/svg_mppi/non_movable', self._on_non_movable,
+        self.command = CommandPublisher(self, topics.CMD_VEL, str(self.values['command_type']),
+                                        str(self.values['base_frame']), qos.COMMAND,
+                                        self._command_type_chosen)
+        self.rollouts_pub = self.create_publisher(MarkerArray, topics.ROLLOUTS, qos.MARKERS)
+        self.diag_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, 10)
+        self.create_subscription(Path, topics.PATH, self._on_path, qos.LATCHED_PATH)
+        self.create_subscription(String, topics.NON_MOVABLE, self._on_non_movable,
                                  qos.LATCHED_NAMES)
-        self.create_timer(self.period, self._publish)
+        capacity = max(int(self.values['max_samples']), self.settings.mppi.samples)
+        engine = make_engine(replace(self.settings.mppi, samples=capacity),
+                             workers=int(self.values['workers']))
+        self.core = Controller(self.settings, engine)
+        self.create_timer(self.command_period, self._publish)
         self.create_timer(float(self.values['diagnostics_period']), self._diagnose)
-        # MPPI runs on its own thread, paced by a Rate on the node's clock: the executor
-        # thread only stores messages and publishes, so a slow update never delays a
-        # command (rclpy's multi-threaded executor busy-waits while a callback group is
-        # occupied, which starved both on two cores).
+        # MPPI runs on its own thread, started by a timer on the node's clock (so
+        # use_sim_time works) through an event it can also be woken from to stop: the
+        # executor thread only stores messages and publishes, so a slow update never
+        # delays a command (rclpy's multi-threaded executor busy-waits while a callback
+        # group is occupied, which starved both on two cores).
         self.stopping = threading.Event()
-        self.rate = self.create_rate(1.0 / self.period)
+        self.tick = threading.Event()
+        self.create_timer(self.dt, self.tick.set)
         self.mppi_thread = threading.Thread(target=self._mppi_loop, name='mppi', daemon=True)
         self.mppi_thread.start()
         self.get_logger().info(
             f'world {self.world.name}; MPPI K={self.settings.mppi.samples} '
             f'(clones for {capacity}), T={self.settings.mppi.horizon}, '
-            f'{self.values["control_rate"]} Hz, {self.values["workers"]} workers')
+            f'{self.values["control_rate"]} Hz; {self.command.topic} at '
+            f'{self.values["command_rate"]} Hz; {self.values["workers"]} workers')
 
     # -- parameters ---------------------------------------------------------------------
 
@@ -134,6 +145,11 @@ class ControllerNode(Node):
             self.pending = self._settings(values)
         self.get_logger().info('parameters changed: ' + ', '.join(
             f'{p.name}={p.value}' for p in changes) + '; used from the next cycle')
+
+    def _command_type_chosen(self, topic: str, kind: str, why: str) -> None:
+        self.command_why = why
+        self.get_logger().info(f'{topic}: publishing '
+                               f'geometry_msgs/{KINDS[kind].__name__} ({why})')
 
     # -- inputs -------------------------------------------------------------------------
 
@@ -166,10 +182,10 @@ class ControllerNode(Node):
         if self.waypoints is None:
             return 'no path yet'
         if len(self.waypoints) == 0:
-            return 'the planner found no path'
-        # The command sent now stays in force for a period: no pose may outgrow
-        # pose_timeout before the next one.
-        return self.book.problem(now + self.period, float(self.values['pose_timeout']))
+            return 'the path is empty (no path found, or cancelled)'
+        # The command sent now stays in force for a period: the robot's pose may not
+        # outgrow pose_timeout before the next one.
+        return self.poses.robot_problem(now, self.command_period)
 
     def _publish(self) -> None:
         now = now_seconds(self)
@@ -178,35 +194,37 @@ class ControllerNode(Node):
             decision = self.decision
         command = np.zeros(3)
         if problem is None and decision is not None:
-            step = int((now - decision.stamp) / self.period + 1e-6)
+            step = int((now - decision.stamp) / self.dt + 1e-6)
             if decision.reason != 'tracking':
                 problem = decision.reason
             elif 0 <= step < len(decision.plan) // 2:
                 command = decision.plan[step]
             else:
-                problem = f'the latest MPPI plan is {now - decision.stamp:.2f} s old'
+                problem = 'the latest MPPI plan has run out (MPPI is late or stopped)'
         elif problem is None:
             problem = 'MPPI has not run yet'
-        self.cmd_pub.publish(twist(command))
+        self.command.publish(command)
         reason = problem or 'tracking'
         if reason != self.last_reason:
-            self.get_logger().info(f'/cmd_vel: {reason}')
+            self.get_logger().info(f'{self.command.topic}: {reason}')
             self.last_reason = reason
 
     def _mppi_loop(self) -> None:
-        while not self.stopping.is_set() and rclpy.ok(context=self.context):
+        while not self.stopping.is_set():
+            self.tick.wait(1.0)
+            self.tick.clear()
+            if self.stopping.is_set() or not rclpy.ok(context=self.context):
+                return
             try:
                 self._update()
-                self.rate.sleep()
-            except ROSInterruptException:
-                return
             except Exception as error:  # noqa: B902 - log, stop driving, keep the node up
+                if self.stopping.is_set():
+                    return
                 self.get_logger().error(f'MPPI update failed: {error!r}',
                                         throttle_duration_sec=5.0)
                 with self.lock:
                     self.decision = None
                 self.core.mppi.reset()
-                time.sleep(self.period)
 
     def _update(self) -> None:
         now = now_seconds(self)
@@ -218,11 +236,12 @@ class ControllerNode(Node):
             pending, self.pending = self.pending, None
         if pending is not None:
             self.core.configure(pending)
-        robot = self.book.latest(self.world.robot.name)
-        obstacles = measured_world(beliefs, self.book).obstacles
-        state = RobotState(robot.pose.copy(), self.book.velocity(self.world.robot.name))
+        observed = self.poses.observe(beliefs, now, float(self.values['non_movable_mass']))
+        self.held, self.unknown = observed.held, observed.unknown
+        robot = self.poses.book.latest(self.world.robot.name)
+        state = RobotState(robot.pose.copy(), self.poses.book.velocity(self.world.robot.name))
         t0 = time.perf_counter()
-        self.core.update(state, obstacles, waypoints)
+        self.core.update(state, observed.world.obstacles, waypoints)
         self.loop_times.append(time.perf_counter() - t0)
         out = self.core.last
         plan = out.result.plan if out.result is not None else np.zeros((1, 3))
@@ -242,35 +261,46 @@ class ControllerNode(Node):
     def _diagnose(self) -> None:
         times = np.array(self.loop_times, float) * 1e3
         status = DiagnosticStatus(name='svg_mppi: controller', hardware_id=self.world.robot.name)
+        command = [KeyValue(key='command', value=self.last_reason),
+                   KeyValue(key='command_topic', value=self.command.topic),
+                   KeyValue(key='command_type', value=self.command.kind),
+                   KeyValue(key='command_type_reason', value=self.command_why),
+                   KeyValue(key='command_subscribers', value=str(self.command.subscribers)),
+                   KeyValue(key='held_obstacles', value=','.join(self.held)),
+                   KeyValue(key='unknown_obstacles', value=','.join(self.unknown))]
+        late = False
         if len(times) == 0:
-            status.level = DiagnosticStatus.WARN
             status.message = f'MPPI idle: {self.last_reason or "waiting"}'
         else:
             median, p95 = float(np.median(times)), float(np.percentile(times, 95))
-            late = median > 1e3 * self.period
-            status.level = DiagnosticStatus.WARN if late else DiagnosticStatus.OK
+            late = median > 1e3 * self.dt
             status.message = (f'MPPI loop {median:.1f} ms median, {p95:.1f} ms p95 over '
-                              f'{len(times)} updates; /cmd_vel: {self.last_reason}')
-            status.values = [KeyValue(key='loop_ms_median', value=f'{median:.2f}'),
-                             KeyValue(key='loop_ms_p95', value=f'{p95:.2f}'),
-                             KeyValue(key='loop_ms_max', value=f'{float(times.max()):.2f}'),
-                             KeyValue(key='updates', value=str(len(times))),
-                             KeyValue(key='samples', value=str(self.core.settings.mppi.samples)),
-                             KeyValue(key='command', value=self.last_reason)]
+                              f'{len(times)} updates; {self.command.topic}: {self.last_reason}')
+            command = [KeyValue(key='loop_ms_median', value=f'{median:.2f}'),
+                       KeyValue(key='loop_ms_p95', value=f'{p95:.2f}'),
+                       KeyValue(key='loop_ms_max', value=f'{float(times.max()):.2f}'),
+                       KeyValue(key='updates', value=str(len(times))),
+                       KeyValue(key='samples', value=str(self.core.settings.mppi.samples))
+                       ] + command
+        if self.unknown:
+            status.message += '; unknown (no pose): ' + ', '.join(self.unknown)
+        warn = late or len(times) == 0 or bool(self.unknown) or self.command.subscribers == 0
+        status.level = DiagnosticStatus.WARN if warn else DiagnosticStatus.OK
+        if self.command.subscribers == 0:
+            status.message += f'; nobody takes {self.command.topic} ({self.command.kind})'
+        status.values = command
         msg = DiagnosticArray(status=[status])
         msg.header.stamp = self.get_clock().now().to_msg()
         self.diag_pub.publish(msg)
 
     def close(self) -> None:
-        """Stop the MPPI thread, then the rollout workers."""
+        """Stop the MPPI thread, then the rollout workers (within about 2 s)."""
         self.stopping.set()
-        self.mppi_thread.join(5.0)
+        self.tick.set()
+        self.mppi_thread.join(1.5)
         if self.mppi_thread.is_alive():
-            # Its rollout may still be reading the workers' shared memory: freeing it now
-            # would fail. The workers are daemons; they go with this process.
-            print('controller: the MPPI thread did not stop in 5 s; leaving its workers '
-                  'to exit with the process', file=sys.stderr)
-            return
+            print('controller: the MPPI update did not finish in 1.5 s; stopping its '
+                  'workers under it', file=sys.stderr)
         self.core.close()
 
 

@@ -16,6 +16,7 @@
 from __future__ import annotations
 
 import collections
+import math
 import time
 
 from geometry_msgs.msg import PoseStamped
@@ -26,13 +27,14 @@ from rclpy.node import Node
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 from svg_mppi_ros.monitor import beliefs_to_try, marks_of
-from svg_mppi_ros.nodes import params, qos
-from svg_mppi_ros.nodes.common import load_world_parameter, mark_non_movable, measured_world, \
-    pose_book, run_node, subscribe_poses
+from svg_mppi_ros.nodes import params, qos, topics
+from svg_mppi_ros.nodes.common import load_world_parameter, mark_non_movable, now_seconds, \
+    PoseInput, run_node
 from svg_mppi_ros.nodes.conversions import graph_markers, obstacle_markers, path_message, \
     pose_from_message
 from svg_mppi_ros.planning import make_planner, Planner
 from svg_mppi_ros.planning.retreat import plan_with_retreat
+from svg_mppi_ros.poses import BodyState
 from svg_mppi_ros.world import World
 from visualization_msgs.msg import MarkerArray
 
@@ -43,8 +45,10 @@ class GlobalPlanner(Node):
     """
     Plans once every pose has arrived, again on a new goal, a replan call or new beliefs.
 
-    Publishes ``/svg_mppi/path`` (latched), ``/svg_mppi/graph`` (the roadmap: nodes,
-    passage nodes coloured by their Eq. 2 cost, edges) and ``/svg_mppi/obstacles``.
+    The goal is the world file's (``plan_on_start``) or the latest on ``goal_pose``;
+    ``svg_mppi/cancel`` forgets it and publishes an empty path (the robot stops).
+    Publishes ``svg_mppi/path`` (latched), ``svg_mppi/graph`` (the roadmap: nodes,
+    passage nodes coloured by their Eq. 2 cost, edges) and ``svg_mppi/obstacles``.
     """
 
     def __init__(self) -> None:
@@ -55,30 +59,34 @@ class GlobalPlanner(Node):
         self.planner: Planner = self._make_planner()
         self.beliefs = self.world
         self.marks: list[str] = []     # obstacles believed non-movable, oldest mark first
-        self.goal = self.world.goal
-        self.book = pose_book(self.world)
+        self.goal: tuple[float, float] | None = (
+            tuple(self.world.goal) if self.values['plan_on_start'] else None)
+        self.poses = PoseInput(self, self.world)
+        self.unknown: tuple[str, ...] = ()
         self.waiting = True
         self.planned_once = False
         self.add_on_set_parameters_callback(self._check_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
-        self.path_pub = self.create_publisher(Path, '/svg_mppi/path', qos.LATCHED_PATH)
-        self.graph_pub = self.create_publisher(MarkerArray, '/svg_mppi/graph', qos.latched(1))
-        self.obstacles_pub = self.create_publisher(MarkerArray, '/svg_mppi/obstacles',
-                                                   qos.MARKERS)
-        subscribe_poses(self, self.world, self.book)
-        self.create_subscription(PoseStamped, '/goal_pose', self._on_goal, 10)
-        self.create_subscription(String, '/svg_mppi/non_movable', self._on_non_movable,
+        self.path_pub = self.create_publisher(Path, topics.PATH, qos.LATCHED_PATH)
+        self.graph_pub = self.create_publisher(MarkerArray, topics.GRAPH, qos.latched(1))
+        self.obstacles_pub = self.create_publisher(MarkerArray, topics.OBSTACLES, qos.MARKERS)
+        self.create_subscription(PoseStamped, topics.GOAL, self._on_goal, 10)
+        self.create_subscription(String, topics.NON_MOVABLE, self._on_non_movable,
                                  qos.LATCHED_NAMES)
-        self.create_service(Trigger, '/svg_mppi/replan', self._on_replan)
+        self.create_service(Trigger, topics.REPLAN, self._on_replan)
+        self.create_service(Trigger, topics.CANCEL, self._on_cancel)
         self.create_timer(0.1, self._wait_for_poses)
+        self.create_timer(1.0, self._watch_unknown)
         # The robot's own trail, for a replan with no path from where it stands
         # (planning.retreat): a point every 5 cm, the last 100 m.
         self.trail: collections.deque = collections.deque(maxlen=2000)
         self.create_timer(0.1, self._record_trail)
         self.create_timer(float(self.values['markers_period']), self._publish_obstacles)
+        goal = (f'goal {self.goal} from the world file' if self.goal is not None
+                else f'waiting for a goal on {self.resolve_topic_name(topics.GOAL)}')
         self.get_logger().info(
             f'world {self.world.name} ({self.world.source}); planner {self.planner.name}; '
-            f'waiting for the first pose of {len(self.book.names)} bodies')
+            f'{goal}; waiting for the first pose of {len(self.poses.book.names)} bodies')
 
     # -- parameters ---------------------------------------------------------------------
 
@@ -101,16 +109,38 @@ class GlobalPlanner(Node):
     def _wait_for_poses(self) -> None:
         if not self.waiting:
             return
-        missing = self.book.missing()
-        if missing:
-            self.get_logger().info(f'waiting for poses of {", ".join(missing)}',
+        values = self.poses.values
+        now = now_seconds(self)
+        book = self.poses.book
+        waiting = [n for n in book.missing()
+                   if n == self.world.robot.name or book.state(
+                       n, now, float(values['pose_timeout']),
+                       float(values['obstacle_pose_timeout'])) == BodyState.WAITING]
+        if waiting:
+            self.get_logger().info(f'waiting for poses of {", ".join(waiting)}',
                                    throttle_duration_sec=5.0)
             return
         self.waiting = False
-        self.plan('all poses arrived')
+        never = book.missing()
+        if never:
+            self.get_logger().warning(
+                f'no pose of {", ".join(never)} in {values["obstacle_pose_timeout"]} s: '
+                "planning with them unknown (immovable, at the world file's poses)")
+        if self.goal is not None:
+            self.plan('all poses arrived')
+
+    def _watch_unknown(self) -> None:
+        """Plan again when an obstacle goes unknown (it may be the box the path pushes)."""
+        if self.waiting:
+            return
+        unknown = self.current().unknown
+        new = [n for n in unknown if n not in self.unknown]
+        self.unknown = unknown
+        if new and self.goal is not None and self.planned_once:
+            self.plan(f'{", ".join(new)} unknown (no pose)')
 
     def _record_trail(self) -> None:
-        robot = self.book.latest(self.world.robot.name)
+        robot = self.poses.book.latest(self.world.robot.name)
         if robot is None or not np.all(np.isfinite(robot.pose[:2])):
             return
         here = np.array(robot.pose[:2], float)
@@ -166,11 +196,26 @@ class GlobalPlanner(Node):
         response.message = message
         return response
 
+    def _on_cancel(self, request: Trigger.Request, response: Trigger.Response
+                   ) -> Trigger.Response:
+        self.goal = None
+        self.path_pub.publish(path_message(np.zeros((0, 2)), self.world.frame_id,
+                                           self.get_clock().now().to_msg()))
+        response.success = True
+        response.message = 'cancelled: goal forgotten, empty path published, the robot stops'
+        self.get_logger().warning(response.message)
+        return response
+
     # -- planning -----------------------------------------------------------------------
+
+    def current(self):
+        """Return the beliefs at the latest measured poses (:class:`ObservedWorld`)."""
+        return self.poses.observe(self.beliefs, now_seconds(self),
+                                  float(self.values['non_movable_mass']))
 
     def current_world(self) -> World:
         """Return the beliefs with every obstacle at its latest measured pose."""
-        return measured_world(self.beliefs, self.book)
+        return self.current().world
 
     def plan(self, why: str, publish_failure: bool = True) -> tuple[bool, str]:
         """
@@ -180,11 +225,18 @@ class GlobalPlanner(Node):
         ``publish_failure`` is false (the caller has another try).
         """
         if self.waiting:
-            missing = ', '.join(self.book.missing())
+            missing = ', '.join(self.poses.book.missing())
             return False, f'not planned: waiting for poses of {missing}'
-        robot = self.book.latest(self.world.robot.name)
-        if robot is None or not np.all(np.isfinite(robot.pose)):
-            return False, 'not planned: the robot pose is not finite'
+        if self.goal is None:
+            return False, (f'not planned: no goal (send one on '
+                           f'{self.resolve_topic_name(topics.GOAL)}; plan_on_start is false, '
+                           'or the goal was cancelled)')
+        # Planning moves nothing: any valid robot pose will do, however old (a replayed
+        # bag); the controller will not drive on a stale one.
+        problem = self.poses.book.robot_problem(now_seconds(self), math.inf)
+        robot = self.poses.book.latest(self.world.robot.name)
+        if problem is not None or robot is None:
+            return False, f'not planned: {problem}'
         world = self.current_world()
         t0 = time.perf_counter()
         trail = np.array([*self.trail, np.array(robot.pose[:2], float)])

@@ -16,7 +16,6 @@
 from __future__ import annotations
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry, Path
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
@@ -25,10 +24,11 @@ from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
 from svg_mppi_ros.monitor import MonitorEvent, MovabilityMonitor
-from svg_mppi_ros.nodes import params, qos
-from svg_mppi_ros.nodes.common import load_world_parameter, mark_non_movable, measured_world, \
-    now_seconds, pose_book, run_node, subscribe_poses
-from svg_mppi_ros.nodes.conversions import command_from_twist, waypoints_from_path
+from svg_mppi_ros.nodes import params, qos, topics
+from svg_mppi_ros.nodes.commands import CommandSubscriber
+from svg_mppi_ros.nodes.common import load_world_parameter, mark_non_movable, now_seconds, \
+    PoseInput, run_node
+from svg_mppi_ros.nodes.conversions import waypoints_from_path
 from svg_mppi_ros.world import World
 
 __all__ = ['MovabilityMonitorNode', 'main']
@@ -38,11 +38,14 @@ class MovabilityMonitorNode(Node):
     """
     Judges the three conditions of Sec. III-C at a fixed rate on the latest signals.
 
-    Desired velocity from ``/cmd_vel``, wheel velocity from ``/odom``, measured motion from
-    the robot's pose stamps. When a condition has held for ``tau_replan``, or the robot
-    has got nowhere for ``progress_window`` (beyond the paper), it publishes the
-    obstacle in contact on ``/svg_mppi/non_movable`` and calls ``/svg_mppi/replan``
-    asynchronously, retrying every ``retry_period`` while the planner is absent.
+    Desired velocity from ``cmd_vel`` (Twist or TwistStamped, whichever the controller
+    publishes), wheel velocity from ``odom``, measured motion from the robot's pose
+    stamps. When a condition has held for ``tau_replan``, or the robot has got nowhere
+    for ``progress_window`` (beyond the paper), it publishes the obstacle in contact on
+    ``svg_mppi/non_movable`` and calls ``svg_mppi/replan`` asynchronously, retrying every
+    ``retry_period`` while the planner is absent. Without odometry it says so once and
+    judges what needs no wheel velocities: deviating (from pose differences) and no
+    progress.
     """
 
     def __init__(self) -> None:
@@ -51,10 +54,12 @@ class MovabilityMonitorNode(Node):
         self.world: World = load_world_parameter(self)
         self.values = params.read(self, params.MONITOR)
         self.core = MovabilityMonitor(params.monitor_settings(self.values))
-        self.book = pose_book(self.world)
+        self.poses = PoseInput(self, self.world)
         self.beliefs = self.world
+        self.started: float | None = None    # first judged (the clock may start late)
         self.desired: tuple[float, np.ndarray] | None = None
         self.wheels: tuple[float, np.ndarray] | None = None
+        self.odom_missing = False
         self.goal: tuple[float, float] | None = None
         self.last_stamp: float | None = None
         self.replan_pending: str | None = None
@@ -62,21 +67,21 @@ class MovabilityMonitorNode(Node):
         self.events: list[MonitorEvent] = []
         self.add_on_set_parameters_callback(self._check_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
-        self.name_pub = self.create_publisher(String, '/svg_mppi/non_movable',
-                                              qos.LATCHED_NAMES)
-        self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
-        self.replan = self.create_client(Trigger, '/svg_mppi/replan')
-        subscribe_poses(self, self.world, self.book)
-        self.create_subscription(Twist, '/cmd_vel', self._on_cmd, qos.COMMAND)
-        self.create_subscription(Odometry, '/odom', self._on_odom, 10)
-        self.create_subscription(Path, '/svg_mppi/path', self._on_path, qos.LATCHED_PATH)
-        self.create_subscription(String, '/svg_mppi/non_movable', self._on_non_movable,
+        self.name_pub = self.create_publisher(String, topics.NON_MOVABLE, qos.LATCHED_NAMES)
+        self.diag_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, 10)
+        self.replan = self.create_client(Trigger, topics.REPLAN)
+        self.commands = CommandSubscriber(self, topics.CMD_VEL, qos.COMMAND, self._on_cmd)
+        self.odom_sub = self.create_subscription(Odometry, topics.ODOM, self._on_odom, 10)
+        self.create_subscription(Path, topics.PATH, self._on_path, qos.LATCHED_PATH)
+        self.create_subscription(String, topics.NON_MOVABLE, self._on_non_movable,
                                  qos.LATCHED_NAMES)
         self.create_timer(1.0 / float(self.values['rate']), self._judge)
         self.create_timer(float(self.values['retry_period']), self._call_replan)
+        self.create_timer(float(self.values['diagnostics_period']), self._diagnose)
         self.get_logger().info(f'world {self.world.name}; tau_replan '
                                f'{self.core.settings.tau_replan:g} s, no-progress window '
-                               f'{self.core.settings.progress_window:g} s')
+                               f'{self.core.settings.progress_window:g} s; wheel odometry '
+                               f'from {self.odom_sub.topic_name}')
 
     def _check_parameters(self, changes) -> SetParametersResult:
         return params.screen(params.MONITOR, self.values, changes, params.monitor_settings)
@@ -87,12 +92,14 @@ class MovabilityMonitorNode(Node):
 
     # -- inputs -------------------------------------------------------------------------
 
-    def _on_cmd(self, msg: Twist) -> None:
-        self.desired = (now_seconds(self), command_from_twist(msg))
+    def _on_cmd(self, command: np.ndarray, stamp: float | None) -> None:
+        self.desired = (now_seconds(self), command)
 
     def _on_odom(self, msg: Odometry) -> None:
         t = msg.twist.twist
-        self.wheels = (now_seconds(self), np.array([t.linear.x, t.linear.y, t.angular.z]))
+        wheels = np.array([t.linear.x, t.linear.y, t.angular.z], float)
+        if np.all(np.isfinite(wheels)):
+            self.wheels = (now_seconds(self), wheels)
 
     def _on_path(self, msg: Path) -> None:
         waypoints = waypoints_from_path(msg)
@@ -106,35 +113,68 @@ class MovabilityMonitorNode(Node):
 
     # -- judging ------------------------------------------------------------------------
 
-    def _fresh(self, sample: tuple[float, np.ndarray] | None, now: float) -> np.ndarray | None:
-        if sample is None or now - sample[0] > float(self.values['pose_timeout']):
+    def _wheels(self, now: float) -> np.ndarray | None:
+        """Return the latest wheel velocities if fresh; say once when odometry is gone."""
+        if self.started is None:
+            self.started = now
+        last = self.started if self.wheels is None else self.wheels[0]
+        missing = now - last > float(self.values['odom_timeout'])
+        if missing and not self.odom_missing:
+            self.get_logger().warning(
+                f'no odometry on {self.odom_sub.topic_name} for '
+                f'{self.values["odom_timeout"]} s: judging without wheel velocities '
+                '(deviating and no progress only; stalled and slipping are off)')
+        elif not missing and self.odom_missing:
+            self.get_logger().info(f'odometry on {self.odom_sub.topic_name} is back')
+        self.odom_missing = missing
+        if self.wheels is None or now - self.wheels[0] > float(self.values['pose_timeout']):
             return None
-        return sample[1]
+        return self.wheels[1]
 
     def _judge(self) -> None:
         now = now_seconds(self)
-        robot = self.book.latest(self.world.robot.name)
+        wheels = self._wheels(now)
+        robot = self.poses.book.latest(self.world.robot.name)
         if robot is None or robot.stamp == self.last_stamp:
             return
-        if self.book.problem(now, float(self.values['pose_timeout']),
-                             [self.world.robot.name]) is not None:
-            return
-        wheels = self._fresh(self.wheels, now)
-        if wheels is None:
-            self.get_logger().warning('no fresh /odom: conditions not judged',
-                                      throttle_duration_sec=5.0)
+        if self.poses.robot_problem(now) is not None:
             return
         self.last_stamp = robot.stamp
-        desired = self._fresh(self.desired, now)
+        desired = None
+        if self.desired is not None and now - self.desired[0] <= float(
+                self.values['pose_timeout']):
+            desired = self.desired[1]
         desired = np.zeros(3) if desired is None else desired
         at_goal = self.goal is not None and float(np.hypot(
             robot.pose[0] - self.goal[0], robot.pose[1] - self.goal[1])) <= float(
             self.values['goal_tolerance'])
-        obstacles = measured_world(self.beliefs, self.book).obstacles
-        event = self.core.update(robot.stamp, desired, wheels, robot.pose, obstacles,
-                                 self.world.robot.size[:2], goal_reached=at_goal)
+        observed = self.poses.observe(self.beliefs, now, float(self.values['non_movable_mass']))
+        event = self.core.update(robot.stamp, desired, wheels, robot.pose,
+                                 observed.world.obstacles, self.world.robot.size[:2],
+                                 goal_reached=at_goal)
         if event is not None:
             self._fire(event)
+
+    def _diagnose(self) -> None:
+        status = DiagnosticStatus(name='svg_mppi: movability monitor',
+                                  hardware_id=self.world.robot.name)
+        odometry = 'missing' if self.odom_missing else (
+            'ok' if self.wheels is not None else 'waiting')
+        status.level = DiagnosticStatus.WARN if self.odom_missing else DiagnosticStatus.OK
+        status.message = (f'judging; a condition has held {self.core.timer_s:.1f} s of '
+                          f'tau_replan {self.core.settings.tau_replan:g} s')
+        if self.odom_missing:
+            status.message += (f'; no odometry on {self.odom_sub.topic_name}: stalled and '
+                               'slipping are off')
+        status.values = [KeyValue(key='odometry', value=odometry),
+                         KeyValue(key='odometry_topic', value=self.odom_sub.topic_name),
+                         KeyValue(key='command_topic', value=self.commands.topic),
+                         KeyValue(key='command_type', value=self.commands.kind),
+                         KeyValue(key='timer_s', value=f'{self.core.timer_s:.2f}'),
+                         KeyValue(key='replans', value=str(len(self.events)))]
+        msg = DiagnosticArray(status=[status])
+        msg.header.stamp = self.get_clock().now().to_msg()
+        self.diag_pub.publish(msg)
 
     def _fire(self, event: MonitorEvent) -> None:
         self.events.append(event)
@@ -166,16 +206,17 @@ class MovabilityMonitorNode(Node):
         self._call_replan()
 
     def _call_replan(self) -> None:
-        """Call /svg_mppi/replan if a replan is owed; never wait for the answer."""
+        """Call svg_mppi/replan if a replan is owed; never wait for the answer."""
         if self.replan_pending is None:
             return
         now = now_seconds(self)
+        service = self.replan.service_name
         if self.replan_sent is not None:
             if now - self.replan_sent < 5 * float(self.values['retry_period']):
                 return
-            self.get_logger().warning('/svg_mppi/replan did not answer; calling again')
+            self.get_logger().warning(f'{service} did not answer; calling again')
         if not self.replan.service_is_ready():
-            self.get_logger().warning('/svg_mppi/replan is not available; retrying every '
+            self.get_logger().warning(f'{service} is not available; retrying every '
                                       f'{self.values["retry_period"]} s',
                                       throttle_duration_sec=5.0)
             return
@@ -187,7 +228,7 @@ class MovabilityMonitorNode(Node):
         try:
             response = future.result()
         except Exception as error:  # noqa: B902 - any transport failure means: retry
-            self.get_logger().warning(f'/svg_mppi/replan failed ({error}); retrying')
+            self.get_logger().warning(f'{self.replan.service_name} failed ({error}); retrying')
             return
         self.replan_pending = None
         # One call site per severity: rclpy refuses to change a call site's severity.

@@ -25,13 +25,16 @@ from rclpy.node import Node
 from svg_mppi_ros.monitor import MonitorSettings
 from svg_mppi_ros.mppi.optimizer import CLEARANCE_MEASURES, CostWeights, MPPISettings
 from svg_mppi_ros.planning import PLANNER_NAMES, PlannerSettings
+from svg_mppi_ros.poses import STAMP_SOURCES
 
 __all__ = [
-    'CONTROLLER', 'MOCK_VICON', 'MONITOR', 'PLANNER', 'Param', 'cost_weights', 'declare',
-    'monitor_settings', 'mppi_settings', 'planner_settings', 'read', 'screen', 'validate',
+    'COMMAND_TYPES', 'CONTROLLER', 'MOCK_VICON', 'MONITOR', 'PLANNER', 'Param', 'cost_weights',
+    'declare', 'monitor_settings', 'mppi_settings', 'planner_settings', 'read', 'screen',
+    'validate',
 ]
 
 Value = float | int | str | bool
+COMMAND_TYPES = ('auto', 'twist', 'twist_stamped')
 
 
 @dataclass(frozen=True, slots=True)
@@ -84,8 +87,16 @@ class Param:
 
 WORLD_FILE = Param('world_file', '', 'World YAML file (DESIGN.md schema): robot, obstacles, '
                    'topics, goal, frame.', read_only=True)
-POSE_TIMEOUT = Param('pose_timeout', 0.5, 'A pose older than this (by header.stamp) counts '
-                     'as missing [s].', 0.01, 10.0)
+POSE_TIMEOUT = Param('pose_timeout', 0.5, "The robot's pose older than this counts as "
+                     'missing and stops it; an obstacle older than this is held at its last '
+                     'valid pose [s].', 0.01, 10.0)
+OBSTACLE_POSE_TIMEOUT = Param('obstacle_pose_timeout', 10.0, 'An obstacle with no valid pose '
+                              'for this long is unknown: kept at its last pose, believed '
+                              'immovable [s].', 0.01, 3600.0)
+STAMP_SOURCE = Param('stamp_source', 'header', 'When a pose counts as measured: its '
+                     'header.stamp (needs the motion-capture clock synchronised, e.g. '
+                     'chrony) or its arrival here.', choices=STAMP_SOURCES, read_only=True)
+POSES = (POSE_TIMEOUT, OBSTACLE_POSE_TIMEOUT, STAMP_SOURCE)
 NON_MOVABLE_MASS = Param('non_movable_mass', 1000.0, 'Believed mass given to an obstacle '
                          'the monitor names non-movable [kg].', 30.0, 1e6)
 MASS_THRESHOLD = Param('mass_threshold', 30.0, 'Max pushable mass: at or above it an '
@@ -95,7 +106,10 @@ GOAL_TOLERANCE = Param('goal_tolerance', 0.30, 'Distance to the goal that counts
 
 _P = PlannerSettings()
 PLANNER: tuple[Param, ...] = (
-    WORLD_FILE, POSE_TIMEOUT, NON_MOVABLE_MASS, MASS_THRESHOLD,
+    WORLD_FILE, *POSES, NON_MOVABLE_MASS, MASS_THRESHOLD,
+    Param('plan_on_start', False, "Plan to the world file's goal once every pose has "
+          'arrived (true in simulation); false: wait for a goal on goal_pose.',
+          read_only=True),
     Param('planner', 'svg', 'Global planner (Sec. III-A; baselines Sec. IV-B).',
           choices=PLANNER_NAMES),
     Param('safety_margin', _P.safety_margin, 'Obstacle inflation r [m].', 0.01, 2.0),
@@ -119,9 +133,17 @@ PLANNER: tuple[Param, ...] = (
 _M = MPPISettings()
 _W = CostWeights()
 CONTROLLER: tuple[Param, ...] = (
-    WORLD_FILE, POSE_TIMEOUT, NON_MOVABLE_MASS, MASS_THRESHOLD, GOAL_TOLERANCE,
-    Param('control_rate', 12.5, 'Rate of /cmd_vel; its period must equal the MPPI step '
-          'dt [Hz].', 1.0, 100.0, read_only=True),
+    WORLD_FILE, *POSES, NON_MOVABLE_MASS, MASS_THRESHOLD, GOAL_TOLERANCE,
+    Param('control_rate', 12.5, 'Rate of the MPPI updates; its period is the MPPI step dt '
+          '[Hz].', 1.0, 100.0, read_only=True),
+    Param('command_rate', 12.5, 'Rate of cmd_vel, at least control_rate: each tick sends '
+          'the element of the latest MPPI plan due then (25 keeps a base with a 0.1 s '
+          'command timeout fed) [Hz].', 1.0, 200.0, read_only=True),
+    Param('command_type', 'auto', 'Message type of cmd_vel: auto takes the type of the '
+          'subscribers already on the topic (Twist if none; Clearpath Jazzy takes '
+          'TwistStamped).', choices=COMMAND_TYPES, read_only=True),
+    Param('base_frame', 'base_link', 'header.frame_id of a TwistStamped command.',
+          read_only=True),
     Param('samples', _M.samples, 'MPPI rollouts K per update (up to max_samples).', 2, 4096),
     Param('max_samples', 128, 'Clones built at start: the most samples can be raised to '
           'while running.', 2, 4096, read_only=True),
@@ -171,7 +193,11 @@ CONTROLLER: tuple[Param, ...] = (
 
 _S = MonitorSettings()
 MONITOR: tuple[Param, ...] = (
-    WORLD_FILE, POSE_TIMEOUT, NON_MOVABLE_MASS, GOAL_TOLERANCE, MASS_THRESHOLD,
+    WORLD_FILE, *POSES, NON_MOVABLE_MASS, GOAL_TOLERANCE, MASS_THRESHOLD,
+    Param('odom_timeout', 2.0, 'No odometry for this long: said once, and the conditions '
+          'that need wheel velocities (stalled, slipping) are off until it returns [s].',
+          0.1, 60.0),
+    Param('diagnostics_period', 1.0, 'Status on /diagnostics this often [s].', 0.1, 60.0),
     Param('epsilon', _S.epsilon, 'Stalled: wheel speed below epsilon while asked to move '
           '[m/s] (Sec. III-C).', 1e-4, 10.0),
     Param('deviation', _S.deviation, 'Deviating: |measured - desired| above lambda '
@@ -199,6 +225,14 @@ MONITOR: tuple[Param, ...] = (
 
 MOCK_VICON: tuple[Param, ...] = (
     WORLD_FILE,
+    Param('occluded', '', 'Bodies whose poses are withheld, comma-separated names (a '
+          'fault to test with).'),
+    Param('occlude_in_contact', 0.0, "Withhold a box's pose while the robot's footprint "
+          'is within this distance of it, as a pushing robot hides it; 0 = never [m].',
+          0.0, 2.0),
+    Param('occluded_as', 'silence', 'What an occluded body publishes: nothing, or a pose at '
+          'the origin with a zero quaternion (what Vicon bridges send).',
+          choices=('silence', 'origin')),
     Param('rate', 100.0, 'Rate of the PoseStamped topics [Hz].', 1.0, 1000.0, read_only=True),
     Param('sim_dt', 0.08, 'Physics step of the simulated world [s] (the box-pushing set-up '
           'of PHYSICS.md is measured at 0.08).', 0.001, 0.2, read_only=True),

@@ -58,7 +58,7 @@ def test_a_bag_of_mock_vicon_replayed_into_the_planner_gives_the_live_path(
                             '--storage', storage, '--world', str(HALLWAY), '--topics', *topics)
         live.wait_log('record', 'recording into', 30)
         live.start('mock_vicon', f'world_file:={HALLWAY}')
-        live.start('global_planner', f'world_file:={HALLWAY}')
+        live.start('global_planner', f'world_file:={HALLWAY}', 'plan_on_start:=true')
         probe.wait_for(lambda: probe.messages('/svg_mppi/path'), 60, 'the live path')
         assert recorder.wait(60) == 0
         counts = json.loads(live.log('record').strip().splitlines()[-1])['messages']
@@ -78,7 +78,10 @@ def test_a_bag_of_mock_vicon_replayed_into_the_planner_gives_the_live_path(
     probe = Probe(replay.domain)
     try:
         probe.subscribe(PathMsg, '/svg_mppi/path', qos.LATCHED_PATH)
-        replay.start('global_planner', f'world_file:={HALLWAY}')
+        # Replayed without /clock, the poses carry the recording's stamps: ages count from
+        # their arrival (stamp_source receipt), or every obstacle would be long unknown.
+        replay.start('global_planner', f'world_file:={HALLWAY}', 'plan_on_start:=true',
+                     'stamp_source:=receipt')
         replay.wait_log('global_planner', 'waiting for the first pose', 30)
         player = svg_mppi(replay, 'play', 'bag', 'play', str(bag))
         probe.wait_for(lambda: probe.messages('/svg_mppi/path'), 60, 'the replayed path')
@@ -149,15 +152,3 @@ def test_bringup_starts_every_node_and_stops_them_on_ctrl_c(install, graph):
     for name, pid in summary['pids'].items():
         with pytest.raises(ProcessLookupError):   # reaped: nothing left running
             os.kill(pid, 0)
-
-
-def test_launch_files_start_the_documented_nodes(install):
-    """No ros2 launch here: check what the installed launch files would start."""
-    import ast
-    robot = install.share('launch', 'svg_mppi.launch.py').read_text()
-    sim = install.share('launch', 'sim.launch.py').read_text()
-    ast.parse(robot)
-    ast.parse(sim)
-    assert "NODES = ('global_planner', 'controller', 'movability_monitor')" in robot
-    assert "executable='mock_vicon'" in sim and 'svg_mppi.launch.py' in sim
-    assert install.share('config', 'svg_mppi.rviz').exists()

@@ -83,7 +83,7 @@ def speed(msg):
 
 def start_controller_with_planner(graph, probe, *extra):
     probe.subscribe(Twist, '/cmd_vel', 100)
-    graph.start('global_planner', f'world_file:={HALLWAY}')
+    graph.start('global_planner', f'world_file:={HALLWAY}', 'plan_on_start:=true')
     graph.start('controller', f'world_file:={HALLWAY}', *extra)
     # Tracking: the robot stands at the start with a path ahead, so MPPI asks to move.
     probe.wait_for(lambda: any(speed(m) > 0.05 for _, m in probe.messages('/cmd_vel')), 90,
@@ -203,14 +203,17 @@ def test_changing_weights_and_samples_at_run_time_takes_effect(graph, probe, vic
 def test_params_file_configures_every_node(install):
     params = yaml.safe_load(install.share('config', 'svg_mppi.yaml').read_text())
     for node in ('global_planner', 'controller', 'movability_monitor', 'mock_vicon'):
-        assert params[node]['ros__parameters']['world_file'].endswith('.yaml')
-    assert params['controller']['ros__parameters']['samples'] == 32
-    assert params['controller']['ros__parameters']['control_rate'] == 12.5
+        # /**/: the file applies in any namespace (a plain key does not, under one).
+        assert params[f'/**/{node}']['ros__parameters']['world_file'].endswith('.yaml')
+    controller = params['/**/controller']['ros__parameters']
+    assert controller['samples'] == 32 and controller['control_rate'] == 12.5
+    assert controller['command_type'] == 'auto'
+    assert params['/**/global_planner']['ros__parameters']['plan_on_start'] is False
 
 
 def test_topics_can_be_remapped(graph, probe, vicon):
     probe.subscribe(Twist, '/dingo/cmd_vel', 100)
-    graph.start('global_planner', f'world_file:={HALLWAY}',
+    graph.start('global_planner', f'world_file:={HALLWAY}', 'plan_on_start:=true',
                 remaps=('/svg_mppi/path:=/plans/hallway',))
     graph.start('controller', f'world_file:={HALLWAY}',
                 remaps=('/cmd_vel:=/dingo/cmd_vel', '/svg_mppi/path:=/plans/hallway'))

@@ -27,7 +27,7 @@ WORLDS = REPO / 'config' / 'worlds'
 
 def start_all(graph, world, *monitor_params):
     graph.start('mock_vicon', f'world_file:={world}')
-    graph.start('global_planner', f'world_file:={world}')
+    graph.start('global_planner', f'world_file:={world}', 'plan_on_start:=true')
     graph.start('controller', f'world_file:={world}')
     graph.start('movability_monitor', f'world_file:={world}', *monitor_params)
 
@@ -87,7 +87,8 @@ def test_replan_world_monitor_names_the_box_and_the_robot_arrives(graph, probe):
     # The explanation is a message of its own: it may arrive after the new path.
     explained = probe.wait_for(lambda: [
         d.status[0] for _, d in probe.messages('/diagnostics')
-        if d.status and d.status[0].name == 'svg_mppi: movability monitor'], 10,
+        if d.status and d.status[0].name == 'svg_mppi: movability monitor'
+        and any(kv.key == 'condition' for kv in d.status[0].values)], 10,
         'the replan explained on /diagnostics')
     values = {kv.key: kv.value for kv in explained[0].values}
     assert values['obstacle'] == 'upper_box' and float(values['held_s']) >= 3.0

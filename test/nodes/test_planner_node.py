@@ -49,7 +49,7 @@ def test_hallway_path_goes_through_the_lighter_gap(graph, probe):
     probe.subscribe(PathMsg, '/svg_mppi/path', latched())
     probe.subscribe(MarkerArray, '/svg_mppi/graph', latched())
     graph.start('mock_vicon', f'world_file:={HALLWAY}')
-    graph.start('global_planner', f'world_file:={HALLWAY}')
+    graph.start('global_planner', f'world_file:={HALLWAY}', 'plan_on_start:=true')
     probe.wait_for(lambda: probe.messages('/svg_mppi/path'), 60, 'a path')
     _, msg = probe.messages('/svg_mppi/path')[-1]
     assert msg.header.frame_id == 'map'
@@ -74,7 +74,7 @@ def test_planner_replans_around_a_box_named_non_movable(graph, probe, tmp_path):
     replan = REPO / 'config' / 'worlds' / 'replan.yaml'
     probe.subscribe(PathMsg, '/svg_mppi/path', latched())
     graph.start('mock_vicon', f'world_file:={replan}')
-    graph.start('global_planner', f'world_file:={replan}')
+    graph.start('global_planner', f'world_file:={replan}', 'plan_on_start:=true')
     probe.wait_for(lambda: probe.messages('/svg_mppi/path'), 60, 'a first path')
     first = path_points(probe.messages('/svg_mppi/path')[-1][1])
     assert first[:, 1].max() > 0.5    # over the upper box, believed light (test_planners)
@@ -99,7 +99,7 @@ def test_planner_replans_around_a_box_named_non_movable(graph, probe, tmp_path):
 def test_goal_outside_the_room_or_in_a_wall_is_refused(graph, probe):
     probe.subscribe(PathMsg, '/svg_mppi/path', latched())
     graph.start('mock_vicon', f'world_file:={HALLWAY}')
-    graph.start('global_planner', f'world_file:={HALLWAY}')
+    graph.start('global_planner', f'world_file:={HALLWAY}', 'plan_on_start:=true')
     probe.wait_for(lambda: probe.messages('/svg_mppi/path'), 60, 'a path')
     goals = probe.node.create_publisher(PoseStamped, '/goal_pose', 10)
     probe.wait_for(lambda: goals.get_subscription_count() > 0, 10, 'the planner on /goal_pose')
@@ -154,7 +154,8 @@ def test_mock_vicon_clock_drives_nodes_on_sim_time(graph, probe):
     probe.subscribe(Clock, '/clock')
     probe.subscribe(PathMsg, '/svg_mppi/path', latched())
     graph.start('mock_vicon', f'world_file:={HALLWAY}', 'publish_clock:=true')
-    graph.start('global_planner', f'world_file:={HALLWAY}', 'use_sim_time:=true')
+    graph.start('global_planner', f'world_file:={HALLWAY}', 'plan_on_start:=true',
+                'use_sim_time:=true')
     clocks = probe.wait_for(lambda: len(probe.messages('/clock')) >= 20 and
                             probe.messages('/clock'), 60, '20 /clock messages')
     times = [stamp_seconds(m.clock) for _, m in clocks]
