@@ -208,14 +208,15 @@ class PoseBook:
 
     def skew(self, name: str) -> float | None:
         """
-        Return receipt minus header stamp of ``name``'s recent poses [s] (median), or None.
+        Return receipt minus header stamp of ``name``'s recent poses [s], or ``None``.
 
-        Transport latency is in it too (a millisecond or so on a LAN); more than that is
-        the motion-capture computer's clock against this one.
+        The least over the last poses: transport and publishing delays only add to it, so
+        what is left is the motion-capture computer's clock against this one (plus the
+        quickest delivery, a millisecond or so on a LAN).
         """
         with self._lock:
             skews = list(self._skews.get(name, ()))
-        return float(np.median(skews)) if len(skews) >= 10 else None
+        return float(min(skews)) if len(skews) >= 10 else None
 
     def poses(self) -> dict[str, FloatArray]:
         """Return the latest valid pose of every measured body."""

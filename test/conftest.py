@@ -17,7 +17,7 @@ import os
 from pathlib import Path
 
 import pytest
-from rosgraph import graph, install, probe  # noqa: F401 - fixtures of the ROS graph tests
+from rosgraph import graph, install, probe, vicon  # noqa: F401 - fixtures of the ROS graph tests
 import yaml
 
 # Any test that joins a ROS graph stays on this machine (DDS discovery on loopback).

@@ -28,6 +28,7 @@ import threading
 import time
 from typing import Callable
 
+from geometry_msgs.msg import PoseStamped
 import pytest
 
 REPO = Path(__file__).resolve().parents[1]
@@ -237,3 +238,73 @@ def probe(graph):
         yield p
     finally:
         p.close()
+
+
+class FakeVicon:
+    """
+    The test as motion capture: every tracked body of a world at 100 Hz, stamped now.
+
+    ``mode``: ``live``; ``silent`` (nothing); ``nan``, ``odom`` (the robot's pose NaN, or in
+    frame odom); ``origin`` (the robot at (0, 0, 0) with a zero quaternion, as a bridge
+    sends an occluded body); ``future`` (one robot pose stamped an hour ahead, then
+    nothing). ``lag`` [s] stamps every pose that much in the past (a motion-capture
+    clock behind this one).
+    """
+
+    def __init__(self, probe, world_path):
+        from svg_mppi_ros.nodes import qos
+        from svg_mppi_ros.nodes.conversions import pose_message
+        from svg_mppi_ros.world import load_world
+        self.pose_message = pose_message
+        world = load_world(world_path)
+        self.node = probe.node
+        self.bodies = [(world.robot.topic, [*world.robot.start.xy, world.robot.start.yaw])]
+        # What a real Vicon tracks: the robot and the movable boxes, not the walls.
+        self.bodies += [(o.topic, [o.pose.x, o.pose.y, o.pose.yaw]) for o in world.obstacles
+                        if not o.static]
+        self.pubs = [self.node.create_publisher(PoseStamped, t, qos.POSES_PUBLISHER)
+                     for t, _ in self.bodies]
+        self.mode = 'live'
+        self.lag = 0.0
+        self.running = True
+        self.thread = threading.Thread(target=self._run, daemon=True)
+        self.thread.start()
+
+    def _run(self):
+        from rclpy.duration import Duration
+        while self.running:
+            mode = self.mode
+            if mode not in ('silent', 'quiet'):
+                now = self.node.get_clock().now()
+                stamp = (now - Duration(seconds=self.lag)).to_msg()
+                if mode == 'future':
+                    stamp = (now + Duration(seconds=3600.0)).to_msg()
+                for k, (pub, (_, pose)) in enumerate(zip(self.pubs, self.bodies)):
+                    pose = list(pose)
+                    frame = 'map'
+                    if k == 0 and mode == 'nan':
+                        pose[0] = float('nan')
+                    if k == 0 and mode == 'odom':
+                        frame = 'odom'
+                    msg = self.pose_message(pose, frame, stamp)
+                    if k == 0 and mode == 'origin':
+                        msg.pose.position.x = msg.pose.position.y = 0.0
+                        msg.pose.orientation.z = msg.pose.orientation.w = 0.0
+                    pub.publish(msg)
+                if mode == 'future':
+                    self.mode = 'quiet'
+            time.sleep(0.01)
+
+    def close(self):
+        self.running = False
+        self.thread.join(2)
+
+
+@pytest.fixture
+def vicon(probe):
+    """Give the test motion capture of the hallway world."""
+    v = FakeVicon(probe, REPO / 'config' / 'worlds' / 'hallway.yaml')
+    try:
+        yield v
+    finally:
+        v.close()

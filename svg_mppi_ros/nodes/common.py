@@ -177,8 +177,8 @@ class PoseInput:
         else:
             advice = 'stamp_source is receipt: ages count from arrival'
         self.node.get_logger().warning(
-            f'poses of {name} arrive {abs(skew):.3f} s {when} their header stamps (median '
-            f'of the last poses): the motion-capture clock differs from this one; {advice}')
+            f'poses of {name} arrive {abs(skew):.3f} s {when} their header stamps (the '
+            f'least of the last 25): the motion-capture clock differs from this one; {advice}')
 
     def robot_problem(self, now: float, lookahead: float = 0.0) -> str | None:
         """Return why the robot's pose must not be acted on (``now + lookahead``)."""

@@ -14,11 +14,10 @@
 """controller as ``ros2 run`` starts it: its rate, and when it refuses to drive."""
 
 from pathlib import Path
-import threading
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import PoseStamped, Twist
+from geometry_msgs.msg import Twist
 import numpy as np
 import pytest
 import yaml
@@ -26,55 +25,6 @@ import yaml
 REPO = Path(__file__).resolve().parents[2]
 HALLWAY = REPO / 'config' / 'worlds' / 'hallway.yaml'
 PERIOD = 0.08
-
-
-class FakeVicon:
-    """The test as motion capture: every tracked body of the world at 100 Hz, stamped now."""
-
-    def __init__(self, probe, world_path):
-        from svg_mppi_ros.nodes import qos
-        from svg_mppi_ros.nodes.conversions import pose_message
-        from svg_mppi_ros.world import load_world
-        self.pose_message = pose_message
-        world = load_world(world_path)
-        self.node = probe.node
-        self.bodies = [(world.robot.topic, [*world.robot.start.xy, world.robot.start.yaw])]
-        # What a real Vicon tracks: the robot and the movable boxes, not the walls.
-        self.bodies += [(o.topic, [o.pose.x, o.pose.y, o.pose.yaw]) for o in world.obstacles
-                        if not o.static]
-        self.pubs = [self.node.create_publisher(PoseStamped, t, qos.POSES_PUBLISHER)
-                     for t, _ in self.bodies]
-        self.mode = 'live'
-        self.running = True
-        self.thread = threading.Thread(target=self._run, daemon=True)
-        self.thread.start()
-
-    def _run(self):
-        while self.running:
-            if self.mode != 'silent':
-                stamp = self.node.get_clock().now().to_msg()
-                for k, (pub, (_, pose)) in enumerate(zip(self.pubs, self.bodies)):
-                    pose = list(pose)
-                    frame = 'map'
-                    if k == 0 and self.mode == 'nan':
-                        pose[0] = float('nan')
-                    if k == 0 and self.mode == 'odom':
-                        frame = 'odom'
-                    pub.publish(self.pose_message(pose, frame, stamp))
-            time.sleep(0.01)
-
-    def close(self):
-        self.running = False
-        self.thread.join(2)
-
-
-@pytest.fixture
-def vicon(probe):
-    v = FakeVicon(probe, HALLWAY)
-    try:
-        yield v
-    finally:
-        v.close()
 
 
 def speed(msg):
@@ -132,7 +82,8 @@ def test_rate_holds_while_mppi_runs_and_zero_within_timeout_of_silence(graph, pr
 
 
 @pytest.mark.parametrize('mode, reason', [('nan', 'pose of dingo is not finite'),
-                                          ('odom', "frame 'odom', expected 'map'")])
+                                          ('odom', "frame 'odom', expected 'map'"),
+                                          ('origin', 'pose of dingo is at the origin')])
 def test_nan_or_wrong_frame_poses_give_zero_twist_and_no_crash(graph, probe, vicon, mode,
                                                                reason):
     start_controller_with_planner(graph, probe)

@@ -63,7 +63,8 @@ def start_driving_graph(graph, probe):
     probe.wait_for(lambda: any(abs(m.linear.x) > 0.05 for _, m in probe.messages('/cmd_vel')),
                    90, 'a non-zero cmd_vel (MPPI running)')
     helpers = children(graph.processes['controller'].pid)
-    workers = [pid for pid in helpers if b'spawn_main' in Path(f'/proc/{pid}/cmdline').read_bytes()]
+    workers = [pid for pid in helpers
+               if b'spawn_main' in Path(f'/proc/{pid}/cmdline').read_bytes()]
     assert len(workers) == 2, helpers         # the two physics workers (and the tracker)
     return helpers
 
