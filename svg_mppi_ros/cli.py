@@ -316,6 +316,11 @@ def _cmd_bench_mppi(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_bench_graph(args: argparse.Namespace) -> int:
+    from svg_mppi_ros.nodes.graph_bench import run
+    return run(args)
+
+
 def _cmd_bag_record(args: argparse.Namespace) -> int:
     from svg_mppi_ros.nodes.bag import record
     world = load_world(args.world) if args.world else None
@@ -407,6 +412,24 @@ def build_parser() -> argparse.ArgumentParser:
     mppi.add_argument('--workers', type=int, default=2, help='physics worker processes')
     mppi.add_argument('--out', required=True, help='output folder')
     mppi.set_defaults(func=_cmd_bench_mppi)
+
+    graph = bench_sub.add_parser('graph', help='the node graph over DDS: cmd_vel gaps while '
+                                 'MPPI runs, and controller shutdown cycles')
+    graph.add_argument('--worlds', nargs='+', default=['hallway.yaml'],
+                       help='world files (paths or names in config/worlds); the first is '
+                       'also used for the shutdown cycles')
+    graph.add_argument('--command-rates', type=float, nargs='+', default=[12.5, 25.0],
+                       help='controller command_rate values to time [Hz]')
+    graph.add_argument('--command-type', choices=('auto', 'twist', 'twist_stamped'),
+                       default='auto')
+    graph.add_argument('--duration', type=float, default=60.0,
+                       help='longest timing window per run, from the first command [s]')
+    graph.add_argument('--cycles', type=int, default=20,
+                       help='controller start/stop cycles per signal (0: none)')
+    graph.add_argument('--signals', nargs='+', choices=('sigint', 'sigterm'),
+                       default=['sigint', 'sigterm'])
+    graph.add_argument('--out', default='out/bench_graph', help='folder for graph.json')
+    graph.set_defaults(func=_cmd_bench_graph)
 
     bag = sub.add_parser('bag', help='record and replay topics (rosbag2: MCAP or sqlite3)')
     bag_sub = bag.add_subparsers(dest='bag', required=True)

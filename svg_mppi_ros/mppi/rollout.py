@@ -422,6 +422,7 @@ def _worker(conn, names: dict, samples: int, horizon: int, dt: float, robot: Rob
     engine = PhysicsRollouts(count, horizon, dt, robot, iterations)
     specs: list[BodySpec] = []
     try:
+        conn.send(('ready',))
         while True:
             try:
                 message = conn.recv()
@@ -508,8 +509,19 @@ class ParallelRollouts:
             else:
                 os.environ['OPENBLAS_NUM_THREADS'] = saved
         self._specs: list[BodySpec] = []
+        self._ready = [False] * workers
+
+    def _await_workers(self) -> None:
+        """Wait, the first time only, until every worker has built its clones."""
+        for w, conn in enumerate(self._conns):
+            if not self._ready[w]:
+                message = conn.recv()
+                if message[0] != 'ready':
+                    raise RuntimeError(f'physics worker {w} sent {message[0]!r} at start')
+                self._ready[w] = True
 
     def _sync(self, near: Sequence[SceneBody]) -> None:
+        self._await_workers()
         specs = [b.spec for b in near]
         if len(specs) > _MAX_BODIES:
             raise ValueError(f'{len(specs)} bodies near the robot; at most {_MAX_BODIES}')
@@ -569,6 +581,7 @@ class ParallelRollouts:
 
         Uses the bodies the clones hold now (chosen by the last :meth:`rollout`).
         """
+        self._await_workers()
         a = self.shared.arrays
         poses = {b.spec.name: b.pose for b in scene}
         for j, spec in enumerate(self._specs):
@@ -582,17 +595,30 @@ class ParallelRollouts:
             conn.recv()
 
     def close(self) -> None:
-        """Stop the workers and free the shared memory (within about 2 s)."""
-        for conn in getattr(self, '_conns', []):
+        """
+        Stop the workers and free the shared memory (within about 1 s).
+
+        A worker still starting (importing, building its clones) holds nothing yet and
+        is killed at once; one that is running is asked to stop, and killed if it has
+        not after 0.8 s (stuck in a step).
+        """
+        conns, procs = getattr(self, '_conns', []), getattr(self, '_procs', [])
+        ready = getattr(self, '_ready', [True] * len(conns))
+        for w, conn in enumerate(conns):
             try:
-                conn.send(('stop',))
-            except (BrokenPipeError, OSError):
+                if not ready[w] and conn.poll(0):
+                    ready[w] = conn.recv()[0] == 'ready'
+                if ready[w]:
+                    conn.send(('stop',))
+                else:
+                    procs[w].kill()
+            except (BrokenPipeError, EOFError, OSError):
                 pass
-        deadline = time.monotonic() + 1.5
-        for proc in getattr(self, '_procs', []):
+        deadline = time.monotonic() + 0.8
+        for proc in procs:
             proc.join(timeout=max(0.0, deadline - time.monotonic()))
             if proc.is_alive():
-                proc.kill()
+                proc.kill()               # stuck in a step
                 proc.join(timeout=0.5)
         for conn in getattr(self, '_conns', []):
             conn.close()

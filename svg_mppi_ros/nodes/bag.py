@@ -166,11 +166,15 @@ class _Recorder(Node):
 
 
 def world_topics(world) -> dict[str, tuple[str, bool]]:
-    """Return the topics a run on ``world`` carries: name -> (type, latched)."""
+    """
+    Return the topics a run on ``world`` carries: name -> (type, latched).
+
+    Not cmd_vel: it is Twist or TwistStamped (the controller's command_type), and is
+    recorded in whichever type it is discovered with.
+    """
     topics = {world.robot.topic: ('geometry_msgs/msg/PoseStamped', False)}
     topics.update({o.topic: ('geometry_msgs/msg/PoseStamped', False) for o in world.obstacles})
-    topics.update({'/cmd_vel': ('geometry_msgs/msg/Twist', False),
-                   '/odom': ('nav_msgs/msg/Odometry', False),
+    topics.update({'/odom': ('nav_msgs/msg/Odometry', False),
                    '/svg_mppi/path': ('nav_msgs/msg/Path', True),
                    '/svg_mppi/non_movable': ('std_msgs/msg/String', True)})
     return topics

@@ -15,6 +15,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import math
 from pathlib import Path
 import signal
@@ -28,14 +29,17 @@ import rclpy
 from rclpy.callback_groups import CallbackGroup
 from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.signals import (get_current_signal_handlers_options, install_signal_handlers,
+                           uninstall_signal_handlers)
 
 from svg_mppi_ros.nodes import qos
 from svg_mppi_ros.nodes.conversions import stamp_seconds
 from svg_mppi_ros.poses import measured_pose, observed_world, ObservedWorld, PoseBook
 from svg_mppi_ros.world import load_world, World, WorldFileError
 
-__all__ = ['NodeStartError', 'PoseInput', 'load_world_parameter', 'mark_non_movable',
-           'now_seconds', 'package_share', 'resolve_world_file', 'run_node', 'tracked_bodies']
+__all__ = ['NodeStartError', 'PoseInput', 'children_ignore_sigint', 'load_world_parameter',
+           'mark_non_movable', 'now_seconds', 'package_share', 'resolve_world_file', 'run_node',
+           'tracked_bodies']
 
 
 class NodeStartError(RuntimeError):
@@ -201,6 +205,30 @@ class PoseInput:
                 log.info(f'{name}: no fresh pose; its last valid pose stands in')
         self._held, self._unknown = observed.held, observed.unknown
         return observed
+
+
+@contextlib.contextmanager
+def children_ignore_sigint():
+    """
+    Start child processes (the physics workers) with SIGINT ignored from their first moment.
+
+    Ctrl-C in a terminal reaches the whole process group. A worker still importing its
+    modules would die of it with a KeyboardInterrupt traceback; started with SIGINT
+    ignored, Python never installs that handler, and the parent stops the worker. For
+    the moment it takes to start them, the node's own handlers are off (main thread
+    only; elsewhere nothing changes).
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    options = get_current_signal_handlers_options()
+    uninstall_signal_handlers()
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+        install_signal_handlers(options)
 
 
 def run_node(make: Callable[[], Node],

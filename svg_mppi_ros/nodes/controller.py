@@ -17,7 +17,6 @@ from __future__ import annotations
 
 from collections import deque
 from dataclasses import dataclass, replace
-import sys
 import threading
 import time
 
@@ -34,8 +33,8 @@ from svg_mppi_ros.mppi.batch import RobotState
 from svg_mppi_ros.mppi.policy import ClonePolicy
 from svg_mppi_ros.nodes import params, qos, topics
 from svg_mppi_ros.nodes.commands import CommandPublisher, KINDS
-from svg_mppi_ros.nodes.common import load_world_parameter, mark_non_movable, NodeStartError, \
-    now_seconds, PoseInput, run_node
+from svg_mppi_ros.nodes.common import children_ignore_sigint, load_world_parameter, \
+    mark_non_movable, NodeStartError, now_seconds, PoseInput, run_node
 from svg_mppi_ros.nodes.conversions import rollout_markers, waypoints_from_path
 from svg_mppi_ros.world import World
 from visualization_msgs.msg import MarkerArray
@@ -99,8 +98,9 @@ class ControllerNode(Node):
         self.create_subscription(String, topics.NON_MOVABLE, self._on_non_movable,
                                  qos.LATCHED_NAMES)
         capacity = max(int(self.values['max_samples']), self.settings.mppi.samples)
-        engine = make_engine(replace(self.settings.mppi, samples=capacity),
-                             workers=int(self.values['workers']))
+        with children_ignore_sigint():
+            engine = make_engine(replace(self.settings.mppi, samples=capacity),
+                                 workers=int(self.values['workers']))
         self.core = Controller(self.settings, engine)
         self.create_timer(self.command_period, self._publish)
         self.create_timer(float(self.values['diagnostics_period']), self._diagnose)
@@ -294,14 +294,13 @@ class ControllerNode(Node):
         self.diag_pub.publish(msg)
 
     def close(self) -> None:
-        """Stop the MPPI thread, then the rollout workers (within about 2 s)."""
+        """Stop the MPPI thread, then the rollout workers (within about 2 s in all)."""
         self.stopping.set()
         self.tick.set()
-        self.mppi_thread.join(1.5)
-        if self.mppi_thread.is_alive():
-            print('controller: the MPPI update did not finish in 1.5 s; stopping its '
-                  'workers under it', file=sys.stderr)
+        self.mppi_thread.join(0.5)
+        # An update still waiting on a worker ends when the workers do (its pipe closes).
         self.core.close()
+        self.mppi_thread.join(0.5)
 
 
 def main() -> int:
