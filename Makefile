@@ -21,7 +21,16 @@ export OPENBLAS_NUM_THREADS ?= 1
 export MPLBACKEND := Agg
 export PATH := $(abspath $(BIN)):$(PATH)
 
-.PHONY: demo test venv clean
+# The robot's Python (Ubuntu 24.04): the core tests and one end-to-end node test run on it
+# too (.ci/run does when it is here). pybullet has no wheel for it: pip builds it (~5 min).
+PYTHON312 ?= $(shell for p in python3.12 $$(pyenv root 2>/dev/null)/versions/3.12*/bin/python3.12; do \
+	"$$p" -c 'import sys; assert sys.version_info[:2] == (3, 12)' 2>/dev/null && echo "$$p" && break; done)
+VENV312 ?= .venv312
+STAMP312 := $(VENV312)/.installed
+CORE_TESTS := $(wildcard test/test_*.py) test/bench test/mppi test/physics test/planning
+E2E_312 := test/nodes/test_end_to_end.py::test_hallway_goal_reached_by_pushing_the_light_box
+
+.PHONY: demo test test-py312 python312 venv clean
 
 $(STAMP): setup.py setup.cfg package.xml requirements-dev.txt Makefile
 	$(PYTHON) -m venv $(VENV)
@@ -47,5 +56,19 @@ demo: $(STAMP)
 test: $(STAMP) $(LAUNCH_STAMP)
 	$(BIN)/python -m pytest -q test
 
+$(STAMP312): setup.py setup.cfg package.xml requirements-dev.txt Makefile
+	@test -n "$(PYTHON312)" || { echo "make: no Python 3.12 here"; exit 2; }
+	$(PYTHON312) -m venv $(VENV312)
+	$(VENV312)/bin/python -m pip install --upgrade --quiet pip
+	$(VENV312)/bin/python -m pip install --quiet -r requirements-dev.txt
+	$(VENV312)/bin/python -m pip install --quiet -e .
+	touch $(STAMP312)
+
+test-py312: $(STAMP312)
+	PATH=$(abspath $(VENV312)/bin):$$PATH $(VENV312)/bin/python -m pytest -q $(CORE_TESTS) $(E2E_312)
+
+python312:
+	@echo $(PYTHON312)
+
 clean:
-	rm -rf $(VENV) build install log out .pytest_cache *.egg-info
+	rm -rf $(VENV) $(VENV312) build install log out .pytest_cache *.egg-info

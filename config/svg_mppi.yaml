@@ -9,6 +9,7 @@
     pose_timeout: 0.5  # s
     obstacle_pose_timeout: 10.0  # s: then unknown (kept, believed immovable)
     stamp_source: header  # or receipt (no clock sync with the Vicon PC)
+    pose_rate: 50.0  # Hz: the latest pose of every body taken in this often
     plan_on_start: false  # true: plan to the world file's goal; false: wait for goal_pose
     non_movable_mass: 1000.0  # kg
     mass_threshold: 30.0  # kg
@@ -28,6 +29,7 @@
     pose_timeout: 0.5  # s
     obstacle_pose_timeout: 10.0  # s
     stamp_source: header
+    pose_rate: 50.0  # Hz
     non_movable_mass: 1000.0  # kg
     mass_threshold: 30.0  # kg
     goal_tolerance: 0.3  # m
@@ -39,6 +41,12 @@
     max_samples: 128
     horizon: 25
     temperature: 0.05
+    vx_min: -0.2  # m/s: the velocity limits MPPI commands within (DESIGN.md)
+    vx_max: 0.4  # m/s (0.2 for a cautious first run)
+    vy_min: -0.2  # m/s
+    vy_max: 0.4  # m/s
+    wz_min: -0.4  # rad/s
+    wz_max: 0.4  # rad/s
     noise_sigma_vx: 0.25  # m/s
     noise_sigma_vy: 0.25  # m/s
     noise_sigma_wz: 0.35  # rad/s
@@ -67,6 +75,7 @@
     pose_timeout: 0.5  # s
     obstacle_pose_timeout: 10.0  # s
     stamp_source: header
+    pose_rate: 50.0  # Hz
     odom_timeout: 2.0  # s: no odometry this long -> stalled and slipping are off
     diagnostics_period: 1.0  # s
     non_movable_mass: 1000.0  # kg

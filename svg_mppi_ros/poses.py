@@ -43,25 +43,27 @@ def measured_pose(position: Sequence[float], quaternion: Sequence[float], frame_
 
     Refused: a NaN or infinity; a position at exactly the origin (an occluded body, as
     ros2-vicon-receiver and vrpn bridges publish it); a quaternion of norm 0 or further
-    than 1e-3 from 1; a frame other than ``expected_frame``.
+    than 1e-3 from 1; a frame other than ``expected_frame``. Plain floats, no arrays: it
+    runs for every pose of every body, a few thousand times a second.
 
     :param position: (x, y, z) [m].
     :param quaternion: (x, y, z, w).
     """
-    p = np.asarray(position, float)
-    q = np.asarray(quaternion, float)
-    if not (np.all(np.isfinite(p)) and np.all(np.isfinite(q))):
-        return None, f'not finite: position {p.tolist()}, orientation {q.tolist()}'
+    px, py, pz = (float(v) for v in position)
+    qx, qy, qz, qw = (float(v) for v in quaternion)
+    if not all(map(math.isfinite, (px, py, pz, qx, qy, qz, qw))):
+        return None, (f'not finite: position {[px, py, pz]}, orientation '
+                      f'{[qx, qy, qz, qw]}')
     if frame_id != expected_frame:
         return None, f'in frame {frame_id!r}, expected {expected_frame!r}'
-    if np.all(np.abs(p) < _ORIGIN):
+    if abs(px) < _ORIGIN and abs(py) < _ORIGIN and abs(pz) < _ORIGIN:
         return None, 'at the origin (0, 0, 0): an occluded body'
-    norm = float(np.linalg.norm(q))
+    norm = math.sqrt(qx * qx + qy * qy + qz * qz + qw * qw)
     if abs(norm - 1.0) > _QUATERNION_TOLERANCE:
         return None, f'orientation is not a unit quaternion (norm {norm:.4g})'
-    x, y, z, w = q / norm
-    yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
-    return np.array([p[0], p[1], yaw]), None
+    qx, qy, qz, qw = qx / norm, qy / norm, qz / norm, qw / norm
+    yaw = math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
+    return np.array([px, py, yaw]), None
 
 
 @dataclass(frozen=True, slots=True)

@@ -65,7 +65,10 @@ class Install:
 def install(tmp_path_factory) -> Install:
     """Build the package once with colcon, as on the robot."""
     base = tmp_path_factory.mktemp('colcon')
-    colcon = shutil.which('colcon') or str(Path(sys.executable).parent / 'colcon')
+    # This interpreter's colcon: PATH may lead to another Python's (the 3.12 run).
+    colcon = str(Path(sys.executable).parent / 'colcon')
+    if not os.path.exists(colcon):
+        colcon = shutil.which('colcon') or colcon
     result = subprocess.run(
         [colcon, '--log-base', str(base / 'log'), 'build', '--base-paths', str(REPO),
          '--build-base', str(base / 'build'), '--install-base', str(base / 'install')],

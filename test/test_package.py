@@ -94,7 +94,10 @@ def test_every_third_party_module_the_nodes_import_is_declared():
 
 
 def test_colcon_build_installs_where_ros2_run_looks(tmp_path):
-    colcon = shutil.which('colcon') or str(Path(sys.executable).parent / 'colcon')
+    # This interpreter's colcon: PATH may lead to another Python's (the 3.12 run).
+    colcon = str(Path(sys.executable).parent / 'colcon')
+    if not os.path.exists(colcon):
+        colcon = shutil.which('colcon') or colcon
     if not os.path.exists(colcon):
         pytest.fail('colcon is not installed (requirements-dev.txt installs it)')
     result = subprocess.run(

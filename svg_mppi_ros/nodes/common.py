@@ -26,8 +26,9 @@ from typing import Callable
 
 from geometry_msgs.msg import PoseStamped
 import rclpy
-from rclpy.callback_groups import CallbackGroup
+from rclpy.exceptions import InvalidHandle
 from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
+from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.node import Node
 from rclpy.signals import (get_current_signal_handlers_options, install_signal_handlers,
                            uninstall_signal_handlers)
@@ -106,6 +107,13 @@ def tracked_bodies(world: World) -> list[tuple[str, str]]:
         (o.name, o.topic) for o in world.obstacles if not o.static]
 
 
+RCLError = rclpy_implementation.RCLError
+
+
+def _never(msg: PoseStamped) -> None:
+    """Stand in for a callback no executor will call (the subscriptions are polled)."""
+
+
 def mark_non_movable(beliefs: World, name: str, mass: float
                      ) -> tuple[World, float | None] | None:
     """
@@ -122,36 +130,68 @@ def mark_non_movable(beliefs: World, name: str, mass: float
 
 class PoseInput:
     """
-    The PoseStamped topic of every tracked body, checked message by message into a book.
+    The PoseStamped topic of every tracked body, checked into a book ``pose_rate`` times a second.
 
-    A refused message (:func:`~svg_mppi_ros.poses.measured_pose`) is logged, at most every
-    2 s per body. A receipt-minus-stamp skew above 0.1 s (the motion-capture computer's
-    clock against this one) is logged once, with the value.
+    Motion capture publishes every body at 100 Hz or more; a Python callback per message
+    (a few thousand a second in a dense room) took most of a core in each node. So the
+    subscriptions keep only their latest message (depth 1) and belong to a helper node
+    that no executor spins (``<node>_poses``); a timer of the node takes each one's latest
+    pose ``pose_rate`` times a second. A refused message
+    (:func:`~svg_mppi_ros.poses.measured_pose`) is logged, at most every 2 s per body. A
+    receipt-minus-stamp skew above 0.1 s (the motion-capture computer's clock against this
+    one) is logged once, with the value.
     """
 
     WARN_EVERY = 2.0
     SKEW_LIMIT = 0.1
 
-    def __init__(self, node: Node, world: World, group: CallbackGroup | None = None) -> None:
+    def __init__(self, node: Node, world: World) -> None:
         self.node = node
         self.world = world
-        self.values = {p: node.get_parameter(p).value
-                       for p in ('pose_timeout', 'obstacle_pose_timeout', 'stamp_source')}
+        self.values = {p: node.get_parameter(p).value for p in (
+            'pose_timeout', 'obstacle_pose_timeout', 'stamp_source', 'pose_rate')}
         self.book = PoseBook([name for name, _ in tracked_bodies(world)], world.frame_id,
                              robot=world.robot.name,
                              stamp_source=str(self.values['stamp_source']))
         self.topics = dict(tracked_bodies(world))
         self._warned: dict[str, float] = {}
         self._skew_told = False
+        self._polls = 0
         self._held: tuple[str, ...] = ()
         self._unknown: tuple[str, ...] = ()
-        for name, topic in self.topics.items():
-            node.create_subscription(PoseStamped, topic,
-                                     lambda msg, name=name: self._store(name, msg),
-                                     qos.POSES, callback_group=group)
+        # Its own arguments only: a launch's `-r __node:=controller` would otherwise rename
+        # it too. The topics are resolved by the node, so its remappings still hold.
+        self._helper = rclpy.create_node(f'{node.get_name()}_poses',
+                                         namespace=node.get_namespace(), context=node.context,
+                                         use_global_arguments=False, enable_rosout=False,
+                                         start_parameter_services=False)
+        self._subscriptions = [
+            (name, self._helper.create_subscription(
+                PoseStamped, node.resolve_topic_name(topic), _never, qos.LATEST_POSE))
+            for name, topic in self.topics.items()]
+        node.create_timer(1.0 / float(self.values['pose_rate']), self.poll)
 
-    def _store(self, name: str, msg: PoseStamped) -> None:
+    def poll(self) -> None:
+        """Take the latest pose of every body, if a new one has arrived, into the book."""
         received = now_seconds(self.node)
+        for name, subscription in self._subscriptions:
+            try:
+                with subscription.handle:
+                    taken = subscription.handle.take_message(PoseStamped, False)
+            except (InvalidHandle, RCLError):
+                return                          # shutting down
+            if taken is not None:
+                self._store(name, taken[0], received)
+        self._polls += 1
+        if not self._skew_told and self._polls % 25 == 0:
+            for name in self.book.names:
+                self._tell_skew(name)
+
+    def destroy(self) -> None:
+        """Leave the graph with the helper node."""
+        self._helper.destroy_node()
+
+    def _store(self, name: str, msg: PoseStamped, received: float) -> None:
         p, q = msg.pose.position, msg.pose.orientation
         pose, problem = measured_pose((p.x, p.y, p.z), (q.x, q.y, q.z, q.w),
                                       msg.header.frame_id, self.world.frame_id)
@@ -165,12 +205,10 @@ class PoseInput:
             return
         self.book.update(name, pose, stamp_seconds(msg.header.stamp), msg.header.frame_id,
                          received)
-        if not self._skew_told:
-            self._tell_skew(name)
 
     def _tell_skew(self, name: str) -> None:
         skew = self.book.skew(name)
-        if skew is None or abs(skew) <= self.SKEW_LIMIT:
+        if self._skew_told or skew is None or abs(skew) <= self.SKEW_LIMIT:
             return
         self._skew_told = True
         when = 'after' if skew > 0 else 'before'

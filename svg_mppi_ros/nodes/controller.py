@@ -301,6 +301,7 @@ class ControllerNode(Node):
         # An update still waiting on a worker ends when the workers do (its pipe closes).
         self.core.close()
         self.mppi_thread.join(0.5)
+        self.poses.destroy()
 
 
 def main() -> int:

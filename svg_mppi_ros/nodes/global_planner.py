@@ -274,6 +274,10 @@ class GlobalPlanner(Node):
             self.current_world().obstacles, self.world.frame_id,
             self.get_clock().now().to_msg(), float(self.values['mass_threshold'])))
 
+    def close(self) -> None:
+        """Leave the graph with the pose intake's helper node."""
+        self.poses.destroy()
+
 
 def main() -> int:
     """Run the global planner (``ros2 run svg_mppi_ros global_planner``)."""

@@ -180,11 +180,16 @@ def shutdown_cycles(world_file: str, cycles: int, logs: Path, how: str = 'sigint
     world = load_world(world_path)
     probe = _Probe('twist', world.robot.topic)
     wf = f'world_file:={world_path}'
-    graph = [_start('mock_vicon', [wf], logs),
-             _start('global_planner', [wf, 'plan_on_start:=true'], logs)]
+    planner = _start('global_planner', [wf, 'plan_on_start:=true'], logs)
+    mock = proc = None
     rows = []
     try:
         for k in range(cycles):
+            # A new simulated robot at the start every cycle: the controller drives a
+            # little in each, and would otherwise reach the goal and stop running MPPI.
+            if mock is not None:
+                _stop([mock])
+            mock = _start('mock_vicon', [wf], logs)
             before = {p.name for p in Path('/dev/shm').glob('psm_*')}
             log_path = logs / f'controller_{how}_{k}.log'
             start = time.monotonic()
@@ -221,7 +226,7 @@ def shutdown_cycles(world_file: str, cycles: int, logs: Path, how: str = 'sigint
                   f'{rows[-1]["tracebacks"]} tracebacks, {len(left)} segments left',
                   file=sys.stderr, flush=True)
     finally:
-        _stop(graph)
+        _stop([p for p in (proc, mock, planner) if p is not None])
         probe.close()
     times = [r['exit_s'] for r in rows]
     return {'world': world.name, 'signal': how, 'cycles': cycles,

@@ -237,6 +237,10 @@ class MovabilityMonitorNode(Node):
         else:
             self.get_logger().error(f'planner answered: {response.message}')
 
+    def close(self) -> None:
+        """Leave the graph with the pose intake's helper node."""
+        self.poses.destroy()
+
 
 def main() -> int:
     """Run the monitor (``ros2 run svg_mppi_ros movability_monitor``)."""

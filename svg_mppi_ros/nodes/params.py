@@ -96,7 +96,10 @@ OBSTACLE_POSE_TIMEOUT = Param('obstacle_pose_timeout', 10.0, 'An obstacle with n
 STAMP_SOURCE = Param('stamp_source', 'header', 'When a pose counts as measured: its '
                      'header.stamp (needs the motion-capture clock synchronised, e.g. '
                      'chrony) or its arrival here.', choices=STAMP_SOURCES, read_only=True)
-POSES = (POSE_TIMEOUT, OBSTACLE_POSE_TIMEOUT, STAMP_SOURCE)
+POSE_RATE = Param('pose_rate', 50.0, 'How often the latest pose of every tracked body is '
+                  'taken in, whatever rate motion capture publishes at [Hz].', 1.0, 500.0,
+                  read_only=True)
+POSES = (POSE_TIMEOUT, OBSTACLE_POSE_TIMEOUT, STAMP_SOURCE, POSE_RATE)
 NON_MOVABLE_MASS = Param('non_movable_mass', 1000.0, 'Believed mass given to an obstacle '
                          'the monitor names non-movable [kg].', 30.0, 1e6)
 MASS_THRESHOLD = Param('mass_threshold', 30.0, 'Max pushable mass: at or above it an '
@@ -150,6 +153,14 @@ CONTROLLER: tuple[Param, ...] = (
     Param('horizon', _M.horizon, 'MPPI steps T per rollout.', 1, 200, read_only=True),
     Param('temperature', _M.temperature, 'Softmax temperature lambda of the MPPI '
           'weights.', 1e-6, 100.0),
+    Param('vx_min', _M.u_min[0], 'Lowest forward velocity MPPI may command [m/s] '
+          '(negative: backwards).', -2.0, 0.0),
+    Param('vx_max', _M.u_max[0], 'Highest forward velocity MPPI may command [m/s] (0.2 '
+          'for a cautious first run).', 0.0, 2.0),
+    Param('vy_min', _M.u_min[1], 'Lowest sideways velocity [m/s].', -2.0, 0.0),
+    Param('vy_max', _M.u_max[1], 'Highest sideways velocity [m/s].', 0.0, 2.0),
+    Param('wz_min', _M.u_min[2], 'Lowest yaw rate [rad/s].', -4.0, 0.0),
+    Param('wz_max', _M.u_max[2], 'Highest yaw rate [rad/s].', 0.0, 4.0),
     Param('noise_sigma_vx', _M.noise_sigma[0], 'Sampling std of vx [m/s].', 0.0, 2.0),
     Param('noise_sigma_vy', _M.noise_sigma[1], 'Sampling std of vy [m/s].', 0.0, 2.0),
     Param('noise_sigma_wz', _M.noise_sigma[2], 'Sampling std of wz [rad/s].', 0.0, 4.0),
@@ -316,6 +327,10 @@ def mppi_settings(values: Mapping[str, Value], base: MPPISettings = MPPISettings
     return replace(base, samples=int(values['samples']), horizon=int(values['horizon']),
                    dt=1.0 / float(values['control_rate']),
                    temperature=float(values['temperature']),
+                   u_min=(float(values['vx_min']), float(values['vy_min']),
+                          float(values['wz_min'])),
+                   u_max=(float(values['vx_max']), float(values['vy_max']),
+                          float(values['wz_max'])),
                    noise_sigma=(float(values['noise_sigma_vx']),
                                 float(values['noise_sigma_vy']),
                                 float(values['noise_sigma_wz'])),

@@ -18,8 +18,8 @@ from __future__ import annotations
 from rclpy.qos import (DurabilityPolicy, HistoryPolicy, qos_profile_sensor_data, QoSProfile,
                        ReliabilityPolicy)
 
-__all__ = ['COMMAND', 'LATCHED_NAMES', 'LATCHED_PATH', 'MARKERS', 'POSES', 'POSES_PUBLISHER',
-           'latched']
+__all__ = ['COMMAND', 'LATCHED_NAMES', 'LATCHED_PATH', 'LATEST_POSE', 'MARKERS', 'POSES',
+           'POSES_PUBLISHER', 'latched']
 
 
 def latched(depth: int) -> QoSProfile:
@@ -40,6 +40,10 @@ LATCHED_PATH = latched(1)
 LATCHED_NAMES = latched(100)
 # Vicon poses: best effort subscriptions accept reliable and best-effort publishers.
 POSES = qos_profile_sensor_data
+# The same, keeping only the latest pose: the nodes poll it at their own rate.
+LATEST_POSE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                         reliability=ReliabilityPolicy.BEST_EFFORT,
+                         durability=DurabilityPolicy.VOLATILE)
 POSES_PUBLISHER = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=5,
                              reliability=ReliabilityPolicy.RELIABLE)
 COMMAND = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,

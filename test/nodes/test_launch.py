@@ -153,8 +153,10 @@ def test_sim_launch_on_sim_time_publishes_the_clock_the_nodes_follow(graph, prob
         msgs = probe.messages('/vicon/dingo')
         return msgs and msgs[-1][1].pose.position.x > -2.5     # starts at -3.0
     probe.wait_for(moved, 90, 'the robot moving 0.5 m on simulated time')
-    clock = probe.messages('/clock')
-    assert clock and clock[-1][1].clock.sec < time.time() - 1e6   # simulated, from 0
+    clock = probe.wait_for(lambda: probe.messages('/clock'), 10, '/clock')
+    assert clock[-1][1].clock.sec < time.time() - 1e6              # simulated, from 0
+    log = graph.log('launch')
+    assert 'already registered for node name' not in log          # one node per name
     elapsed, log = interrupt(graph, 'launch')
     assert_clean_exit(elapsed, log, 4)
 

@@ -102,8 +102,9 @@ def test_a_motion_capture_clock_behind_stops_the_robot_unless_stamps_are_receipt
     # The Vicon PC's clock 0.6 s behind: every pose arrives 0.6 s old (pose_timeout 0.5).
     vicon.lag = 0.6
     start_controller(graph, probe)
-    log = graph.wait_log('controller', 'pose of dingo is 0.6', 60)
-    assert 'arrive 0.6' in log and 'after their header stamps' in log    # told, with value
+    graph.wait_log('controller', 'pose of dingo is 0.6', 60)
+    log = graph.wait_log('controller', 'after their header stamps', 10)   # told, with value
+    assert 'arrive 0.6' in log
     time.sleep(1.0)
     assert all(speed(m) == 0.0 for _, m in probe.messages('/cmd_vel'))
     graph.processes['controller'].terminate()
