@@ -86,6 +86,7 @@ def test_a_box_occluded_while_the_robot_pushes_it_does_not_stop_the_robot(graph,
     assert 'cmd_vel: pose of box_c' not in log             # never a reason to stop
     if occluded_as == 'origin':
         assert 'pose of box_c on /vicon/movable3 refused: at the origin' in log
+        return                          # the goal after it: once is enough (silence)
     goal = np.array([4.5, 2.0])
     probe.wait_for(lambda: np.linalg.norm(position(probe, '/vicon/dingo') - goal) <= 0.30,
                    150, 'the goal after the occlusion')
