@@ -17,6 +17,7 @@ from __future__ import annotations
 
 from collections import deque
 from dataclasses import dataclass, replace
+import re
 import threading
 import time
 
@@ -40,6 +41,8 @@ from svg_mppi_ros.world import World
 from visualization_msgs.msg import MarkerArray
 
 __all__ = ['ControllerNode', 'main']
+
+_NUMBERS = re.compile(r'\d+(\.\d+)?')
 
 
 @dataclass(frozen=True, slots=True)
@@ -82,6 +85,7 @@ class ControllerNode(Node):
         self.pending: ControllerSettings | None = None
         self.loop_times: deque[float] = deque(maxlen=500)
         self.last_reason = ''
+        self.last_kind = ''
         self.last_rollouts = 0.0
         self.held: tuple[str, ...] = ()
         self.unknown: tuple[str, ...] = ()
@@ -205,9 +209,13 @@ class ControllerNode(Node):
             problem = 'MPPI has not run yet'
         self.command.publish(command)
         reason = problem or 'tracking'
-        if reason != self.last_reason:
+        # Logged once per kind of reason: "pose of dingo is 0.70 s old" and "... 0.71 s
+        # old" are one reason, not a line every tick.
+        kind = _NUMBERS.sub('#', reason)
+        if kind != self.last_kind:
             self.get_logger().info(f'{self.command.topic}: {reason}')
-            self.last_reason = reason
+            self.last_kind = kind
+        self.last_reason = reason
 
     def _mppi_loop(self) -> None:
         while not self.stopping.is_set():

@@ -103,9 +103,13 @@ def test_a_motion_capture_clock_behind_stops_the_robot_unless_stamps_are_receipt
     # The Vicon PC's clock 0.6 s behind: every pose arrives 0.6 s old (pose_timeout 0.5).
     vicon.lag = 0.6
     start_controller(graph, probe)
-    graph.wait_log('controller', 'pose of dingo is 0.6', 60)
+    import re
+    log = graph.wait_log('controller', 's old (pose_timeout 0.5 s)', 60)
+    # 0.6 s behind, plus up to a poll period and the command period it looks ahead.
+    age = float(re.search(r'pose of dingo is ([\d.]+) s old', log).group(1))
+    assert 0.6 <= age <= 0.75, age
     log = graph.wait_log('controller', 'after their header stamps', 10)   # told, with value
-    assert 'arrive 0.6' in log
+    assert 'arrive 0.60' in log
     time.sleep(1.0)
     assert all(speed(m) == 0.0 for _, m in probe.messages('/cmd_vel'))
     graph.processes['controller'].terminate()
