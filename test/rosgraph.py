@@ -251,7 +251,7 @@ class FakeVicon:
     frame odom); ``origin`` (the robot at (0, 0, 0) with a zero quaternion, as a bridge
     sends an occluded body); ``future`` (one robot pose stamped an hour ahead, then
     nothing). ``lag`` [s] stamps every pose that much in the past (a motion-capture
-    clock behind this one).
+    clock behind this one). ``hidden``: topics whose poses are withheld (occluded).
     """
 
     def __init__(self, probe, world_path):
@@ -269,6 +269,7 @@ class FakeVicon:
                      for t, _ in self.bodies]
         self.mode = 'live'
         self.lag = 0.0
+        self.hidden: set[str] = set()
         self.running = True
         self.thread = threading.Thread(target=self._run, daemon=True)
         self.thread.start()
@@ -282,7 +283,9 @@ class FakeVicon:
                 stamp = (now - Duration(seconds=self.lag)).to_msg()
                 if mode == 'future':
                     stamp = (now + Duration(seconds=3600.0)).to_msg()
-                for k, (pub, (_, pose)) in enumerate(zip(self.pubs, self.bodies)):
+                for k, (pub, (topic, pose)) in enumerate(zip(self.pubs, self.bodies)):
+                    if topic in self.hidden:
+                        continue
                     pose = list(pose)
                     frame = 'map'
                     if k == 0 and mode == 'nan':

@@ -201,3 +201,24 @@ def test_without_odometry_the_monitor_says_so_and_still_judges_deviation(graph, 
             '/diagnostics') if d.status and d.status[0].name == 'svg_mppi: movability monitor'
         and any(kv.key == 'odometry' for kv in d.status[0].values)], 10, 'the status')
     assert status[-1]['odometry'] == 'missing'
+
+
+def test_an_obstacle_silent_past_obstacle_pose_timeout_is_unknown_and_planned_around(
+        graph, probe, vicon):
+    from svg_mppi_ros.nodes import qos
+    probe.subscribe(PathMsg, '/svg_mppi/path', qos.LATCHED_PATH)
+    graph.start('global_planner', f'world_file:={HALLWAY}', 'plan_on_start:=true',
+                'obstacle_pose_timeout:=1.0')
+    first = probe.wait_for(lambda: probe.messages('/svg_mppi/path'), 30, 'the first path')
+    graph.wait_log('global_planner', 'all poses arrived', 5)
+    vicon.hidden = {'/vicon/movable3'}                 # box C, 5 kg, in the planned gap
+    log = graph.wait_log('global_planner', 'box_c unknown (no pose)', 15)
+    assert 'box_c: no valid pose for 1.0 s; unknown' in log
+    paths = probe.wait_for(lambda: len(probe.messages('/svg_mppi/path')) > len(first) and
+                           probe.messages('/svg_mppi/path'), 10, 'a new path')
+    before = np.array([[q.pose.position.x, q.pose.position.y] for q in first[-1][1].poses])
+    after = np.array([[q.pose.position.x, q.pose.position.y] for q in paths[-1][1].poses])
+    # Box C believed immovable now: the way through the B-C gap at y ~ 1.6 is given up.
+    assert before.shape != after.shape or not np.allclose(before, after)
+    vicon.hidden = set()
+    graph.wait_log('global_planner', 'box_c: tracked again', 10)
