@@ -21,8 +21,9 @@ export OPENBLAS_NUM_THREADS ?= 1
 export MPLBACKEND := Agg
 export PATH := $(abspath $(BIN)):$(PATH)
 
-# The robot's Python (Ubuntu 24.04): the core tests and one end-to-end node test run on it
-# too (.ci/run does when it is here). pybullet has no wheel for it: pip builds it (~5 min).
+# The robot's Python (Ubuntu 24.04): the core tests (but the two closed loops marked slow,
+# 75 s of pure logic) and one end-to-end node test run on it too (.ci/run does when it is
+# here). pybullet has no wheel for it on this index: pip builds it (~5 min).
 PYTHON312 ?= $(shell for p in python3.12 $$(pyenv root 2>/dev/null)/versions/3.12*/bin/python3.12; do \
 	"$$p" -c 'import sys; assert sys.version_info[:2] == (3, 12)' 2>/dev/null && echo "$$p" && break; done)
 VENV312 ?= .venv312
@@ -65,7 +66,8 @@ $(STAMP312): setup.py setup.cfg package.xml requirements-dev.txt Makefile
 	touch $(STAMP312)
 
 test-py312: $(STAMP312)
-	PATH=$(abspath $(VENV312)/bin):$$PATH $(VENV312)/bin/python -m pytest -q $(CORE_TESTS) $(E2E_312)
+	PATH=$(abspath $(VENV312)/bin):$$PATH $(VENV312)/bin/python -m pytest -q -m 'not slow' \
+		$(CORE_TESTS) $(E2E_312)
 
 python312:
 	@echo $(PYTHON312)

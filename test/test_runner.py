@@ -64,6 +64,7 @@ def test_path_clearance_pushes_the_box_aside_instead_of_down_the_path():
     assert on.pushes['box'] < 0.6 * off.pushes['box'], (on.pushes, off.pushes)
 
 
+@pytest.mark.slow
 def test_replan_world_needs_the_replan():
     world = load_world(WORLDS / 'replan.yaml')
     settings = with_tau(QUICK, 3.0)
@@ -104,6 +105,7 @@ def test_unknown_method_is_refused():
         RunSettings(clones='mass')
 
 
+@pytest.mark.slow
 def test_no_path_with_the_box_immovable_keeps_it_movable():
     # Both corridors' boxes are truly 300 kg. The monitor names the upper box, the robot
     # goes below and is stopped again; with the lower box immovable too there is no path,

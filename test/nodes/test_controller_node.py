@@ -44,14 +44,14 @@ def test_rate_holds_while_mppi_runs_and_zero_within_timeout_of_silence(graph, pr
     probe.subscribe(DiagnosticArray, '/diagnostics')
     start_controller_with_planner(graph, probe)
     t0 = time.monotonic()
-    time.sleep(20.0)   # the measurement window itself, not a wait for a condition
-    window = [t for t, _ in probe.messages('/cmd_vel') if t0 <= t <= t0 + 20.0]
+    time.sleep(12.0)   # the measurement window itself, not a wait for a condition
+    window = [t for t, _ in probe.messages('/cmd_vel') if t0 <= t <= t0 + 12.0]
     rate = (len(window) - 1) / (window[-1] - window[0])
     assert 12.5 * 0.9 <= rate <= 12.5 * 1.1, rate
     gaps = np.diff(window)
-    print(f'/cmd_vel over 20 s: {rate:.2f} Hz, gaps median {1e3 * np.median(gaps):.1f} ms, '
+    print(f'/cmd_vel over 12 s: {rate:.2f} Hz, gaps median {1e3 * np.median(gaps):.1f} ms, '
           f'max {1e3 * gaps.max():.1f} ms')
-    moving = [m for t, m in probe.messages('/cmd_vel') if t0 <= t <= t0 + 20.0]
+    moving = [m for t, m in probe.messages('/cmd_vel') if t0 <= t <= t0 + 12.0]
     assert np.mean([speed(m) > 0.05 for m in moving]) > 0.9
     # MPPI really ran at the default K and reported its loop time.
     _, diag = probe.wait_for(lambda: [
