@@ -27,11 +27,16 @@ export PATH := $(abspath $(BIN)):$(PATH)
 PYTHON312 ?= $(shell for p in python3.12 $$(pyenv root 2>/dev/null)/versions/3.12*/bin/python3.12; do \
 	"$$p" -c 'import sys; assert sys.version_info[:2] == (3, 12)' 2>/dev/null && echo "$$p" && break; done)
 VENV312 ?= .venv312
+DEPS312 := $(VENV312)/.dependencies
 STAMP312 := $(VENV312)/.installed
+# .ci/run builds the 3.12 dependencies in the background while make test runs the core
+# tests; this file exists meanwhile, and make test waits for it to go before the node
+# tests, whose rates and exit times a compiler on both cores would disturb.
+BUILDING312 := .venv312.building
 CORE_TESTS := $(wildcard test/test_*.py) test/bench test/mppi test/physics test/planning
 E2E_312 := test/nodes/test_end_to_end.py::test_hallway_goal_reached_by_pushing_the_light_box
 
-.PHONY: demo test test-py312 python312 venv clean
+.PHONY: demo test test-py312 python312 venv venv312-dependencies clean
 
 $(STAMP): setup.py setup.cfg package.xml requirements-dev.txt Makefile
 	$(PYTHON) -m venv $(VENV)
@@ -55,13 +60,23 @@ demo: $(STAMP)
 	@echo "demo: the ROS graph drove the hallway; plan, run picture, bag and JSON in out/demo/"
 
 test: $(STAMP) $(LAUNCH_STAMP)
-	$(BIN)/python -m pytest -q test
+	$(BIN)/python -m pytest -q test --ignore=test/nodes
+	@if [ -f $(BUILDING312) ]; then echo "make: waiting for the Python 3.12 build (.ci/run) before the node tests"; \
+	while [ -f $(BUILDING312) ]; do sleep 2; done; fi
+	$(BIN)/python -m pytest -q test/nodes
 
-$(STAMP312): setup.py setup.cfg package.xml requirements-dev.txt Makefile
+# The slow part (pybullet from source), without touching the source tree: the editable
+# install, which writes svg_mppi_ros.egg-info here, comes after.
+$(DEPS312): requirements-dev.txt Makefile
 	@test -n "$(PYTHON312)" || { echo "make: no Python 3.12 here"; exit 2; }
 	$(PYTHON312) -m venv $(VENV312)
 	$(VENV312)/bin/python -m pip install --upgrade --quiet pip
-	$(VENV312)/bin/python -m pip install --quiet -r requirements-dev.txt
+	$(VENV312)/bin/python -m pip install --quiet -r requirements-dev.txt pybullet
+	touch $(DEPS312)
+
+venv312-dependencies: $(DEPS312)
+
+$(STAMP312): $(DEPS312) setup.py setup.cfg package.xml
 	$(VENV312)/bin/python -m pip install --quiet -e .
 	touch $(STAMP312)
 
@@ -73,4 +88,4 @@ python312:
 	@echo $(PYTHON312)
 
 clean:
-	rm -rf $(VENV) $(VENV312) build install log out .pytest_cache *.egg-info
+	rm -rf $(VENV) $(VENV312) $(BUILDING312) build install log out .pytest_cache *.egg-info
