@@ -36,14 +36,31 @@ BUILDING312 := .venv312.building
 CORE_TESTS := $(wildcard test/test_*.py) test/bench test/mppi test/physics test/planning
 E2E_312 := test/nodes/test_end_to_end.py::test_hallway_goal_reached_by_pushing_the_light_box
 
-.PHONY: demo test test-py312 python312 venv venv312-dependencies clean
+.PHONY: demo test test-py312 python312 venv venv312-dependencies lock clean
 
-$(STAMP): setup.py setup.cfg package.xml requirements-dev.txt Makefile
+# Every Python dependency, direct and transitive, installs at the exact version in
+# constraints.txt: the versions the tests and the stored benchmarks ran with. `make lock`
+# regenerates it on purpose (a fresh venv, newest releases, then pip freeze).
+CONSTRAINTS := constraints.txt
+PIP_PINNED = python -m pip install --quiet -c $(abspath $(CONSTRAINTS))
+
+$(STAMP): setup.py setup.cfg package.xml requirements-dev.txt $(CONSTRAINTS) Makefile
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --upgrade --quiet pip
-	$(BIN)/python -m pip install --quiet -r requirements-dev.txt
-	$(BIN)/python -m pip install --quiet -e .
+	$(BIN)/$(PIP_PINNED) --upgrade pip
+	$(BIN)/$(PIP_PINNED) -r requirements-dev.txt
+	$(BIN)/$(PIP_PINNED) -e .
 	touch $(STAMP)
+
+lock:
+	rm -rf .venv-lock
+	$(PYTHON) -m venv .venv-lock
+	.venv-lock/bin/python -m pip install --quiet --upgrade pip
+	.venv-lock/bin/python -m pip install --quiet -r requirements-dev.txt -e .
+	{ echo '# Exact versions of every Python dependency (make lock wrote it on $(shell date -u +%F),'; \
+	  echo '# $(shell $(PYTHON) -V)); make installs with it. Regenerate on purpose: make lock.'; \
+	  .venv-lock/bin/python -m pip freeze --all --exclude-editable | grep -v '^svg.mppi.ros'; } > $(CONSTRAINTS)
+	rm -rf .venv-lock
+	@echo "make: wrote $(CONSTRAINTS); rm -rf $(VENV) $(VENV312) to reinstall with it"
 
 $(LAUNCH_STAMP): $(STAMP)
 	@if [ -x $(LAUNCH_SRC)/install.sh ]; then $(LAUNCH_SRC)/install.sh $(BIN)/python && touch $@; \
@@ -67,17 +84,17 @@ test: $(STAMP) $(LAUNCH_STAMP)
 
 # The slow part (pybullet from source), without touching the source tree: the editable
 # install, which writes svg_mppi_ros.egg-info here, comes after.
-$(DEPS312): requirements-dev.txt Makefile
+$(DEPS312): requirements-dev.txt $(CONSTRAINTS) Makefile
 	@test -n "$(PYTHON312)" || { echo "make: no Python 3.12 here"; exit 2; }
 	$(PYTHON312) -m venv $(VENV312)
-	$(VENV312)/bin/python -m pip install --upgrade --quiet pip
-	$(VENV312)/bin/python -m pip install --quiet -r requirements-dev.txt pybullet
+	$(VENV312)/bin/$(PIP_PINNED) --upgrade pip
+	$(VENV312)/bin/$(PIP_PINNED) -r requirements-dev.txt pybullet
 	touch $(DEPS312)
 
 venv312-dependencies: $(DEPS312)
 
 $(STAMP312): $(DEPS312) setup.py setup.cfg package.xml
-	$(VENV312)/bin/python -m pip install --quiet -e .
+	$(VENV312)/bin/$(PIP_PINNED) -e .
 	touch $(STAMP312)
 
 test-py312: $(STAMP312)

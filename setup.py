@@ -36,7 +36,7 @@ setup(
     maintainer_email='svg-mppi@example.org',
     description='SVG-MPPI: pushing through clutter with movability awareness.',
     license='Apache-2.0',
-    tests_require=['pytest'],
+    tests_require=['pytest', 'hypothesis'],
     entry_points={
         'console_scripts': [
             'svg-mppi = svg_mppi_ros.cli:main',

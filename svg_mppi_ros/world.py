@@ -19,6 +19,7 @@ from dataclasses import dataclass, field, replace
 import difflib
 import math
 from pathlib import Path
+import re
 from typing import Any, Mapping, Sequence
 
 import yaml
@@ -31,6 +32,25 @@ __all__ = [
 DEFAULT_FRICTION = 0.3
 DINGO_SIZE = (0.517, 0.517, 0.3)
 DINGO_MASS = 17.5
+
+# What a world file may hold. A room is a lab or a building floor, not a continent: the
+# limits keep a typo (1e300, a name pasted a million times, a YAML bomb) from reaching the
+# planner, the physics engine or the log.
+MAX_FILE_BYTES = 1 << 20
+MAX_DEPTH = 50             # nesting of YAML flow collections ([ and {)
+MAX_VALUES = 100_000        # scalars and containers once YAML aliases are expanded
+MAX_COORDINATE = 1.0e4      # |x|, |y| of bounds, poses and goal [m]
+MAX_ROOM_SIDE = 1.0e3       # [m]
+MAX_HEIGHT = 10.0           # box height [m]
+MAX_MASS = 1.0e4            # [kg]
+MAX_FRICTION = 10.0
+MAX_YAW = 100.0             # [rad]; headings are used modulo 2 pi
+MAX_OBSTACLES = 500
+MAX_NAME = 100              # characters of a name or frame id
+MAX_TOPIC = 256
+MAX_DESCRIPTION = 10_000
+WALL_REACH = 1.0            # [m] how far outside the bounds an obstacle (a wall) may lie
+OVERLAP_AREA = 1.0e-4       # [m^2] overlaps below this (touching boxes) are not errors
 
 
 class WorldFileError(ValueError):
@@ -215,53 +235,119 @@ class _Reader:
         if not isinstance(value, Mapping):
             raise self.fail(path or '<top level>',
                             f'expected a mapping with keys {list(allowed)}, '
-                            f'got {type(value).__name__} {value!r}')
+                            f'got {type(value).__name__} {_short(value)}')
         for key in value:
             if key not in allowed:
                 close = difflib.get_close_matches(str(key), allowed, n=1, cutoff=0.6)
                 hint = f"; did you mean '{close[0]}'?" if close else ''
-                raise self.fail(_join(path, str(key)),
-                                f'unknown key {key!r}{hint} (expected one of {list(allowed)})')
+                raise self.fail(_join(path, str(key)[:40]),
+                                f'unknown key {_short(key, 40)}{hint} '
+                                f'(expected one of {list(allowed)})')
         for key in required:
             if key not in value:
                 raise self.fail(_join(path, key), 'missing required field')
         return value
 
-    def string(self, value: Any, path: str) -> str:
+    def string(self, value: Any, path: str, limit: int | None = None) -> str:
         if not isinstance(value, str) or not value.strip():
-            raise self.fail(path, f'expected a non-empty string, got {value!r}')
+            raise self.fail(path, f'expected a non-empty string, got {_short(value)}')
+        if limit is not None and len(value) > limit:
+            raise self.fail(path, f'expected at most {limit} characters, got {len(value)}: '
+                                  f'{_short(value)}')
         return value
 
+    def name(self, value: Any, path: str) -> str:
+        name = self.string(value, path, MAX_NAME)
+        if not name.isprintable():
+            raise self.fail(path, f'expected printable characters, got {_short(name)}')
+        return name
+
+    def topic(self, value: Any, path: str) -> str:
+        topic = self.string(value, path, MAX_TOPIC)
+        problem = valid_ros_name(topic)
+        if problem is not None:
+            raise self.fail(path, f'not a valid ROS topic name ({problem}): {_short(topic)}')
+        return topic
+
     def number(self, value: Any, path: str, *, minimum: float | None = None,
-               positive: bool = False, what: str = 'a number') -> float:
+               positive: bool = False, maximum: float | None = None,
+               what: str = 'a number') -> float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise self.fail(path, f'expected {what}, got {type(value).__name__} {value!r}')
-        number = float(value)
+            raise self.fail(path, f'expected {what}, got {type(value).__name__} {_short(value)}')
+        try:
+            number = float(value)
+        except OverflowError:            # an integer too large for a float
+            number = math.inf
         if not math.isfinite(number):
-            raise self.fail(path, f'expected {what} (finite), got {value!r}')
+            raise self.fail(path, f'expected {what} (finite), got {_short(value)}')
         if positive and number <= 0.0:
-            raise self.fail(path, f'expected {what} greater than 0, got {value!r}')
+            raise self.fail(path, f'expected {what} greater than 0, got {_short(value)}')
         if minimum is not None and number < minimum:
-            raise self.fail(path, f'expected {what} of at least {minimum}, got {value!r}')
+            raise self.fail(path, f'expected {what} of at least {minimum:g}, got {_short(value)}')
+        if maximum is not None and abs(number) > maximum:
+            bound = f'at most {maximum:g}' if positive or minimum is not None \
+                else f'within +-{maximum:g}'
+            raise self.fail(path, f'expected {what} {bound}, got {_short(value)}')
         return number
 
     def vector(self, value: Any, path: str, length: int, what: str, *,
-               positive: bool = False) -> tuple[float, ...]:
+               positive: bool = False,
+               maxima: Sequence[float | None] | None = None) -> tuple[float, ...]:
         expected = f'{length} {"positive " if positive else ""}numbers {what}'
         if not isinstance(value, (list, tuple)) or len(value) != length:
-            raise self.fail(path, f'expected {expected}, got {value!r}')
-        return tuple(self.number(v, f'{path}[{k}]', positive=positive,
+            raise self.fail(path, f'expected {expected}, got {_short(value)}')
+        maxima = maxima or (None,) * length
+        return tuple(self.number(v, f'{path}[{k}]', positive=positive, maximum=maxima[k],
                                  what=f'a {"positive " if positive else ""}number')
                      for k, v in enumerate(value))
 
     def boolean(self, value: Any, path: str) -> bool:
         if not isinstance(value, bool):
-            raise self.fail(path, f'expected true or false, got {value!r}')
+            raise self.fail(path, f'expected true or false, got {_short(value)}')
         return value
 
 
 def _join(path: str, key: str) -> str:
     return f'{path}.{key}' if path else key
+
+
+def _short(value: Any, limit: int = 60) -> str:
+    """Return ``repr(value)`` cut to ``limit`` characters, so an error stays one short line."""
+    if isinstance(value, (list, tuple, dict)) and len(value) > 20:
+        return f'{type(value).__name__} of {len(value)} items'
+    text = repr(value) if not isinstance(value, str) or len(value) <= 4 * limit \
+        else repr(value[:limit])
+    text = text.replace('\n', ' ')
+    return text if len(text) <= limit else text[:limit - 3] + '...'
+
+
+def valid_ros_name(name: str) -> str | None:
+    """
+    Return why ``name`` is not a valid ROS 2 topic name, or ``None``.
+
+    The rules of rcl's topic name validation for absolute and relative names: characters
+    ``[A-Za-z0-9_/]``, no ``//``, no trailing ``/``, no token that starts with a digit.
+
+    >>> valid_ros_name('/vicon/box_1/box_1') is None
+    True
+    >>> valid_ros_name('not a topic!!')
+    "character ' ' is not allowed (only letters, digits, '_' and '/')"
+    """
+    if not name:
+        return 'empty'
+    if len(name) > MAX_TOPIC:
+        return f'{len(name)} characters, at most {MAX_TOPIC} expected'
+    for char in name:
+        if not (char.isascii() and (char.isalnum() or char in '_/')):
+            return f"character {char!r} is not allowed (only letters, digits, '_' and '/')"
+    if '//' in name:
+        return "contains '//'"
+    if name != '/' and name.endswith('/'):
+        return "ends with '/'"
+    for token in name.split('/'):
+        if token and token[0].isdigit():
+            return f'token {token!r} starts with a digit'
+    return None
 
 
 def parse_world(data: Any, source: str = '<memory>') -> World:
@@ -275,19 +361,28 @@ def parse_world(data: Any, source: str = '<memory>') -> World:
     """
     reader = _Reader(source)
     top = reader.mapping(data, '', _TOP_KEYS, ('name', 'bounds', 'goal', 'robot'))
-    name = reader.string(top['name'], 'name')
+    name = reader.name(top['name'], 'name')
     description = top.get('description', '')
     if not isinstance(description, str):
-        raise reader.fail('description', f'expected a string, got {description!r}')
-    frame_id = reader.string(top.get('frame_id', 'map'), 'frame_id')
+        raise reader.fail('description', f'expected a string, got {_short(description)}')
+    if len(description) > MAX_DESCRIPTION:
+        raise reader.fail('description', f'expected at most {MAX_DESCRIPTION} characters, '
+                                         f'got {len(description)}')
+    frame_id = reader.name(top.get('frame_id', 'map'), 'frame_id')
+    if any(c.isspace() for c in frame_id):
+        raise reader.fail('frame_id', f'expected a frame id without spaces, got {frame_id!r}')
 
     bounds_map = reader.mapping(top['bounds'], 'bounds', _BOUNDS_KEYS, _BOUNDS_KEYS)
-    x_min, x_max = reader.vector(bounds_map['x'], 'bounds.x', 2, '[min, max] in metres')
-    y_min, y_max = reader.vector(bounds_map['y'], 'bounds.y', 2, '[min, max] in metres')
-    if x_max <= x_min:
-        raise reader.fail('bounds.x', f'expected min < max, got [{x_min}, {x_max}]')
-    if y_max <= y_min:
-        raise reader.fail('bounds.y', f'expected min < max, got [{y_min}, {y_max}]')
+    x_min, x_max = reader.vector(bounds_map['x'], 'bounds.x', 2, '[min, max] in metres',
+                                 maxima=(MAX_COORDINATE,) * 2)
+    y_min, y_max = reader.vector(bounds_map['y'], 'bounds.y', 2, '[min, max] in metres',
+                                 maxima=(MAX_COORDINATE,) * 2)
+    for axis, low, high in (('x', x_min, x_max), ('y', y_min, y_max)):
+        if high <= low:
+            raise reader.fail(f'bounds.{axis}', f'expected min < max, got [{low}, {high}]')
+        if high - low > MAX_ROOM_SIDE:
+            raise reader.fail(f'bounds.{axis}', f'expected a room at most {MAX_ROOM_SIDE:g} m '
+                                                f'across, got {high - low:g} m')
     bounds = Bounds(x_min, x_max, y_min, y_max)
 
     goal = reader.vector(top['goal'], 'goal', 2, '[x, y] in metres')
@@ -300,8 +395,13 @@ def parse_world(data: Any, source: str = '<memory>') -> World:
     if obstacles_raw is None:
         obstacles_raw = []
     if not isinstance(obstacles_raw, list):
-        raise reader.fail('obstacles', f'expected a list of obstacles, got {obstacles_raw!r}')
-    obstacles = tuple(_parse_obstacle(reader, item, f'obstacles[{k}]')
+        raise reader.fail('obstacles', f'expected a list of obstacles, got '
+                                       f'{_short(obstacles_raw)}')
+    if len(obstacles_raw) > MAX_OBSTACLES:
+        raise reader.fail('obstacles', f'expected at most {MAX_OBSTACLES} obstacles, '
+                                       f'got {len(obstacles_raw)}')
+    side = max(bounds.width, bounds.height)
+    obstacles = tuple(_parse_obstacle(reader, item, f'obstacles[{k}]', 2.0 * side)
                       for k, item in enumerate(obstacles_raw))
 
     seen: dict[str, str] = {robot.name: 'robot.name'}
@@ -318,9 +418,71 @@ def parse_world(data: Any, source: str = '<memory>') -> World:
                               f'{topics[obstacle.topic]}); every body needs its own topic')
         topics[obstacle.topic] = f'obstacles[{k}].topic'
 
+    _check_layout(reader, bounds, goal, robot, obstacles)
     return World(name=name, bounds=bounds, goal=(goal[0], goal[1]), robot=robot,
                  obstacles=obstacles, frame_id=frame_id, description=description,
                  source=source)
+
+
+def _footprint(x: float, y: float, yaw: float, length: float, width: float):
+    from shapely.geometry import Polygon
+    c, s = math.cos(yaw), math.sin(yaw)
+    corners = [(x + c * u - s * v, y + s * u + c * v)
+               for u, v in ((length / 2, width / 2), (-length / 2, width / 2),
+                            (-length / 2, -width / 2), (length / 2, -width / 2))]
+    return Polygon(corners)
+
+
+def _check_layout(reader: _Reader, bounds: Bounds, goal: Sequence[float], robot: Robot,
+                  obstacles: Sequence[BoxObstacle]) -> None:
+    """
+    Refuse a layout the robot could not start in or end in, or physics would explode.
+
+    Every obstacle must reach to within ``WALL_REACH`` of the room (walls lie just
+    outside it); a movable
+    box may not overlap another box, the robot's start may not overlap any box, and the
+    goal may not lie inside a box (the robot could never stand there). Static boxes may
+    overlap each other (walls meet at corners).
+    """
+    from shapely.geometry import Point, box as rectangle
+    from shapely.strtree import STRtree
+
+    room = rectangle(bounds.x_min - WALL_REACH, bounds.y_min - WALL_REACH,
+                     bounds.x_max + WALL_REACH, bounds.y_max + WALL_REACH)
+    shapes = [_footprint(o.pose.x, o.pose.y, o.pose.yaw, o.size[0], o.size[1])
+              for o in obstacles]
+    for k, (obstacle, shape) in enumerate(zip(obstacles, shapes)):
+        if not shape.intersects(room):
+            raise reader.fail(f'obstacles[{k}].pose',
+                              f'{obstacle.name} lies more than {WALL_REACH:g} m outside '
+                              f'the room (bounds x '
+                              f'[{bounds.x_min:g}, {bounds.x_max:g}], y [{bounds.y_min:g}, '
+                              f'{bounds.y_max:g}])')
+    start = _footprint(robot.start.x, robot.start.y, robot.start.yaw, robot.size[0],
+                       robot.size[1])
+    goal_point = Point(goal[0], goal[1])
+    tree = STRtree(shapes) if shapes else None
+    for k, (obstacle, shape) in enumerate(zip(obstacles, shapes)):
+        if shape.intersection(start).area > OVERLAP_AREA:
+            raise reader.fail('robot.start', f'the robot at its start overlaps '
+                                             f'obstacles[{k}] ({obstacle.name})')
+        if shape.contains(goal_point):
+            kind = 'static' if obstacle.static else 'movable'
+            raise reader.fail('goal', f'goal ({goal[0]:g}, {goal[1]:g}) is inside {kind} '
+                                      f'obstacles[{k}] ({obstacle.name}); the robot could '
+                                      f'never stand there')
+        if obstacle.static:
+            continue
+        for j in tree.query(shape):
+            j = int(j)
+            if j == k or (j < k and not obstacles[j].static):
+                continue           # itself, or a movable pair already checked
+            if shape.intersection(shapes[j]).area > OVERLAP_AREA:
+                late, early = max(j, k), min(j, k)       # named at the one listed later
+                raise reader.fail(f'obstacles[{late}].pose',
+                                  f'{obstacles[late].name} overlaps obstacles[{early}] '
+                                  f'({obstacles[early].name}); a movable box must not '
+                                  f'overlap another box')
 
 
 def _default_topic(name: str) -> str:
@@ -329,26 +491,29 @@ def _default_topic(name: str) -> str:
 
 def _parse_robot(reader: _Reader, value: Any, bounds: Bounds) -> Robot:
     robot = reader.mapping(value, 'robot', _ROBOT_KEYS, ('start',))
-    name = reader.string(robot.get('name', 'dingo'), 'robot.name')
-    topic = reader.string(robot.get('topic', _default_topic(name)), 'robot.topic')
-    start = reader.vector(robot['start'], 'robot.start', 3, '[x, y, yaw] (metres, radians)')
+    name = reader.name(robot.get('name', 'dingo'), 'robot.name')
+    topic = reader.topic(robot.get('topic', _default_topic(name)), 'robot.topic')
+    start = reader.vector(robot['start'], 'robot.start', 3, '[x, y, yaw] (metres, radians)',
+                          maxima=(MAX_COORDINATE, MAX_COORDINATE, MAX_YAW))
     if not bounds.contains(start[0], start[1]):
         raise reader.fail('robot.start',
                           f'expected a position inside bounds x [{bounds.x_min}, {bounds.x_max}],'
                           f' y [{bounds.y_min}, {bounds.y_max}], got [{start[0]}, {start[1]}]')
     size = reader.vector(robot.get('size', list(DINGO_SIZE)), 'robot.size', 3,
-                         '[x, y, z] in metres', positive=True)
+                         '[x, y, z] in metres', positive=True, maxima=(5.0, 5.0, 5.0))
     mass = reader.number(robot.get('mass', DINGO_MASS), 'robot.mass', positive=True,
-                         what='a mass in kg')
+                         maximum=1000.0, what='a mass in kg')
     return Robot(name=name, topic=topic, start=Pose2D(*start), size=size, mass=mass)
 
 
-def _parse_obstacle(reader: _Reader, value: Any, path: str) -> BoxObstacle:
+def _parse_obstacle(reader: _Reader, value: Any, path: str, max_side: float) -> BoxObstacle:
     item = reader.mapping(value, path, _OBSTACLE_KEYS, ('name', 'size', 'pose'))
-    name = reader.string(item['name'], f'{path}.name')
-    topic = reader.string(item.get('topic', _default_topic(name)), f'{path}.topic')
-    size = reader.vector(item['size'], f'{path}.size', 3, '[x, y, z] in metres', positive=True)
-    pose = reader.vector(item['pose'], f'{path}.pose', 3, '[x, y, yaw] (metres, radians)')
+    name = reader.name(item['name'], f'{path}.name')
+    topic = reader.topic(item.get('topic', _default_topic(name)), f'{path}.topic')
+    size = reader.vector(item['size'], f'{path}.size', 3, '[x, y, z] in metres', positive=True,
+                         maxima=(max_side, max_side, MAX_HEIGHT))
+    pose = reader.vector(item['pose'], f'{path}.pose', 3, '[x, y, yaw] (metres, radians)',
+                         maxima=(MAX_COORDINATE, MAX_COORDINATE, MAX_YAW))
     static = reader.boolean(item.get('static', False), f'{path}.static')
     if 'mass' not in item and not static:
         raise reader.fail(f'{path}.mass', 'missing required field (a movable obstacle needs '
@@ -356,33 +521,119 @@ def _parse_obstacle(reader: _Reader, value: Any, path: str) -> BoxObstacle:
     mass = None
     if item.get('mass') is not None or not static:
         mass = reader.number(item.get('mass'), f'{path}.mass', positive=True,
-                             what='a mass in kg')
+                             maximum=MAX_MASS, what='a mass in kg')
     true_mass = None
     if item.get('true_mass') is not None:
         true_mass = reader.number(item['true_mass'], f'{path}.true_mass', positive=True,
-                                  what='a mass in kg')
+                                  maximum=MAX_MASS, what='a mass in kg')
     friction = reader.number(item.get('friction', DEFAULT_FRICTION), f'{path}.friction',
-                             minimum=0.0, what='a friction coefficient')
+                             minimum=0.0, maximum=MAX_FRICTION, what='a friction coefficient')
     return BoxObstacle(name=name, size=size, pose=Pose2D(*pose), mass=mass, topic=topic,
                        true_mass=true_mass, friction=friction, static=static)
+
+
+class _StrictLoader(yaml.SafeLoader):
+    """A safe YAML loader that refuses duplicate keys (YAML would keep the last one)."""
+
+
+def _construct_mapping(loader: _StrictLoader, node: yaml.MappingNode,
+                       deep: bool = False) -> dict:
+    loader.flatten_mapping(node)
+    mapping: dict = {}
+    for key_node, value_node in node.value:
+        key = loader.construct_object(key_node, deep=deep)
+        try:
+            hash(key)
+        except TypeError:
+            raise yaml.constructor.ConstructorError(
+                None, None, f'a mapping key must be a plain value, got {_short(key)}',
+                key_node.start_mark) from None
+        if key in mapping:
+            raise yaml.constructor.ConstructorError(
+                None, None, f'duplicate key {_short(key, 40)} (YAML would silently keep the '
+                            f'last value)', key_node.start_mark)
+        mapping[key] = loader.construct_object(value_node, deep=deep)
+    return mapping
+
+
+_StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG,
+                              _construct_mapping)
+
+
+def _count_values(data: Any, budget: int) -> None:
+    """Walk the document as YAML aliases expand it; raise ``ValueError`` past ``budget``."""
+    stack = [data]
+    count = 0
+    while stack:
+        item = stack.pop()
+        count += 1
+        if count > budget:
+            raise ValueError(budget)
+        if isinstance(item, dict):
+            stack.extend(item.keys())
+            stack.extend(item.values())
+        elif isinstance(item, (list, tuple)):
+            stack.extend(item)
+
+
+def _flow_depth(text: str) -> int:
+    """Return the deepest nesting of ``[`` and ``{`` (PyYAML scans deep flow nesting slowly)."""
+    depth = deepest = 0
+    for match in re.finditer(r'[][{}]', text):
+        depth = depth + 1 if match.group() in '[{' else max(0, depth - 1)
+        deepest = max(deepest, depth)
+    return deepest
+
+
+def _yaml_error(error: yaml.YAMLError) -> str:
+    """One line for a YAML error: what is wrong and where (PyYAML's text spans lines)."""
+    mark = getattr(error, 'problem_mark', None) or getattr(error, 'context_mark', None)
+    problem = getattr(error, 'problem', None) or str(error).splitlines()[0]
+    where = f' at line {mark.line + 1}, column {mark.column + 1}' if mark is not None else ''
+    return f'not valid YAML{where}: {_short(str(problem), 120)}'
 
 
 def load_world(path: str | Path) -> World:
     """
     Load and validate a world file.
 
-    :param path: a YAML file following the schema of DESIGN.md.
-    :raises WorldFileError: if the file cannot be read or breaks the schema.
+    Refused with :class:`WorldFileError` (and never a traceback or a hang): a file that
+    cannot be read, larger than ``MAX_FILE_BYTES``, not UTF-8, not YAML, with a duplicate
+    key, expanding (by YAML aliases) to more than ``MAX_VALUES`` values or nested too
+    deeply, or breaking the schema.
+
+    :param path: a YAML file following the world-file schema (docs/world_format.md).
+    :raises WorldFileError: naming the file, the field and what was expected.
     """
     source = str(path)
     try:
-        text = Path(path).read_text(encoding='utf-8')
+        with open(path, 'rb') as stream:
+            raw = stream.read(MAX_FILE_BYTES + 1)
     except OSError as error:
         raise WorldFileError(source, '', f'cannot read the file: {error.strerror}') from error
+    if len(raw) > MAX_FILE_BYTES:
+        raise WorldFileError(source, '', f'larger than {MAX_FILE_BYTES >> 10} KiB; a world '
+                                         f'file is a few KiB of YAML')
     try:
-        data = yaml.safe_load(text)
+        text = raw.decode('utf-8')
+    except UnicodeDecodeError as error:
+        raise WorldFileError(source, '', f'not UTF-8 text (byte {error.start}: '
+                                         f'{raw[error.start:error.start + 1]!r}); a world '
+                                         f'file is YAML') from None
+    if '\x00' in text:
+        raise WorldFileError(source, '', 'holds a NUL character; a world file is YAML text')
+    if _flow_depth(text) > MAX_DEPTH:
+        raise WorldFileError(source, '', f'nested more than {MAX_DEPTH} levels deep')
+    try:
+        data = yaml.load(text, Loader=_StrictLoader)  # noqa: S506 (a SafeLoader)
+        _count_values(data, MAX_VALUES)
     except yaml.YAMLError as error:
-        raise WorldFileError(source, '', f'not valid YAML: {error}') from error
+        raise WorldFileError(source, '', _yaml_error(error)) from None
+    except ValueError:
+        raise WorldFileError(source, '', f'expands to more than {MAX_VALUES} values (YAML '
+                                         f'aliases?); a world file is far smaller') from None
+    except RecursionError:
+        raise WorldFileError(source, '', 'nested too deeply') from None
     return parse_world(data, source)
 
 
