@@ -24,10 +24,49 @@ from typing import Sequence
 import numpy as np
 
 from svg_mppi_ros.geometry import FloatArray, separation
-from svg_mppi_ros.world import Pose2D, World
+from svg_mppi_ros.text import short
+from svg_mppi_ros.world import Bounds, Pose2D, World
 
-__all__ = ['BodyState', 'measured_pose', 'observed_world', 'ObservedWorld', 'PoseBook',
-           'StampedPose', 'STAMP_SOURCES']
+AREA_MARGIN = 2.0       # [m] how far outside the room a measured pose or waypoint may lie
+MAX_HEIGHT = 10.0       # [m]
+MAX_PATH_POSES = 5000   # a path of 250 m at 5 cm spacing; ours have tens
+
+
+def outside(area: Bounds, margin: float) -> str:
+    """Say what "outside the room" means, for a refusal."""
+    return (f'more than {margin:g} m outside the room (x in [{area.x_min:g}, '
+            f'{area.x_max:g}], y in [{area.y_min:g}, {area.y_max:g}])')
+
+
+def path_problem(waypoints: FloatArray, area: Bounds,
+                 margin: float = AREA_MARGIN) -> str | None:
+    """
+    Return why a path (n, 2) must not be followed, or ``None``.
+
+    Refused: more than ``MAX_PATH_POSES`` waypoints, a non-finite one, or one more than
+    ``margin`` outside ``area``. An empty path is valid: it means stop.
+    """
+    if len(waypoints) > MAX_PATH_POSES:
+        return f'{len(waypoints)} poses, at most {MAX_PATH_POSES} expected'
+    if len(waypoints) == 0:
+        return None
+    finite = np.isfinite(waypoints).all(axis=1)
+    if not finite.all():
+        k = int(np.argmin(finite))
+        return f'waypoint {k} is not finite: {waypoints[k].tolist()}'
+    low = np.array([area.x_min - margin, area.y_min - margin])
+    high = np.array([area.x_max + margin, area.y_max + margin])
+    out = ((waypoints < low) | (waypoints > high)).any(axis=1)
+    if out.any():
+        k = int(np.argmax(out))
+        x, y = waypoints[k]
+        return f'waypoint {k} at ({x:.4g}, {y:.4g}) is {outside(area, margin)}'
+    return None
+
+
+__all__ = ['AREA_MARGIN', 'BodyState', 'MAX_PATH_POSES', 'measured_pose', 'observed_world',
+           'ObservedWorld', 'outside', 'path_problem', 'PoseBook', 'StampedPose',
+           'STAMP_SOURCES']
 
 STAMP_SOURCES = ('header', 'receipt')
 # A position of exactly (0, 0, 0) is what Vicon bridges publish for an occluded body.
@@ -37,17 +76,21 @@ _QUATERNION_TOLERANCE = 1e-3
 
 
 def measured_pose(position: Sequence[float], quaternion: Sequence[float], frame_id: str,
-                  expected_frame: str) -> tuple[FloatArray | None, str | None]:
+                  expected_frame: str, area: Bounds | None = None,
+                  margin: float = AREA_MARGIN) -> tuple[FloatArray | None, str | None]:
     """
     Check one motion-capture pose; return (x, y, yaw) or ``None`` and why it is refused.
 
     Refused: a NaN or infinity; a position at exactly the origin (an occluded body, as
     ros2-vicon-receiver and vrpn bridges publish it); a quaternion of norm 0 or further
-    than 1e-3 from 1; a frame other than ``expected_frame``. Plain floats, no arrays: it
-    runs for every pose of every body, a few thousand times a second.
+    than 1e-3 from 1; a frame other than ``expected_frame``; a position more than
+    ``margin`` outside ``area`` (the room; a 1e12 is a broken stream, not a pose) or
+    higher than ``MAX_HEIGHT``. Plain floats, no arrays: it runs for every pose of every
+    body, a few thousand times a second.
 
     :param position: (x, y, z) [m].
     :param quaternion: (x, y, z, w).
+    :param area: the room's bounds, or ``None`` for no area check.
     """
     px, py, pz = (float(v) for v in position)
     qx, qy, qz, qw = (float(v) for v in quaternion)
@@ -55,9 +98,13 @@ def measured_pose(position: Sequence[float], quaternion: Sequence[float], frame_
         return None, (f'not finite: position {[px, py, pz]}, orientation '
                       f'{[qx, qy, qz, qw]}')
     if frame_id != expected_frame:
-        return None, f'in frame {frame_id!r}, expected {expected_frame!r}'
+        return None, f'in frame {short(frame_id, 40)}, expected {expected_frame!r}'
     if abs(px) < _ORIGIN and abs(py) < _ORIGIN and abs(pz) < _ORIGIN:
         return None, 'at the origin (0, 0, 0): an occluded body'
+    if area is not None and not area.contains(px, py, margin):
+        return None, f'at ({px:.4g}, {py:.4g}), {outside(area, margin)}'
+    if abs(pz) > MAX_HEIGHT:
+        return None, f'at height {pz:.4g} m, more than {MAX_HEIGHT:g} m from the floor'
     norm = math.sqrt(qx * qx + qy * qy + qz * qz + qw * qw)
     if abs(norm - 1.0) > _QUATERNION_TOLERANCE:
         return None, f'orientation is not a unit quaternion (norm {norm:.4g})'

@@ -22,6 +22,7 @@ from pathlib import Path
 import re
 from typing import Any, Mapping, Sequence
 
+from svg_mppi_ros.text import short as _short
 import yaml
 
 __all__ = [
@@ -309,16 +310,6 @@ class _Reader:
 
 def _join(path: str, key: str) -> str:
     return f'{path}.{key}' if path else key
-
-
-def _short(value: Any, limit: int = 60) -> str:
-    """Return ``repr(value)`` cut to ``limit`` characters, so an error stays one short line."""
-    if isinstance(value, (list, tuple, dict)) and len(value) > 20:
-        return f'{type(value).__name__} of {len(value)} items'
-    text = repr(value) if not isinstance(value, str) or len(value) <= 4 * limit \
-        else repr(value[:limit])
-    text = text.replace('\n', ' ')
-    return text if len(text) <= limit else text[:limit - 3] + '...'
 
 
 def valid_ros_name(name: str) -> str | None:

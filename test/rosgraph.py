@@ -249,7 +249,8 @@ class FakeVicon:
 
     ``mode``: ``live``; ``silent`` (nothing); ``nan``, ``odom`` (the robot's pose NaN, or in
     frame odom); ``origin`` (the robot at (0, 0, 0) with a zero quaternion, as a bridge
-    sends an occluded body); ``future`` (one robot pose stamped an hour ahead, then
+    sends an occluded body); ``far`` (the robot at 1e12 m); ``unnormalised`` (the robot's
+    quaternion of norm 2); ``future`` (one robot pose stamped an hour ahead, then
     nothing). ``lag`` [s] stamps every pose that much in the past (a motion-capture
     clock behind this one). ``hidden``: topics whose poses are withheld (occluded).
     """
@@ -296,6 +297,11 @@ class FakeVicon:
                     if k == 0 and mode == 'origin':
                         msg.pose.position.x = msg.pose.position.y = 0.0
                         msg.pose.orientation.z = msg.pose.orientation.w = 0.0
+                    if k == 0 and mode == 'far':
+                        msg.pose.position.x = 1e12
+                    if k == 0 and mode == 'unnormalised':
+                        o = msg.pose.orientation
+                        o.x, o.y, o.z, o.w = 2 * o.x, 2 * o.y, 2 * o.z, 2 * o.w
                     pub.publish(msg)
                 if mode == 'future':
                     self.mode = 'quiet'

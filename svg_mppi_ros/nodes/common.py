@@ -25,17 +25,21 @@ import time
 from typing import Callable
 
 from geometry_msgs.msg import PoseStamped
+import numpy as np
 import rclpy
 from rclpy.exceptions import InvalidHandle
 from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.node import Node
+from rclpy.serialization import deserialize_message
 from rclpy.signals import (get_current_signal_handlers_options, install_signal_handlers,
                            uninstall_signal_handlers)
 
 from svg_mppi_ros.nodes import qos
-from svg_mppi_ros.nodes.conversions import stamp_seconds
-from svg_mppi_ros.poses import measured_pose, observed_world, ObservedWorld, PoseBook
+from svg_mppi_ros.nodes.conversions import stamp_seconds, waypoints_from_path
+from svg_mppi_ros.poses import (MAX_PATH_POSES, measured_pose, observed_world, ObservedWorld,
+                                path_problem, PoseBook)
+from svg_mppi_ros.text import short
 from svg_mppi_ros.world import load_world, World, WorldFileError
 
 __all__ = ['NodeStartError', 'PoseInput', 'children_ignore_sigint', 'load_world_parameter',
@@ -61,6 +65,40 @@ def load_world_parameter(node: Node) -> World:
         return load_world(resolve_world_file(path))
     except WorldFileError as error:
         raise NodeStartError(str(error)) from error
+
+
+# A Path of MAX_PATH_POSES poses is about 80 bytes a pose on the wire.
+PATH_BYTES = 128 * MAX_PATH_POSES + 4096
+
+
+def subscribe_bounded(node: Node, msg_type, topic: str, callback: Callable, qos_profile,
+                      max_bytes: int, refused: Callable[[str], None]):
+    """
+    Subscribe to ``topic``, refusing a message larger than ``max_bytes`` before decoding it.
+
+    rclpy turns a message into Python objects before any callback sees it: a Path of
+    100 000 poses held the executor (and every command) for seconds. The subscription
+    takes the serialized bytes; a message too large is refused by its length, unread, and
+    ``refused`` is told why.
+    """
+    def take(data: bytes) -> None:
+        if len(data) > max_bytes:
+            refused(f'{len(data)} bytes, at most {max_bytes} expected')
+            return
+        callback(deserialize_message(data, msg_type))
+    return node.create_subscription(msg_type, topic, take, qos_profile, raw=True)
+
+
+def checked_waypoints(msg, world: World):
+    """Return a Path message's waypoints (n, 2) and why they are refused (or ``None``)."""
+    if len(msg.poses) > MAX_PATH_POSES:
+        return np.zeros((0, 2)), f'{len(msg.poses)} poses, at most {MAX_PATH_POSES} expected'
+    waypoints = waypoints_from_path(msg)
+    if len(waypoints) and msg.header.frame_id != world.frame_id:
+        return np.zeros((0, 2)), (f'frame {short(msg.header.frame_id, 40)}, expected '
+                                  f'{world.frame_id!r}')
+    problem = path_problem(waypoints, world.bounds)
+    return (np.zeros((0, 2)), problem) if problem else (waypoints, None)
 
 
 def package_share() -> list[Path]:
@@ -194,7 +232,8 @@ class PoseInput:
     def _store(self, name: str, msg: PoseStamped, received: float) -> None:
         p, q = msg.pose.position, msg.pose.orientation
         pose, problem = measured_pose((p.x, p.y, p.z), (q.x, q.y, q.z, q.w),
-                                      msg.header.frame_id, self.world.frame_id)
+                                      msg.header.frame_id, self.world.frame_id,
+                                      self.world.bounds)
         if problem is not None:
             self.book.reject(name, problem)
             if received - self._warned.get(name, -math.inf) >= self.WARN_EVERY:
@@ -276,7 +315,18 @@ def run_node(make: Callable[[], Node],
 
     A :class:`NodeStartError` while constructing prints its reason and returns 2.
     """
-    rclpy.init(args=sys.argv)
+    for flag, rule in zip(sys.argv, sys.argv[1:]):
+        if flag in ('-p', '--param') and rule.endswith(':='):
+            print(f'error: parameter {rule[:-2]} has no value: give -p {rule}VALUE',
+                  file=sys.stderr)
+            return 2
+    try:
+        rclpy.init(args=sys.argv)
+    except RCLError as error:           # e.g. '-p world_file:=' (no value) or a bad remap
+        first = str(error).strip().splitlines()[0] if str(error).strip() else repr(error)
+        print(f'error: the ROS arguments {sys.argv[1:]} cannot be parsed: {first}',
+              file=sys.stderr)
+        return 2
     node = None
     try:
         try:

@@ -34,9 +34,11 @@ from svg_mppi_ros.mppi.batch import RobotState
 from svg_mppi_ros.mppi.policy import ClonePolicy
 from svg_mppi_ros.nodes import params, qos, topics
 from svg_mppi_ros.nodes.commands import CommandPublisher, KINDS
-from svg_mppi_ros.nodes.common import children_ignore_sigint, load_world_parameter, \
-    mark_non_movable, NodeStartError, now_seconds, PoseInput, run_node
-from svg_mppi_ros.nodes.conversions import rollout_markers, waypoints_from_path
+from svg_mppi_ros.nodes.common import checked_waypoints, children_ignore_sigint, \
+    load_world_parameter, mark_non_movable, NodeStartError, now_seconds, PATH_BYTES, \
+    PoseInput, run_node, subscribe_bounded
+from svg_mppi_ros.nodes.conversions import rollout_markers
+from svg_mppi_ros.text import short
 from svg_mppi_ros.world import World
 from visualization_msgs.msg import MarkerArray
 
@@ -98,7 +100,8 @@ class ControllerNode(Node):
                                         self._command_type_chosen)
         self.rollouts_pub = self.create_publisher(MarkerArray, topics.ROLLOUTS, qos.MARKERS)
         self.diag_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, 10)
-        self.create_subscription(Path, topics.PATH, self._on_path, qos.LATCHED_PATH)
+        subscribe_bounded(self, Path, topics.PATH, self._on_path, qos.LATCHED_PATH,
+                          PATH_BYTES, self._path_refused)
         self.create_subscription(String, topics.NON_MOVABLE, self._on_non_movable,
                                  qos.LATCHED_NAMES)
         capacity = max(int(self.values['max_samples']), self.settings.mppi.samples)
@@ -158,14 +161,20 @@ class ControllerNode(Node):
     # -- inputs -------------------------------------------------------------------------
 
     def _on_path(self, msg: Path) -> None:
-        waypoints = waypoints_from_path(msg)
-        if msg.header.frame_id != self.world.frame_id and len(waypoints):
-            self.get_logger().error(f'path refused: frame {msg.header.frame_id!r}, expected '
-                                    f'{self.world.frame_id!r}')
-            waypoints = np.zeros((0, 2))
+        waypoints, problem = checked_waypoints(msg, self.world)
+        if problem:
+            self._path_refused(problem)
         with self.lock:
             self.waypoints = waypoints
-        self.get_logger().info(f'new path: {len(waypoints)} waypoints')
+        if not problem:
+            self.get_logger().info(f'new path: {len(waypoints)} waypoints')
+
+    def _path_refused(self, why: str) -> None:
+        """Stop: a path that cannot be followed replaces the one being followed."""
+        with self.lock:
+            self.waypoints = np.zeros((0, 2))
+        self.get_logger().error(f'path refused: {why}; stopped until a valid path comes',
+                                throttle_duration_sec=2.0)
 
     def _on_non_movable(self, msg: String) -> None:
         mass = float(self.values['non_movable_mass'])
@@ -174,7 +183,8 @@ class ControllerNode(Node):
             if marked is not None:
                 self.beliefs, before = marked
         if marked is None:
-            self.get_logger().warning(f'non_movable: no obstacle named {msg.data!r}; ignored')
+            self.get_logger().warning(f'non_movable: no obstacle named {short(msg.data)}; '
+                                      'ignored', throttle_duration_sec=2.0)
             return
         self.get_logger().info(f'{msg.data} is not movable: mass {before} -> {mass} kg in the '
                                'clones')

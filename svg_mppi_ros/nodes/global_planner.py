@@ -35,6 +35,7 @@ from svg_mppi_ros.nodes.conversions import graph_markers, obstacle_markers, path
 from svg_mppi_ros.planning import make_planner, Planner
 from svg_mppi_ros.planning.retreat import plan_with_retreat
 from svg_mppi_ros.poses import BodyState
+from svg_mppi_ros.text import short
 from svg_mppi_ros.world import World
 from visualization_msgs.msg import MarkerArray
 
@@ -150,12 +151,14 @@ class GlobalPlanner(Node):
     def _on_goal(self, msg: PoseStamped) -> None:
         x, y, _ = pose_from_message(msg)
         if msg.header.frame_id != self.world.frame_id:
-            self.get_logger().error(f'goal refused: frame {msg.header.frame_id!r}, expected '
-                                    f'{self.world.frame_id!r}; the previous path stays')
+            self.get_logger().error(f'goal refused: frame {short(msg.header.frame_id, 40)}, '
+                                    f'expected {self.world.frame_id!r}; the previous path stays',
+                                    throttle_duration_sec=1.0)
             return
         problem = self.world.goal_problem(float(x), float(y))
         if problem:
-            self.get_logger().error(f'goal refused: {problem}; the previous path stays')
+            self.get_logger().error(f'goal refused: {problem}; the previous path stays',
+                                    throttle_duration_sec=1.0)
             return
         self.goal = (float(x), float(y))
         self.get_logger().info(f'new goal ({x:.2f}, {y:.2f})')
@@ -166,7 +169,8 @@ class GlobalPlanner(Node):
         mass = float(self.values['non_movable_mass'])
         marked = mark_non_movable(self.beliefs, name, mass)
         if marked is None:
-            self.get_logger().warning(f'non_movable: no obstacle named {name!r}; ignored')
+            self.get_logger().warning(f'non_movable: no obstacle named {short(name)}; ignored',
+                                      throttle_duration_sec=2.0)
             return
         if marked[1] == mass:
             return

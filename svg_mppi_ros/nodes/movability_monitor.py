@@ -26,9 +26,8 @@ from std_srvs.srv import Trigger
 from svg_mppi_ros.monitor import MonitorEvent, MovabilityMonitor
 from svg_mppi_ros.nodes import params, qos, topics
 from svg_mppi_ros.nodes.commands import CommandSubscriber
-from svg_mppi_ros.nodes.common import load_world_parameter, mark_non_movable, now_seconds, \
-    PoseInput, run_node
-from svg_mppi_ros.nodes.conversions import waypoints_from_path
+from svg_mppi_ros.nodes.common import checked_waypoints, load_world_parameter, \
+    mark_non_movable, now_seconds, PATH_BYTES, PoseInput, run_node, subscribe_bounded
 from svg_mppi_ros.world import World
 
 __all__ = ['MovabilityMonitorNode', 'main']
@@ -72,7 +71,8 @@ class MovabilityMonitorNode(Node):
         self.replan = self.create_client(Trigger, topics.REPLAN)
         self.commands = CommandSubscriber(self, topics.CMD_VEL, qos.COMMAND, self._on_cmd)
         self.odom_sub = self.create_subscription(Odometry, topics.ODOM, self._on_odom, 10)
-        self.create_subscription(Path, topics.PATH, self._on_path, qos.LATCHED_PATH)
+        subscribe_bounded(self, Path, topics.PATH, self._on_path, qos.LATCHED_PATH,
+                          PATH_BYTES, self._path_refused)
         self.create_subscription(String, topics.NON_MOVABLE, self._on_non_movable,
                                  qos.LATCHED_NAMES)
         self.create_timer(1.0 / float(self.values['rate']), self._judge)
@@ -102,8 +102,12 @@ class MovabilityMonitorNode(Node):
             self.wheels = (now_seconds(self), wheels)
 
     def _on_path(self, msg: Path) -> None:
-        waypoints = waypoints_from_path(msg)
+        waypoints, _ = checked_waypoints(msg, self.world)     # the controller tells why
         self.goal = tuple(map(float, waypoints[-1])) if len(waypoints) else None
+        self.core.reset()
+
+    def _path_refused(self, why: str) -> None:
+        self.goal = None
         self.core.reset()
 
     def _on_non_movable(self, msg: String) -> None:

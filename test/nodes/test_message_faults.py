@@ -1,0 +1,190 @@
+# Copyright 2026 The svg_mppi_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+"""
+Bad messages into running nodes (issue 19's probe): each one a regression test.
+
+Every node keeps running; an input the robot must not act on brings the command to zero
+within 0.5 s; driving resumes when valid input returns; the logs stay short.
+"""
+
+from pathlib import Path
+import time
+
+from geometry_msgs.msg import PoseStamped, Twist
+from nav_msgs.msg import Path as PathMsg
+import numpy as np
+import pytest
+from std_msgs.msg import String
+
+REPO = Path(__file__).resolve().parents[2]
+HALLWAY = REPO / 'config' / 'worlds' / 'hallway.yaml'
+
+
+def speed(msg):
+    return float(np.hypot(msg.linear.x, msg.linear.y) + abs(msg.angular.z))
+
+
+def drive(graph, probe, *nodes):
+    probe.subscribe(Twist, '/cmd_vel', 100)
+    graph.start('global_planner', f'world_file:={HALLWAY}', 'plan_on_start:=true')
+    graph.start('controller', f'world_file:={HALLWAY}')
+    for node in nodes:
+        graph.start(node, f'world_file:={HALLWAY}')
+    wait_driving(probe, 90)
+
+
+def wait_driving(probe, timeout, after=0.0):
+    return probe.wait_for(lambda: next((t for t, m in probe.messages('/cmd_vel')
+                                        if t > after and speed(m) > 0.05), None),
+                          timeout, 'driving')
+
+
+def first_zero_after(probe, sent, timeout=5.0):
+    return probe.wait_for(lambda: next((t for t, m in probe.messages('/cmd_vel')
+                                        if t > sent + 0.02 and speed(m) == 0.0), None),
+                          timeout, 'a zero command')
+
+
+def largest_gap(probe, start, end):
+    times = [t for t, _ in probe.messages('/cmd_vel') if start <= t <= end]
+    return max(np.diff(times)) if len(times) > 1 else float('inf')
+
+
+def path(points, frame='map'):
+    msg = PathMsg()
+    msg.header.frame_id = frame
+    for x, y in points:
+        pose = PoseStamped()
+        pose.header.frame_id = frame
+        pose.pose.position.x, pose.pose.position.y = float(x), float(y)
+        pose.pose.orientation.w = 1.0
+        msg.poses.append(pose)
+    return msg
+
+
+def alive(graph, *names):
+    for name in names:
+        assert graph.processes[name].poll() is None, f'{name} died:\n{graph.log(name)[-2000:]}'
+
+
+@pytest.mark.parametrize('mode, why', [('far', 'more than 2 m outside the room'),
+                                       ('unnormalised', 'not a unit quaternion (norm 2)')])
+def test_an_absurd_robot_pose_zeroes_the_command_and_driving_resumes(
+        graph, probe, vicon, mode, why):
+    drive(graph, probe)
+    vicon.mode = mode
+    sent = time.monotonic()
+    assert first_zero_after(probe, sent) - sent <= 0.5 + 0.1       # pose_timeout, a tick
+    time.sleep(1.0)
+    assert all(speed(m) == 0.0 for t, m in probe.messages('/cmd_vel') if t > sent + 0.6)
+    log = graph.wait_log('controller', why, 5)
+    vicon.mode = 'live'
+    back = time.monotonic()
+    assert wait_driving(probe, 10, back) - back < 3.0
+    assert max(len(line) for line in log.splitlines()) < 400
+
+
+def test_a_path_of_100000_poses_is_refused_unread_and_commands_keep_coming(
+        graph, probe, vicon):
+    from svg_mppi_ros.nodes import qos
+    drive(graph, probe, 'movability_monitor')
+    pub = probe.node.create_publisher(PathMsg, '/svg_mppi/path', qos.LATCHED_PATH)
+    huge = path(np.column_stack([np.linspace(-3, 4, 100_000), np.full(100_000, 1.5)]))
+    before = time.monotonic()
+    pub.publish(huge)                 # 8 MB: serialising it here takes a while
+    sent = time.monotonic()
+    assert first_zero_after(probe, sent) - sent <= 0.5
+    time.sleep(2.0)
+    assert largest_gap(probe, before, time.monotonic()) < 0.2          # 12.5 Hz held
+    graph.wait_log('controller', 'path refused:', 5)
+    assert 'bytes, at most' in graph.log('controller')
+    pub.publish(path([(-3.0, 1.5), (0.0, 2.0), (4.5, 2.0)]))          # a valid one again
+    back = time.monotonic()
+    wait_driving(probe, 10, back)
+    alive(graph, 'controller', 'movability_monitor', 'global_planner')
+
+
+@pytest.mark.parametrize('points, why', [
+    ([(-3.0, 1.5), (float('nan'), 2.0)], 'is not finite'),
+    ([(-3.0, 1.5), (1e12, 2.0)], 'outside the room'),
+    ([(-3.0, 1.5), (4.5, 30.0)], 'outside the room'),
+])
+def test_a_path_that_cannot_be_followed_stops_the_robot_once(graph, probe, vicon, points, why):
+    from svg_mppi_ros.nodes import qos
+    drive(graph, probe)
+    pub = probe.node.create_publisher(PathMsg, '/svg_mppi/path', qos.LATCHED_PATH)
+    sent = time.monotonic()
+    pub.publish(path(points))
+    assert first_zero_after(probe, sent) - sent <= 0.5
+    time.sleep(2.0)
+    assert all(speed(m) == 0.0 for t, m in probe.messages('/cmd_vel') if t > sent + 0.5)
+    log = graph.wait_log('controller', why, 5)
+    assert log.count('path refused') == 1                              # not every cycle
+    assert 'not finite' not in log.split('path refused')[-1].split('\n', 1)[1]
+
+
+def test_bad_names_on_non_movable_keep_every_node_up_and_the_robot_driving(
+        graph, probe, vicon):
+    from svg_mppi_ros.nodes import qos
+    drive(graph, probe, 'movability_monitor')
+    pub = probe.node.create_publisher(String, '/svg_mppi/non_movable', qos.LATCHED_NAMES)
+    sent = time.monotonic()
+    for name in ('no_such_box', '', 'x' * 10_000, '\x00\n\t', 'box_c' * 3):
+        pub.publish(String(data=name))
+        time.sleep(0.2)
+    time.sleep(1.0)
+    moving = [speed(m) > 0.0 for t, m in probe.messages('/cmd_vel') if t > sent]
+    assert np.mean(moving) > 0.9
+    alive(graph, 'controller', 'movability_monitor', 'global_planner')
+    for name in ('controller', 'global_planner'):
+        log = graph.log(name)
+        assert 'no obstacle named' in log
+        assert max(len(line) for line in log.splitlines()) < 400, name
+
+
+@pytest.mark.parametrize('position, frame', [((1e12, 2.0), 'map'), ((float('nan'), 2.0), 'map'),
+                                             ((4.5, 2.0), 'f' * 10_000)])
+def test_an_invalid_goal_is_refused_and_the_path_stays(graph, probe, vicon, position, frame):
+    from svg_mppi_ros.nodes import qos
+    from svg_mppi_ros.nodes.conversions import pose_message
+    probe.subscribe(PathMsg, '/svg_mppi/path', qos.LATCHED_PATH)
+    drive(graph, probe)
+    before = len(probe.messages('/svg_mppi/path'))
+    goal = probe.node.create_publisher(PoseStamped, '/goal_pose', 10)
+    probe.wait_for(lambda: probe.node.count_subscribers('/goal_pose') > 0, 20, 'the planner')
+    goal.publish(pose_message((*position, 0.0), frame, probe.node.get_clock().now().to_msg()))
+    log = graph.wait_log('global_planner', 'goal refused', 10)
+    assert max(len(line) for line in log.splitlines()) < 400
+    time.sleep(1.0)
+    assert len(probe.messages('/svg_mppi/path')) == before
+    sent = time.monotonic()
+    time.sleep(1.0)
+    assert any(speed(m) > 0.05 for t, m in probe.messages('/cmd_vel') if t > sent)
+
+
+@pytest.mark.parametrize('node', ['global_planner', 'controller', 'movability_monitor',
+                                  'mock_vicon'])
+@pytest.mark.parametrize('argument, says', [
+    ('world_file:=', 'error:'),
+    ('world_file:=/no/such/world.yaml', 'cannot read the file'),
+])
+def test_a_bad_world_file_argument_is_one_line_and_exit_2(graph, node, argument, says):
+    proc = graph.start(node, argument)
+    assert proc.wait(60) == 2
+    log = graph.log(node)
+    assert 'Traceback' not in log and says in log
+    # pybullet's C library prints its banner on import; everything else is our one line.
+    lines = [line for line in log.splitlines()
+             if line.strip() and not line.startswith('pybullet build time')]
+    assert len(lines) == 1, log
