@@ -22,14 +22,17 @@ import math
 import multiprocessing as mp
 import os
 from pathlib import Path
+import sys
+import threading
+import time
 from typing import Iterable, Sequence
 
 from svg_mppi_ros.bench.progress import Progress
 from svg_mppi_ros.bench.stats import finite_json, mean_se
 from svg_mppi_ros.runner import RunSettings, with_tau
 
-__all__ = ['CSV_FIELDS', 'Job', 'benchmark_closed_loop', 'markdown_tables', 'read_results',
-           'summarise']
+__all__ = ['CSV_FIELDS', 'FolderLock', 'Job', 'benchmark_closed_loop', 'markdown_tables',
+           'read_results', 'summarise']
 
 CSV_FIELDS = ('world', 'method', 'path_found', 'planner_time_s', 'reached', 'exec_time_s',
               'cumulative_force_kN', 'replans', 'reason', 'pushes')
@@ -51,6 +54,22 @@ def _load(job: Job):
     return random_room(job.seed) if job.path is None else load_world(job.path)
 
 
+def _watch_parent(parent: int) -> None:
+    """
+    Pool initializer: end this worker as soon as the benchmark is gone.
+
+    A pool's workers outlive a SIGKILLed parent (each finishes its run, minutes of two
+    cores). A daemon thread looks every half second and ends the worker when its parent
+    has changed.
+    """
+    def watch() -> None:
+        while True:
+            time.sleep(0.5)
+            if os.getppid() != parent:
+                os._exit(1)
+    threading.Thread(target=watch, name='watch-parent', daemon=True).start()
+
+
 def _run(args: tuple[Job, RunSettings]) -> dict[str, object]:
     """Worker: one closed-loop run, as a CSV row."""
     os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
@@ -65,27 +84,105 @@ def _run(args: tuple[Job, RunSettings]) -> dict[str, object]:
             'reason': row['reason'], 'pushes': json.dumps(row['pushes'])}
 
 
-def read_results(path: str | Path) -> list[dict[str, object]]:
-    """Read ``results.csv`` back with typed values; a missing file gives no rows."""
+def _typed(raw: Sequence[str]) -> dict[str, object]:
+    """Return one CSV record as a typed row; ``ValueError`` if it is not a whole row."""
+    if len(raw) != len(CSV_FIELDS):
+        raise ValueError(f'{len(raw)} fields, {len(CSV_FIELDS)} expected')
+    r = dict(zip(CSV_FIELDS, raw))
+    for key in ('path_found', 'reached'):
+        if r[key] not in ('True', 'False'):
+            raise ValueError(f'{key} is {r[key]!r}, True or False expected')
+    pushes = json.loads(r['pushes'])               # a row cut in its last field fails here
+    if not isinstance(pushes, dict):
+        raise ValueError('pushes is not a JSON object')
+    if not r['world'] or not r['method']:
+        raise ValueError('no world or method')
+    return {'world': r['world'], 'method': r['method'], 'path_found': r['path_found'] == 'True',
+            'planner_time_s': float(r['planner_time_s']), 'reached': r['reached'] == 'True',
+            'exec_time_s': float(r['exec_time_s']),
+            'cumulative_force_kN': float(r['cumulative_force_kN']),
+            'replans': int(r['replans']), 'reason': r['reason'], 'pushes': r['pushes']}
+
+
+def read_results(path: str | Path, problems: list[str] | None = None
+                 ) -> list[dict[str, object]]:
+    """
+    Read ``results.csv`` back with typed values; a missing file gives no rows.
+
+    Records are read by position, so a header cut or damaged by a kill loses no row. A
+    record that is not a whole row (cut by a kill mid-write, a field that does not parse,
+    the ``pushes`` JSON unfinished) is dropped, and so is a second row of a (world,
+    method) already read: its run is recomputed (or kept once). Each is told in
+    ``problems``, with its line.
+    """
     target = Path(path)
     if not target.exists():
         return []
-    rows = []
-    with open(target, newline='', encoding='utf-8') as stream:
-        for raw in csv.DictReader(stream):
+    problems = [] if problems is None else problems
+    rows: list[dict[str, object]] = []
+    seen: set[tuple[str, str]] = set()
+    with open(target, newline='', encoding='utf-8', errors='replace') as stream:
+        reader = csv.reader(stream)
+        while True:
             try:
-                rows.append({'world': raw['world'], 'method': raw['method'],
-                             'path_found': raw['path_found'] == 'True',
-                             'planner_time_s': float(raw['planner_time_s']),
-                             'reached': raw['reached'] == 'True',
-                             'exec_time_s': float(raw['exec_time_s']),
-                             'cumulative_force_kN': float(raw['cumulative_force_kN']),
-                             'replans': int(raw['replans']), 'reason': raw['reason'],
-                             'pushes': raw.get('pushes', '{}')})
-            except (KeyError, ValueError, TypeError):
-                # A row cut short by a kill: drop it, the run is redone.
+                raw = next(reader)
+            except StopIteration:
+                break
+            except csv.Error as error:
+                problems.append(f'line {reader.line_num}: {error}; dropped')
                 continue
+            line = reader.line_num
+            if tuple(raw) == CSV_FIELDS or not any(raw):
+                continue
+            try:
+                row = _typed(raw)
+            except (ValueError, TypeError) as error:
+                if line == 1 and all(f in ','.join(CSV_FIELDS) for f in raw):
+                    problems.append('line 1: a damaged header; rewritten')
+                else:
+                    problems.append(f'line {line}: not a whole row ({error}); dropped, '
+                                    'that run is recomputed')
+                continue
+            key = (str(row['world']), str(row['method']))
+            if key in seen:
+                problems.append(f'line {line}: {key[0]} {key[1]} again; kept once')
+                continue
+            seen.add(key)
+            rows.append(row)
     return rows
+
+
+class FolderLock:
+    """
+    An exclusive lock on a results folder, so two benchmarks never interleave in it.
+
+    ``flock`` on ``<folder>/.lock``: the kernel releases it when the holder dies, even by
+    SIGKILL, so a killed benchmark never leaves a stale lock behind.
+    """
+
+    def __init__(self, folder: Path) -> None:
+        self.path = Path(folder) / '.lock'
+        self.stream = None
+
+    def __enter__(self) -> FolderLock:
+        import fcntl
+        self.stream = open(self.path, 'a+', encoding='utf-8')
+        try:
+            fcntl.flock(self.stream, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            self.stream.seek(0)
+            holder = self.stream.read().strip() or 'another process'
+            self.stream.close()
+            raise RuntimeError(f'{self.path.parent}: another benchmark ({holder}) is writing '
+                               'to this folder; wait for it, or use another --out') from None
+        self.stream.seek(0)
+        self.stream.truncate()
+        self.stream.write(f'pid {os.getpid()}\n')
+        self.stream.flush()
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.stream.close()
 
 
 def benchmark_closed_loop(jobs: Sequence[Job], settings: RunSettings, out_dir: str | Path,
@@ -94,19 +191,36 @@ def benchmark_closed_loop(jobs: Sequence[Job], settings: RunSettings, out_dir: s
     Run every job not yet in ``out_dir/results.csv``; then summarise all of them.
 
     Rows are appended and flushed as runs finish, so a killed benchmark loses at most the
-    runs in flight and continues where it stopped when started again.
+    runs in flight and continues where it stopped when started again; a damaged or
+    repeated record is reported and dropped (:func:`read_results`). The folder is locked
+    while it runs (:class:`FolderLock`); the workers end when the benchmark does, however
+    it ends.
     """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
+    with FolderLock(out):
+        return _benchmark(jobs, settings, out, workers, show_progress)
+
+
+def _benchmark(jobs: Sequence[Job], settings: RunSettings, out: Path, workers: int,
+               show_progress: bool) -> dict[str, object]:
     _check_settings(out / 'settings.json', settings)
     results_path = out / 'results.csv'
-    done = read_results(results_path)
-    # Rewrite the file without any partial row before appending to it.
-    with open(results_path, 'w', newline='', encoding='utf-8') as stream:
+    problems: list[str] = []
+    done = read_results(results_path, problems)
+    for problem in problems:
+        print(f'{results_path}: {problem}', file=sys.stderr)
+    # Rewrite the file without any partial row before appending to it (to a new name,
+    # then renamed: a kill now loses nothing).
+    tmp = results_path.with_name(results_path.name + '.tmp')
+    with open(tmp, 'w', newline='', encoding='utf-8') as stream:
         writer = csv.DictWriter(stream, fieldnames=CSV_FIELDS)
         writer.writeheader()
         for row in done:
             writer.writerow(row)
+        stream.flush()
+        os.fsync(stream.fileno())
+    tmp.replace(results_path)
     finished = {(r['world'], r['method']) for r in done}
     todo = [j for j in jobs if (j.world, j.method) not in finished]
     progress = Progress(len(todo), 'closed loop') if show_progress and todo else None
@@ -156,7 +270,7 @@ def _execute(jobs: Sequence[Job], settings: RunSettings, workers: int
     saved = os.environ.get('OPENBLAS_NUM_THREADS')
     os.environ['OPENBLAS_NUM_THREADS'] = '1'
     try:
-        with context.Pool(workers) as pool:
+        with context.Pool(workers, initializer=_watch_parent, initargs=(os.getpid(),)) as pool:
             yield from pool.imap_unordered(_run, [(j, settings) for j in jobs])
     finally:
         if saved is None:

@@ -15,8 +15,13 @@
 
 import json
 import math
+from pathlib import Path
+import re
+import subprocess
+import sys
+import time
 
-from conftest import WORLDS
+from conftest import REPO, WORLDS
 import pytest
 from svg_mppi_ros.bench.closed_loop import (benchmark_closed_loop, Job, markdown_tables,
                                             read_results, settings_for, summarise)
@@ -72,3 +77,121 @@ def test_interrupted_benchmark_resumes_without_losing_runs(tmp_path):
     # Started again with everything done, it computes nothing new.
     again = benchmark_closed_loop(jobs, settings, tmp_path, workers=1, show_progress=False)
     assert again == summary
+
+
+# ---------------------------------------------------------------------------------------
+# Results are never lost or corrupted (issue 19).
+
+ROW_A = 'a,svg-mppi,True,0.5,True,42.0,1.5,0,goal reached,{}\n'
+ROW_B = 'b,svg-mppi,True,0.5,False,60.0,2.5,1,stuck,"{""box"": 0.3}"\n'
+
+
+def test_a_cut_header_loses_no_finished_row(tmp_path):
+    path = tmp_path / 'results.csv'
+    path.write_text('world,method,path_fou\n' + ROW_A + ROW_B, encoding='utf-8')
+    problems = []
+    rows = read_results(path, problems)
+    assert [r['world'] for r in rows] == ['a', 'b']
+    assert rows[1]['pushes'] == '{"box": 0.3}'
+    assert problems == ['line 1: a damaged header; rewritten']
+
+
+@pytest.mark.parametrize('cut', [
+    'b,svg-mppi,True,0.5,False,60.0,2.5,1,stuck,"{""box"": 0.',       # inside the JSON
+    'b,svg-mppi,True,0.5,False,60.0,2.5,1,stu',                         # a field short
+    'b,svg-mppi,True,0.5,Fa',                                           # inside a flag
+    'b,svg-mppi,True,0.5,False,60.0,2.5,1,stuck,{}garbage\x00',         # garbage
+])
+def test_a_row_cut_by_a_kill_is_dropped_and_reported(tmp_path, cut):
+    path = tmp_path / 'results.csv'
+    path.write_text(HEADER + ROW_A + cut, encoding='utf-8')
+    problems = []
+    rows = read_results(path, problems)
+    assert [r['world'] for r in rows] == ['a']
+    assert len(problems) == 1 and problems[0].startswith('line 3: not a whole row')
+
+
+def test_a_duplicated_row_counts_once(tmp_path):
+    path = tmp_path / 'results.csv'
+    path.write_text(HEADER + ROW_A + ROW_B + ROW_A, encoding='utf-8')
+    problems = []
+    rows = read_results(path, problems)
+    assert len(rows) == 2
+    assert problems == ['line 4: a svg-mppi again; kept once']
+    table = summarise(rows, ['svg-mppi'])['methods']['svg-mppi']
+    assert table['n'] == 2 and table['exec_success_rate'] == 0.5
+
+
+def test_two_benchmarks_on_one_folder_refuse_instead_of_interleaving(tmp_path):
+    from svg_mppi_ros.bench.closed_loop import FolderLock
+    jobs = [Job('empty', 'svg-mppi', path=str(WORLDS / 'empty.yaml'))]
+    settings = settings_for(samples=8, timeout_s=40.0, tau_replan=30.0)
+    with FolderLock(tmp_path):
+        with pytest.raises(RuntimeError, match='another benchmark .* is writing'):
+            benchmark_closed_loop(jobs, settings, tmp_path, workers=1, show_progress=False)
+    # Released: it runs now.
+    assert benchmark_closed_loop(jobs, settings, tmp_path, workers=1, show_progress=False)
+
+
+def _children(pid):
+    """Return the pids whose parent is ``pid`` (from /proc)."""
+    found = []
+    for stat in Path('/proc').glob('[0-9]*/stat'):
+        try:
+            fields = stat.read_text().rsplit(')', 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid:
+            found.append(int(stat.parent.name))
+    return found
+
+
+def _alive(pid):
+    try:
+        state = Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()[0]
+    except OSError:
+        return False
+    return state != 'Z'
+
+
+def test_a_sigkilled_benchmark_leaves_no_worker_and_resumes_with_each_row_once(tmp_path):
+    # Two quick runs (an empty room) to finish before the kill, then two dense rooms
+    # (about 10 s each) the workers are in when it comes.
+    worlds = tmp_path / 'worlds'
+    worlds.mkdir()
+    dense = REPO / 'docs' / 'bench' / 'graph' / 'random_3.yaml'
+    quick = WORLDS / 'empty.yaml'
+    for k, (source, name) in enumerate([(quick, 'empty'), (quick, 'empty'),
+                                        (dense, 'random_3'), (dense, 'random_3')]):
+        text = source.read_text(encoding='utf-8')
+        text = re.sub(r'^name: .*$', f'name: {name}_{k}', text, count=1, flags=re.M)
+        (worlds / f'{k}.yaml').write_text(text, encoding='utf-8')
+    out = tmp_path / 'out'
+    cmd = [sys.executable, '-m', 'svg_mppi_ros.cli', 'bench', 'closed-loop', '--worlds',
+           str(worlds), '--methods', 'svg-mppi', '--workers', '2', '--samples', '8',
+           '--timeout', '30', '--out', str(out)]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
+    results = out / 'results.csv'
+    deadline = time.monotonic() + 300
+    while time.monotonic() < deadline and proc.poll() is None:
+        if results.exists() and len(read_results(results)) >= 2:
+            break
+        time.sleep(0.2)
+    assert proc.poll() is None, 'the benchmark ended before it could be killed'
+    workers = _children(proc.pid)
+    assert workers, 'no workers seen'
+    before = read_results(results)
+    proc.kill()                                              # SIGKILL, mid-run
+    proc.wait(10)
+    gone_by = time.monotonic() + 5.0
+    while time.monotonic() < gone_by and any(_alive(w) for w in workers):
+        time.sleep(0.1)
+    assert not any(_alive(w) for w in workers), 'workers outlived the benchmark by 5 s'
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-2000:]
+    rows = read_results(results)
+    keys = [(r['world'], r['method']) for r in rows]
+    assert len(keys) == 4 and len(set(keys)) == 4
+    for row in before:                                       # finished rows kept as they were
+        assert row in rows
