@@ -235,6 +235,10 @@ def record(out: str | Path, duration: float | None = None, topics: Sequence[str]
         recorder.flush()
         writer.close()
         counts = {t: e.count for t, e in recorder.topics.items() if e.connection is not None}
+        for topic in topics:
+            if not counts.get(topic):
+                print(f'bag: warning: no messages on {topic} (nothing published it while '
+                      'recording; is the name right?)', file=sys.stderr)
         recorder.destroy_node()
         if context_owned:
             rclpy.try_shutdown()
@@ -356,10 +360,23 @@ def run_from_bag(bag: str | Path, world, goal_tolerance: float = 0.30):
     last: dict[str, tuple[float, float, float]] = {}
     robot, times, paths = [], [], []
     try:
-        wanted = [c for c in reader.connections
-                  if c.topic in topics or c.topic == '/svg_mppi/path']
+        expected = dict.fromkeys(topics, 'geometry_msgs/msg/PoseStamped')
+        expected['/svg_mppi/path'] = 'nav_msgs/msg/Path'
+        wanted = []
+        for c in reader.connections:
+            if c.topic not in expected:
+                continue
+            if c.msgtype != expected[c.topic]:
+                print(f'bag: {path}: {c.topic} holds {c.msgtype}, expected '
+                      f'{expected[c.topic]}; skipped', file=sys.stderr)
+                continue
+            wanted.append(c)
         for connection, stamp, data in reader.messages(connections=wanted):
-            msg = typestore.deserialize_cdr(data, connection.msgtype)
+            try:
+                msg = typestore.deserialize_cdr(data, connection.msgtype)
+            except Exception as error:  # noqa: B902 - rosbags raises its own per type
+                raise BagError(f'{path}: a message on {connection.topic} cannot be decoded '
+                               f'({type(error).__name__}: {error})') from error
             if connection.topic == '/svg_mppi/path':
                 points = np.array([[p.pose.position.x, p.pose.position.y] for p in msg.poses])
                 if len(points):

@@ -152,3 +152,75 @@ def test_bringup_starts_every_node_and_stops_them_on_ctrl_c(install, graph):
     for name, pid in summary['pids'].items():
         with pytest.raises(ProcessLookupError):   # reaped: nothing left running
             os.kill(pid, 0)
+
+
+def _bag_with(path, connections):
+    """Write a bag: (topic, msgtype, msgdef or None, [cdr bytes]) per connection."""
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.typesys import get_typestore, Stores
+    store = get_typestore(Stores.ROS2_JAZZY)
+    writer = Writer(path, version=9, storage_plugin=StoragePlugin.MCAP)
+    writer.open()
+    for topic, msgtype, msgdef, messages in connections:
+        if msgdef is None:
+            conn = writer.add_connection(topic, msgtype, typestore=store)
+        else:
+            conn = writer.add_connection(topic, msgtype, msgdef=msgdef,
+                                         rihs01='RIHS01_' + '0' * 64)
+        for k, data in enumerate(messages):
+            writer.write(conn, 1_000_000_000 + k * 10_000_000, data)
+    writer.close()
+
+
+def _pose_cdr(x, y):
+    from rosbags.typesys import get_typestore, Stores
+    store = get_typestore(Stores.ROS2_JAZZY)
+    T = store.types
+    msg = T['geometry_msgs/msg/PoseStamped'](
+        header=T['std_msgs/msg/Header'](stamp=T['builtin_interfaces/msg/Time'](sec=1, nanosec=0),
+                                        frame_id='map'),
+        pose=T['geometry_msgs/msg/Pose'](
+            position=T['geometry_msgs/msg/Point'](x=x, y=y, z=0.0),
+            orientation=T['geometry_msgs/msg/Quaternion'](x=0.0, y=0.0, z=0.0, w=1.0)))
+    return bytes(store.serialize_cdr(msg, 'geometry_msgs/msg/PoseStamped'))
+
+
+def test_bag_plot_skips_topics_of_an_unexpected_or_unknown_type(tmp_path, capsys):
+    from svg_mppi_ros import cli
+    from rosbags.typesys import get_typestore, Stores
+    store = get_typestore(Stores.ROS2_JAZZY)
+    text = bytes(store.serialize_cdr(store.types['std_msgs/msg/String'](data='hello'),
+                                     'std_msgs/msg/String'))
+    bag = tmp_path / 'odd'
+    _bag_with(bag, [
+        ('/vicon/dingo', 'geometry_msgs/msg/PoseStamped', None,
+         [_pose_cdr(-3.0 + 0.1 * k, 1.5) for k in range(20)]),
+        ('/vicon/movable1', 'vicon_receiver/msg/Position', 'string data\n', [text]),  # unknown
+        ('/vicon/movable2', 'std_msgs/msg/String', None, [text]),                     # wrong
+    ])
+    code = cli.main(['bag', 'plot', str(bag), '--world', str(HALLWAY),
+                     '--png', str(tmp_path / 'run.png')])
+    err = capsys.readouterr().err
+    assert code == 0, err
+    assert 'Traceback' not in err and 'KeyError' not in err
+    assert '/vicon/movable1 holds vicon_receiver/msg/Position, expected' in err
+    assert '/vicon/movable2 holds std_msgs/msg/String' in err
+    assert (tmp_path / 'run.png').stat().st_size > 10_000
+
+
+def test_bag_plot_of_a_bag_without_the_robot_is_one_line_exit_2(tmp_path, capsys):
+    from svg_mppi_ros import cli
+    bag = tmp_path / 'norobot'
+    _bag_with(bag, [('/vicon/movable1', 'geometry_msgs/msg/PoseStamped', None,
+                     [_pose_cdr(1.2, 2.7)])])
+    code = cli.main(['bag', 'plot', str(bag), '--world', str(HALLWAY),
+                     '--png', str(tmp_path / 'run.png')])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and 'no messages on the robot topic' in err[0]
+
+
+def test_bag_record_warns_of_a_topic_nothing_published(install, graph, tmp_path):
+    recorder = svg_mppi(graph, 'record', 'bag', 'record', str(tmp_path / 'empty'),
+                        '--duration', '1', '--topics', '/no_such_topic')
+    assert recorder.wait(60) == 0
+    assert 'warning: no messages on /no_such_topic' in graph.log('record')
