@@ -424,6 +424,9 @@ def build_parser() -> argparse.ArgumentParser:
                        default='auto')
     graph.add_argument('--duration', type=float, default=60.0,
                        help='longest timing window per run, from the first command [s]')
+    graph.add_argument('--busy', type=int, default=0,
+                       help='processes spinning a core each while the commands are timed '
+                            '(CPU starvation)')
     graph.add_argument('--cycles', type=int, default=20,
                        help='controller start/stop cycles per signal (0: none)')
     graph.add_argument('--signals', nargs='+', choices=('sigint', 'sigterm'),
@@ -475,6 +478,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     logging.basicConfig(level=logging.DEBUG if args.verbose else logging.INFO,
                         format='%(levelname)s %(name)s: %(message)s')
     try:
+        if args.func.__name__.startswith('_cmd_bench') and getattr(args, 'out', None):
+            from svg_mppi_ros.bench.provenance import record_provenance
+            record_provenance(args.out, sys.argv[1:] if argv is None else list(argv))
         return args.func(args)
     except WorldFileError as error:
         print(f'svg-mppi: invalid world file: {error}', file=sys.stderr)

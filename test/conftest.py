@@ -27,6 +27,16 @@ os.environ.setdefault('ROS_DOMAIN_ID', str(20 + os.getpid() % 150))
 REPO = Path(__file__).resolve().parents[1]
 WORLDS = REPO / 'config' / 'worlds'
 
+# The MPPI seed of every test that closes a loop through physics (in process, and the
+# controller node's `seed` parameter in the graph tests). Contact dynamics are chaotic: a
+# test must hold for any seed, and `SVG_MPPI_TEST_SEED=7 make test` checks that it does.
+TEST_SEED = int(os.environ.get('SVG_MPPI_TEST_SEED', '0'))
+
+
+def seeds(n):
+    """Return ``n`` MPPI seeds for a test judged over several (from TEST_SEED on)."""
+    return [TEST_SEED * 100 + k for k in range(n)]
+
 
 def corridor(obstacles, length=6.0, width=2.0, goal=None, start=None):
     """Return a world document: a walled corridor along x with the given obstacles."""

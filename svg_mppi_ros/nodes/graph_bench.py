@@ -119,12 +119,14 @@ def _summary(values: Sequence[float]) -> dict[str, float]:
 
 
 def command_gaps(world_file: str, command_rate: float, duration: float, command_type: str,
-                 logs: Path) -> dict:
+                 logs: Path, busy: int = 0) -> dict:
     """
     Run the simulated graph on ``world_file`` and time cmd_vel as the base receives it.
 
     Measures from the first non-zero command until the robot is within 0.3 m of the
     goal or ``duration`` seconds have passed, so every gap falls while MPPI is running.
+    With ``busy``, that many processes spin a core each for the whole window (CPU
+    starvation: on two cores, two of them take as much CPU as the whole graph).
     """
     world_path = resolve_world_file(world_file)
     world = load_world(world_path)
@@ -142,6 +144,9 @@ def command_gaps(world_file: str, command_rate: float, duration: float, command_
             if time.monotonic() > deadline:
                 raise RuntimeError(f'no command on cmd_vel in 120 s (logs in {logs})')
             time.sleep(0.05)
+        hogs = [subprocess.Popen([sys.executable, '-c', 'while True: pass'])
+                for _ in range(busy)]
+        processes += hogs
         t0 = time.monotonic()
         goal = np.asarray(world.goal, float)
         reached = False
@@ -153,13 +158,19 @@ def command_gaps(world_file: str, command_rate: float, duration: float, command_
                 break
             time.sleep(0.05)
         t1 = time.monotonic()
+        alive = {name: proc.poll() is None for name, proc in zip(
+            ('mock_vicon', 'global_planner', 'controller', 'movability_monitor'), processes)}
     finally:
-        _stop(processes)
+        for hog in processes[4:]:
+            hog.kill()
+            hog.wait(5)
+        _stop(processes[:4])
         probe.close()
     with probe.lock:
         arrivals = [t for t, _ in probe.commands if t0 <= t <= t1]
     gaps = np.diff(arrivals) * 1e3
     return {'world': world.name, 'command_rate_hz': command_rate, 'command_type': command_type,
+            'busy_processes': busy, 'nodes_alive': alive,
             'window_s': round(t1 - t0, 2), 'reached_goal': reached,
             'commands': len(arrivals), 'rate_hz': (len(arrivals) - 1) / (t1 - t0),
             'gap_ms': _summary(gaps),
@@ -244,14 +255,16 @@ def run(args) -> int:
     logs = Path(tempfile.mkdtemp(prefix='svg_mppi_bench_graph_'))
     result: dict = {'domain': os.environ.get('ROS_DOMAIN_ID', '0'), 'logs': str(logs),
                     'python': sys.version.split()[0], 'cpus': os.cpu_count()}
-    result['commands'] = [command_gaps(w, rate, args.duration, args.command_type, logs)
+    result['commands'] = [command_gaps(w, rate, args.duration, args.command_type, logs,
+                                       args.busy)
                           for w in args.worlds for rate in args.command_rates]
     for row in result['commands']:
         print(f'{row["world"]}: cmd_vel at {row["command_rate_hz"]:g} Hz -> '
               f'{row["rate_hz"]:.2f} Hz over {row["window_s"]} s, gaps median '
               f'{row["gap_ms"]["median"]:.1f} ms, p99 {row["gap_ms"]["p99"]:.1f} ms, max '
-              f'{row["gap_ms"]["max"]:.1f} ms; {row["gaps_over_100_ms"]} over 100 ms',
-              file=sys.stderr)
+              f'{row["gap_ms"]["max"]:.1f} ms; {row["gaps_over_100_ms"]} over 100 ms'
+              f'{"; " + str(args.busy) + " busy processes" if args.busy else ""}; nodes alive: '
+              f'{sum(row["nodes_alive"].values())} of 4', file=sys.stderr)
     if args.cycles:
         result['shutdown'] = [shutdown_cycles(args.worlds[0], args.cycles, logs, how)
                               for how in args.signals]

@@ -195,3 +195,24 @@ def test_a_sigkilled_benchmark_leaves_no_worker_and_resumes_with_each_row_once(t
     assert len(keys) == 4 and len(set(keys)) == 4
     for row in before:                                       # finished rows kept as they were
         assert row in rows
+
+
+def test_every_benchmark_folder_records_command_commit_and_versions(tmp_path, capsys):
+    import numpy
+    import pybullet  # noqa: F401
+    from importlib import metadata
+    from svg_mppi_ros import cli
+    out = tmp_path / 'out'
+    argv = ['bench', 'closed-loop', '--worlds', str(tmp_path / 'worlds'), '--methods',
+            'svg-mppi', '--workers', '1', '--samples', '8', '--timeout', '20', '--out', str(out)]
+    (tmp_path / 'worlds').mkdir()
+    (tmp_path / 'worlds' / 'empty.yaml').write_text(
+        (WORLDS / 'empty.yaml').read_text(encoding='utf-8'), encoding='utf-8')
+    assert cli.main(argv) == 0
+    assert cli.main(argv) == 0                                  # resumed: a second entry
+    runs = json.loads((out / 'provenance.json').read_text(encoding='utf-8'))['runs']
+    assert len(runs) == 2
+    assert runs[0]['command'] == 'svg-mppi ' + ' '.join(argv)
+    assert re.fullmatch(r'[0-9a-f]{40}(-dirty)?', runs[0]['commit'])
+    assert runs[0]['versions']['numpy'] == numpy.__version__
+    assert runs[0]['versions']['pybullet'] == metadata.version('pybullet')
