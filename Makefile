@@ -36,7 +36,7 @@ BUILDING312 := .venv312.building
 CORE_TESTS := $(wildcard test/test_*.py) test/bench test/mppi test/physics test/planning
 E2E_312 := test/nodes/test_end_to_end.py::test_hallway_goal_reached_by_pushing_the_light_box
 
-.PHONY: demo test test-py312 python312 venv venv312-dependencies lock clean
+.PHONY: demo test test-older test-py312 python312 venv venv312-dependencies lock clean
 
 # Every Python dependency, direct and transitive, installs at the exact version in
 # constraints.txt: the versions the tests and the stored benchmarks ran with. `make lock`
@@ -93,6 +93,16 @@ $(DEPS312): requirements-dev.txt $(CONSTRAINTS) Makefile
 
 venv312-dependencies: $(DEPS312)
 
+# The whole suite on the previous releases of the two libraries the physics depends on
+# (numpy one minor older; pybullet's previous release, the oldest with a Python 3.11
+# wheel), in a venv of its own: make test-older.
+OLDER_PINS := numpy==2.3.5 pybullet==3.2.6
+constraints-older.txt: $(CONSTRAINTS)
+	sed $(foreach p,$(OLDER_PINS),-e 's/^$(firstword $(subst ==, ,$(p)))==.*/$(p)/') $< > $@
+
+test-older: constraints-older.txt
+	$(MAKE) test VENV=.venv-older CONSTRAINTS=constraints-older.txt
+
 $(STAMP312): $(DEPS312) setup.py setup.cfg package.xml
 	$(VENV312)/bin/$(PIP_PINNED) -e .
 	touch $(STAMP312)
@@ -105,4 +115,4 @@ python312:
 	@echo $(PYTHON312)
 
 clean:
-	rm -rf $(VENV) $(VENV312) $(BUILDING312) build install log out .pytest_cache *.egg-info
+	rm -rf $(VENV) $(VENV312) .venv-older constraints-older.txt $(BUILDING312) build install log out .pytest_cache *.egg-info

@@ -108,6 +108,10 @@ class Graph:
         """
         exe = self.install.executable(executable or name)
         cmd = [str(exe), *args]
+        if (executable or name) == 'controller' and not any(
+                p.startswith('seed:=') for p in params):
+            from conftest import TEST_SEED
+            params = (*params, f'seed:={TEST_SEED}')
         if params or remaps:
             cmd += ['--ros-args'] + [a for p in params for a in ('-p', p)]
             cmd += [a for r in remaps for a in ('-r', r)]

@@ -16,13 +16,16 @@
 from dataclasses import replace
 import json
 
-from conftest import WORLDS
+from conftest import TEST_SEED, WORLDS
 import pytest
 from svg_mppi_ros.cli import main
+from svg_mppi_ros.mppi.optimizer import MPPISettings
 from svg_mppi_ros.runner import run_closed_loop, RunSettings, with_tau
 from svg_mppi_ros.world import load_world
 
-QUICK = RunSettings(timeout_s=80.0, stuck_s=20.0)
+# The MPPI seed comes from conftest (SVG_MPPI_TEST_SEED): each closed loop must hold for
+# any seed; the spreads in the comments are over seeds 0-5, 100-102 and 200-202.
+QUICK = RunSettings(timeout_s=80.0, stuck_s=20.0, mppi=MPPISettings(seed=TEST_SEED))
 
 
 def test_empty_room_is_crossed_without_contact():
@@ -31,13 +34,15 @@ def test_empty_room_is_crossed_without_contact():
     assert result.cumulative_force_kN == pytest.approx(0.0, abs=1e-6)
     assert result.replans == 0
     # 6.7 m to within 0.3 m of the goal; per-axis limits of 0.4 m/s allow 0.57 m/s
-    # diagonally in the body frame, so at least 11.8 s of simulated time.
+    # diagonally in the body frame, so at least 11.8 s of simulated time. (Spread: 13.0-
+    # 18.2 s.)
     assert 11.8 <= result.exec_time_s <= 30.0
 
 
 def test_lp1_is_solved_by_pushing_the_box():
     result = run_closed_loop(load_world(WORLDS / 'lp1.yaml'), QUICK)
     assert result.reached
+    # Spread: pushed 0.69-2.63 m with 2.7-7.0 kN, reached every time.
     assert result.pushes['box'] > 0.2
     assert result.cumulative_force_kN > 0.5
     # One force per control step; they add up to the cumulative force.
@@ -52,12 +57,12 @@ def test_path_clearance_pushes_the_box_aside_instead_of_down_the_path():
     # the path; with it the box is pushed aside, less than half as far. (With every
     # rollout simulated, both runs arrive in about 10 s; with the earlier physics budget
     # the run without the term pushed the box onto the goal and took longer.)
-    from svg_mppi_ros.mppi.optimizer import CostWeights, MPPISettings
+    from svg_mppi_ros.mppi.optimizer import CostWeights
     world = load_world(WORLDS / 'lp1.yaml')
     runs = {}
     for weight in (0.0, 1.0):
         settings = replace(QUICK, stuck_s=60.0, mppi=MPPISettings(
-            weights=CostWeights(path_clearance=weight)))
+            weights=CostWeights(path_clearance=weight), seed=TEST_SEED))
         runs[weight] = run_closed_loop(world, settings)
     off, on = runs[0.0], runs[1.0]
     assert on.reached
