@@ -16,7 +16,8 @@
 from dataclasses import replace
 import json
 
-from conftest import TEST_SEED, WORLDS
+from conftest import seeds, TEST_SEED, WORLDS
+import numpy as np
 import pytest
 from svg_mppi_ros.cli import main
 from svg_mppi_ros.mppi.optimizer import MPPISettings
@@ -54,19 +55,25 @@ def test_lp1_is_solved_by_pushing_the_box():
 def test_path_clearance_pushes_the_box_aside_instead_of_down_the_path():
     # LP1: a 10 kg box stands across the corridor, the path bends through it to the goal
     # 2.5 m beyond. Without the clearance term MPPI shoves the box ahead of itself along
-    # the path; with it the box is pushed aside, less than half as far. (With every
-    # rollout simulated, both runs arrive in about 10 s; with the earlier physics budget
-    # the run without the term pushed the box onto the goal and took longer.)
+    # the path; with it the box is mostly pushed aside. Spread over seeds 0-5, 100-102,
+    # 200-202: without the term 2.58-2.70 m every time; with it 0.69-2.63 m (median
+    # 0.89; on seed 3 it too went down the path), the median of any three consecutive
+    # seeds at most 0.51 of the push without. Judged so: one run without, the median of
+    # three with, under 0.7 of it.
     from svg_mppi_ros.mppi.optimizer import CostWeights
     world = load_world(WORLDS / 'lp1.yaml')
-    runs = {}
-    for weight in (0.0, 1.0):
+
+    def push(weight, seed):
         settings = replace(QUICK, stuck_s=60.0, mppi=MPPISettings(
-            weights=CostWeights(path_clearance=weight), seed=TEST_SEED))
-        runs[weight] = run_closed_loop(world, settings)
-    off, on = runs[0.0], runs[1.0]
-    assert on.reached
-    assert on.pushes['box'] < 0.6 * off.pushes['box'], (on.pushes, off.pushes)
+            weights=CostWeights(path_clearance=weight), seed=seed))
+        result = run_closed_loop(world, settings)
+        assert result.reached or weight == 0.0, (weight, seed, result.reason)
+        return result.pushes['box']
+
+    off = push(0.0, TEST_SEED * 100)
+    on = [push(1.0, seed) for seed in seeds(3)]
+    assert off > 2.0
+    assert np.median(on) < 0.7 * off, (on, off)
 
 
 @pytest.mark.slow
