@@ -51,7 +51,7 @@ MAX_NAME = 100              # characters of a name or frame id
 MAX_TOPIC = 256
 MAX_DESCRIPTION = 10_000
 WALL_REACH = 1.0            # [m] how far outside the bounds an obstacle (a wall) may lie
-OVERLAP_AREA = 1.0e-4       # [m^2] overlaps below this (touching boxes) are not errors
+OVERLAP_DEPTH = 0.02        # [m] boxes this far into each other are touching (or Vicon noise)
 
 
 class WorldFileError(ValueError):
@@ -424,16 +424,25 @@ def _footprint(x: float, y: float, yaw: float, length: float, width: float):
     return Polygon(corners)
 
 
+def _depth(a: BoxObstacle, b: BoxObstacle | Robot) -> float:
+    """How far two footprints are in each other [m] (the shortest move that parts them)."""
+    from svg_mppi_ros.geometry import separation
+    pose_b = b.pose if isinstance(b, BoxObstacle) else b.start
+    move = separation((a.pose.x, a.pose.y, a.pose.yaw), a.size[:2],
+                      (pose_b.x, pose_b.y, pose_b.yaw), b.size[:2])
+    return float(math.hypot(move[0], move[1]))
+
+
 def _check_layout(reader: _Reader, bounds: Bounds, goal: Sequence[float], robot: Robot,
                   obstacles: Sequence[BoxObstacle]) -> None:
     """
     Refuse a layout the robot could not start in or end in, or physics would explode.
 
     Every obstacle must reach to within ``WALL_REACH`` of the room (walls lie just
-    outside it); a movable
-    box may not overlap another box, the robot's start may not overlap any box, and the
-    goal may not lie inside a box (the robot could never stand there). Static boxes may
-    overlap each other (walls meet at corners).
+    outside it). No box may stand more than ``OVERLAP_DEPTH`` into the robot at its
+    start, no movable box that far into another box (static boxes may overlap each
+    other: walls meet at corners), and the goal may not lie inside a box (the robot
+    could never stand there).
     """
     from shapely.geometry import Point, box as rectangle
     from shapely.strtree import STRtree
@@ -449,12 +458,10 @@ def _check_layout(reader: _Reader, bounds: Bounds, goal: Sequence[float], robot:
                               f'the room (bounds x '
                               f'[{bounds.x_min:g}, {bounds.x_max:g}], y [{bounds.y_min:g}, '
                               f'{bounds.y_max:g}])')
-    start = _footprint(robot.start.x, robot.start.y, robot.start.yaw, robot.size[0],
-                       robot.size[1])
     goal_point = Point(goal[0], goal[1])
     tree = STRtree(shapes) if shapes else None
     for k, (obstacle, shape) in enumerate(zip(obstacles, shapes)):
-        if shape.intersection(start).area > OVERLAP_AREA:
+        if _depth(obstacle, Robot(start=robot.start, size=robot.size)) > OVERLAP_DEPTH:
             raise reader.fail('robot.start', f'the robot at its start overlaps '
                                              f'obstacles[{k}] ({obstacle.name})')
         if shape.contains(goal_point):
@@ -468,12 +475,13 @@ def _check_layout(reader: _Reader, bounds: Bounds, goal: Sequence[float], robot:
             j = int(j)
             if j == k or (j < k and not obstacles[j].static):
                 continue           # itself, or a movable pair already checked
-            if shape.intersection(shapes[j]).area > OVERLAP_AREA:
+            depth = _depth(obstacle, obstacles[j])
+            if depth > OVERLAP_DEPTH:
                 late, early = max(j, k), min(j, k)       # named at the one listed later
                 raise reader.fail(f'obstacles[{late}].pose',
                                   f'{obstacles[late].name} overlaps obstacles[{early}] '
-                                  f'({obstacles[early].name}); a movable box must not '
-                                  f'overlap another box')
+                                  f'({obstacles[early].name}) by {100 * depth:.0f} cm; a '
+                                  f'movable box may touch another box, not stand in it')
 
 
 def _default_topic(name: str) -> str:
