@@ -34,7 +34,7 @@ import os
 import time
 
 from conftest import corridor
-from hypothesis import given, HealthCheck, settings, strategies as st
+from hypothesis import event, given, HealthCheck, settings, strategies as st
 import pytest
 from svg_mppi_ros import cli
 from svg_mppi_ros.world import load_world, World, WorldFileError
@@ -148,7 +148,10 @@ def assert_refused_in_one_line(path, load=load_world):
         message = str(error)
         assert message.startswith(str(path) + ':'), message
         assert '\n' not in message and len(message) < 400, message[:500]
+        event('refused: ' + (error.field_path.split('.')[0].split('[')[0] or 'the file'))
         world = None
+    else:
+        event('loaded')
     assert time.perf_counter() - t0 < SECONDS
     return world
 

@@ -69,10 +69,15 @@ def test_a_killed_planner_leaves_the_last_path_and_a_restarted_one_is_taken(
     assert moving_share(probe, killed, time.monotonic()) > 0.9
     paths_before = graph.log('controller').count('new path')
     graph.start('global_planner', f'world_file:={HALLWAY}', 'plan_on_start:=true')
+    restarted = time.monotonic()
+    share = moving_share(probe, killed, restarted)
     probe.wait_for(lambda: graph.log('controller').count('new path') > paths_before, 60,
                    "the restarted planner's path")
+    taken = time.monotonic() - restarted
     assert graph.processes['controller'].poll() is None
     driving_after(probe, time.monotonic(), 10)
+    print(f'planner SIGKILLed: {100 * share:.0f} % of commands non-zero in the 3 s after; '
+          f'the path of the restarted planner taken {taken:.2f} s after its start')
 
 
 def test_a_killed_monitor_leaves_the_rest_driving(graph, probe, vicon):
@@ -81,7 +86,9 @@ def test_a_killed_monitor_leaves_the_rest_driving(graph, probe, vicon):
     graph.processes['movability_monitor'].wait(10)
     killed = time.monotonic()
     time.sleep(3.0)
-    assert moving_share(probe, killed, time.monotonic()) > 0.9
+    share = moving_share(probe, killed, time.monotonic())
+    print(f'monitor SIGKILLed: {100 * share:.0f} % of commands non-zero in the 3 s after')
+    assert share > 0.9
     for name in ('controller', 'global_planner'):
         assert graph.processes[name].poll() is None, name
 
@@ -103,6 +110,8 @@ def test_under_cpu_starvation_the_graph_keeps_commanding_and_does_not_crash(
         assert graph.processes[name].poll() is None, name
         assert 'Traceback' not in graph.log(name), name
     arrivals = [t for t, _ in probe.messages('/cmd_vel') if t0 <= t <= t1]
+    print(f'two busy processes, 10 s: cmd_vel {(len(arrivals) - 1) / (t1 - t0):.2f} Hz, '
+          f'largest gap {1e3 * max(np.diff(arrivals)):.0f} ms')
     # Not a timing bar (a loaded test machine varies): commands must keep coming at all.
     assert len(arrivals) > 5 * 10 and max(np.diff(arrivals)) < 2.0
     driving_after(probe, t1, 10)

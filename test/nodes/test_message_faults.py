@@ -85,13 +85,17 @@ def test_an_absurd_robot_pose_zeroes_the_command_and_driving_resumes(
     drive(graph, probe)
     vicon.mode = mode
     sent = time.monotonic()
-    assert first_zero_after(probe, sent) - sent <= 0.5 + 0.1       # pose_timeout, a tick
+    zero = first_zero_after(probe, sent) - sent
+    assert zero <= 0.5 + 0.1                                       # pose_timeout, a tick
     time.sleep(1.0)
     assert all(speed(m) == 0.0 for t, m in probe.messages('/cmd_vel') if t > sent + 0.6)
     log = graph.wait_log('controller', why, 5)
     vicon.mode = 'live'
     back = time.monotonic()
-    assert wait_driving(probe, 10, back) - back < 3.0
+    resumed = wait_driving(probe, 10, back) - back
+    assert resumed < 3.0
+    print(f'robot pose {mode}: zero after {zero:.3f} s, driving again {resumed:.3f} s after '
+          'valid poses')
     assert max(len(line) for line in log.splitlines()) < 400
 
 
@@ -104,9 +108,13 @@ def test_a_path_of_100000_poses_is_refused_unread_and_commands_keep_coming(
     before = time.monotonic()
     pub.publish(huge)                 # 8 MB: serialising it here takes a while
     sent = time.monotonic()
-    assert first_zero_after(probe, sent) - sent <= 0.5
+    zero = first_zero_after(probe, sent) - sent
+    assert zero <= 0.5
     time.sleep(2.0)
-    assert largest_gap(probe, before, time.monotonic()) < 0.2          # 12.5 Hz held
+    gap = largest_gap(probe, before, time.monotonic())
+    assert gap < 0.2                                                   # 12.5 Hz held
+    print(f'100 000-pose path: zero {zero:.3f} s after it was sent, largest command gap '
+          f'{1e3 * gap:.0f} ms')
     graph.wait_log('controller', 'path refused:', 5)
     assert 'bytes, at most' in graph.log('controller')
     pub.publish(path([(-3.0, 1.5), (0.0, 2.0), (4.5, 2.0)]))          # a valid one again
@@ -126,7 +134,9 @@ def test_a_path_that_cannot_be_followed_stops_the_robot_once(graph, probe, vicon
     pub = probe.node.create_publisher(PathMsg, '/svg_mppi/path', qos.LATCHED_PATH)
     sent = time.monotonic()
     pub.publish(path(points))
-    assert first_zero_after(probe, sent) - sent <= 0.5
+    zero = first_zero_after(probe, sent) - sent
+    print(f'path refused ({why}): zero after {zero:.3f} s')
+    assert zero <= 0.5
     time.sleep(2.0)
     assert all(speed(m) == 0.0 for t, m in probe.messages('/cmd_vel') if t > sent + 0.5)
     log = graph.wait_log('controller', why, 5)
