@@ -78,8 +78,13 @@ def test_path_clearance_pushes_the_box_aside_instead_of_down_the_path():
 
 @pytest.mark.slow
 def test_replan_world_needs_the_replan():
+    # The run may last longer than the monitor's no-progress window (25 s): a robot that
+    # hovers before the heavy box instead of pressing on it is replanned by that condition
+    # alone. Spread with stuck_s 40 over seeds 0-4, 100, 101, 201: one replan naming
+    # upper_box and the goal reached every time, in 35-57 s; with stuck_s 20 seed 1 was
+    # declared stuck before the window ran out.
     world = load_world(WORLDS / 'replan.yaml')
-    settings = with_tau(QUICK, 3.0)
+    settings = with_tau(replace(QUICK, stuck_s=40.0), 3.0)
     result = run_closed_loop(world, settings)
     assert result.reached and result.replans >= 1
     assert result.events[0].obstacle == 'upper_box'

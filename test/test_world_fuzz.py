@@ -134,7 +134,7 @@ def damaged_docs(draw):
                     put(doc, path, old * value)
             else:
                 doc = draw(WEIRD)
-        except (KeyError, IndexError, TypeError, AttributeError):
+        except (KeyError, IndexError, TypeError, AttributeError, OverflowError):
             pass
     return doc
 

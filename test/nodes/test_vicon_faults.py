@@ -112,6 +112,8 @@ def test_a_motion_capture_clock_behind_stops_the_robot_unless_stamps_are_receipt
     assert 'arrive 0.60' in log
     time.sleep(1.0)
     assert all(speed(m) == 0.0 for _, m in probe.messages('/cmd_vel'))
+    # Said once, not at every command (issue 19's probe: 417 such lines in one run).
+    assert graph.log('controller').count('pose of dingo is') == 1
     graph.processes['controller'].terminate()
     graph.processes['controller'].wait(10)
     graph.start('controller', f'world_file:={HALLWAY}', 'stamp_source:=receipt',
