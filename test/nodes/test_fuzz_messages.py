@@ -18,7 +18,9 @@ FUZZ_MESSAGES (default 100; docs/reliability.md runs 1000) messages per subscrip
 drawn from a seeded generator of the values that break things: NaN, infinities, 1e12,
 zero and non-unit quaternions, empty and 10 000-character frames and names, stamps far
 in the past and the future, empty and huge paths. Every node must keep running without a
-traceback, keep its log lines short, and drive again once valid input returns.
+traceback, keep its log lines short, and drive again once valid input returns. Then
+parameter sets of any name, type and value: each is applied or refused with a reason,
+and no node falls over.
 """
 
 import math
@@ -154,8 +156,63 @@ def test_a_thousand_bad_messages_per_subscription_crash_nothing(graph, probe):
             assert 'Traceback' not in log, (name, log[-3000:])
             longest = max(len(line) for line in log.splitlines())
             assert longest < 1000, (name, longest)
+        # Parameter sets: names of each node's table (and unknown ones), any type, any value.
+        answered = refused = 0
+        for name in nodes:
+            for request in parameter_sets(rng, name, max(10, COUNT // 10)):
+                result = set_parameters(probe, name, request)
+                answered += len(result.results)
+                refused += sum(not r.successful for r in result.results)
+                assert all(r.successful or r.reason for r in result.results)
+            assert graph.processes[name].poll() is None, (name, graph.log(name)[-3000:])
+        for name in nodes:
+            log = graph.log(name)
+            assert 'Traceback' not in log, (name, log[-3000:])
         print(f'fuzz: {sum(sent.values())} messages on {len(sent)} subscriptions '
               f'({COUNT} each, seed {SEED}); nodes alive {len(nodes)} of {len(nodes)}; '
-              f'0 tracebacks; driving again {resumed - back:.2f} s after valid input')
+              f'0 tracebacks; driving again {resumed - back:.2f} s after valid input; '
+              f'{answered} parameter changes, {refused} refused with a reason')
     finally:
         vicon.close()
+
+
+def parameter_sets(rng, node, count):
+    """Draw ``count`` SetParameters requests for ``node``: one to three changes each."""
+    from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+    from rcl_interfaces.srv import SetParameters
+    from svg_mppi_ros.nodes import params
+    table = {'global_planner': params.PLANNER, 'controller': params.CONTROLLER,
+             'movability_monitor': params.MONITOR}[node]
+    names = [p.name for p in table] + ['no_such_parameter', '', 'x' * 300]
+    requests = []
+    for _ in range(count):
+        request = SetParameters.Request()
+        for _ in range(rng.randint(1, 3)):
+            kind = rng.choice(['double', 'integer', 'string', 'bool', 'double_array'])
+            value = ParameterValue()
+            if kind == 'double':
+                value.type, value.double_value = ParameterType.PARAMETER_DOUBLE, number(rng)
+            elif kind == 'integer':
+                value.type = ParameterType.PARAMETER_INTEGER
+                value.integer_value = rng.choice([0, -1, 1, 2 ** 31, -(2 ** 63), 2 ** 63 - 1,
+                                                  rng.randint(-100, 10 ** 6)])
+            elif kind == 'string':
+                value.type, value.string_value = ParameterType.PARAMETER_STRING, text(rng)
+            elif kind == 'bool':
+                value.type, value.bool_value = ParameterType.PARAMETER_BOOL, rng.random() < 0.5
+            else:
+                value.type = ParameterType.PARAMETER_DOUBLE_ARRAY
+                value.double_array_value = [number(rng) for _ in range(rng.randint(0, 4))]
+            request.parameters.append(Parameter(name=rng.choice(names), value=value))
+        requests.append(request)
+    return requests
+
+
+def set_parameters(probe, node, request):
+    from rcl_interfaces.srv import SetParameters
+    client = probe.node.create_client(SetParameters, f'/{node}/set_parameters')
+    probe.wait_for(client.service_is_ready, 20, f'the {node} parameter service')
+    future = client.call_async(request)
+    result = probe.wait_for(lambda: future.done() and future.result(), 20, 'set_parameters')
+    probe.node.destroy_client(client)
+    return result
