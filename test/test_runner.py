@@ -89,7 +89,9 @@ def test_replan_world_needs_the_replan():
     assert result.reached and result.replans >= 1
     assert result.events[0].obstacle == 'upper_box'
     assert result.pushes['upper_box'] < 0.05            # 300 kg: it never moved
-    assert result.trajectory[:, 1].min() < -0.8          # it went round below
+    # It went round below the divider (lower edge y = -0.3, the robot's half width 0.26;
+    # the lowest point over the eight seeds: -0.77 to -0.96).
+    assert result.trajectory[:, 1].min() < -0.56
     stubborn = run_closed_loop(world, replace(settings, replan=False))
     assert not stubborn.reached and stubborn.replans == 0
     assert stubborn.reason in ('stuck', 'timeout')

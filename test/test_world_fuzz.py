@@ -139,8 +139,12 @@ def damaged_docs(draw):
     return doc
 
 
-def assert_refused_in_one_line(path, load=load_world):
-    """Load ``path``: a World, or WorldFileError naming the file; bounded time."""
+def assert_refused_in_one_line(path, load=load_world, tell=lambda outcome: None):
+    """
+    Load ``path``: a World, or WorldFileError naming the file; bounded time.
+
+    :param tell: told the outcome (hypothesis's ``event`` in the fuzzed tests).
+    """
     t0 = time.perf_counter()
     try:
         world = load(path)
@@ -148,10 +152,10 @@ def assert_refused_in_one_line(path, load=load_world):
         message = str(error)
         assert message.startswith(str(path) + ':'), message
         assert '\n' not in message and len(message) < 400, message[:500]
-        event('refused: ' + (error.field_path.split('.')[0].split('[')[0] or 'the file'))
+        tell('refused: ' + (error.field_path.split('.')[0].split('[')[0] or 'the file'))
         world = None
     else:
-        event('loaded')
+        tell('loaded')
     assert time.perf_counter() - t0 < SECONDS
     return world
 
@@ -169,7 +173,7 @@ def run_cli(*argv):
 def test_a_damaged_world_document_loads_or_is_refused_naming_file_and_field(doc, tmp_path):
     path = tmp_path / 'damaged.yaml'
     path.write_text(yaml.safe_dump(doc, allow_unicode=True), encoding='utf-8')
-    world = assert_refused_in_one_line(path)
+    world = assert_refused_in_one_line(path, tell=event)
     if world is not None:                  # what loads is a world the planner can take
         assert isinstance(world, World)
         assert all(math.isfinite(v) for o in world.obstacles for v in (*o.size, o.pose.x))
@@ -180,7 +184,7 @@ def test_a_damaged_world_document_loads_or_is_refused_naming_file_and_field(doc,
 def test_raw_bytes_are_refused_in_one_line(raw, tmp_path):
     path = tmp_path / 'raw.yaml'
     path.write_bytes(raw)
-    assert assert_refused_in_one_line(path) is None
+    assert assert_refused_in_one_line(path, tell=event) is None
 
 
 @settings(max_examples=max(10, EXAMPLES // 10), deadline=None, database=None,
