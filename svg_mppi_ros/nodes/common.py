@@ -89,6 +89,31 @@ def subscribe_bounded(node: Node, msg_type, topic: str, callback: Callable, qos_
     return node.create_subscription(msg_type, topic, take, qos_profile, raw=True)
 
 
+class Repeats:
+    """
+    Say each distinct line at once, and the same line again at most every ``period`` s.
+
+    For refusals of input from outside (goals, paths, names): a person sending a wrong
+    goal from RViz hears about every one, a publisher repeating one bad message at 100 Hz
+    does not flood the log. rclpy's ``throttle_duration_sec`` throttles a call site, and
+    so would swallow a second, different refusal.
+    """
+
+    def __init__(self, period: float = 2.0, memory: int = 64) -> None:
+        self.period = period
+        self.memory = memory
+        self.said: dict[str, float] = {}
+
+    def __call__(self, log: Callable[[str], None], text: str) -> None:
+        now = time.monotonic()
+        if now - self.said.get(text, -math.inf) < self.period:
+            return
+        if len(self.said) >= self.memory:
+            self.said = {t: w for t, w in self.said.items() if now - w < self.period}
+        self.said[text] = now
+        log(text)
+
+
 def checked_waypoints(msg, world: World):
     """Return a Path message's waypoints (n, 2) and why they are refused (or ``None``)."""
     if len(msg.poses) > MAX_PATH_POSES:

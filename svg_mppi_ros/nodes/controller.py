@@ -36,7 +36,7 @@ from svg_mppi_ros.nodes import params, qos, topics
 from svg_mppi_ros.nodes.commands import CommandPublisher, KINDS
 from svg_mppi_ros.nodes.common import checked_waypoints, children_ignore_sigint, \
     load_world_parameter, mark_non_movable, NodeStartError, now_seconds, PATH_BYTES, \
-    PoseInput, run_node, subscribe_bounded
+    PoseInput, Repeats, run_node, subscribe_bounded
 from svg_mppi_ros.nodes.conversions import rollout_markers
 from svg_mppi_ros.text import short
 from svg_mppi_ros.world import World
@@ -80,6 +80,7 @@ class ControllerNode(Node):
                                  f'control_rate {self.values["control_rate"]} Hz: every MPPI '
                                  'step needs a command')
         self.poses = PoseInput(self, self.world)
+        self.refusals = Repeats()
         self.beliefs = self.world
         self.lock = threading.Lock()
         self.waypoints: FloatArray | None = None
@@ -173,8 +174,8 @@ class ControllerNode(Node):
         """Stop: a path that cannot be followed replaces the one being followed."""
         with self.lock:
             self.waypoints = np.zeros((0, 2))
-        self.get_logger().error(f'path refused: {why}; stopped until a valid path comes',
-                                throttle_duration_sec=2.0)
+        self.refusals(self.get_logger().error,
+                      f'path refused: {why}; stopped until a valid path comes')
 
     def _on_non_movable(self, msg: String) -> None:
         mass = float(self.values['non_movable_mass'])
@@ -183,8 +184,8 @@ class ControllerNode(Node):
             if marked is not None:
                 self.beliefs, before = marked
         if marked is None:
-            self.get_logger().warning(f'non_movable: no obstacle named {short(msg.data)}; '
-                                      'ignored', throttle_duration_sec=2.0)
+            self.refusals(self.get_logger().warning,
+                          f'non_movable: no obstacle named {short(msg.data)}; ignored')
             return
         self.get_logger().info(f'{msg.data} is not movable: mass {before} -> {mass} kg in the '
                                'clones')

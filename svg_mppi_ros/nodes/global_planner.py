@@ -29,7 +29,7 @@ from std_srvs.srv import Trigger
 from svg_mppi_ros.monitor import beliefs_to_try, marks_of
 from svg_mppi_ros.nodes import params, qos, topics
 from svg_mppi_ros.nodes.common import load_world_parameter, mark_non_movable, now_seconds, \
-    PoseInput, run_node
+    PoseInput, Repeats, run_node
 from svg_mppi_ros.nodes.conversions import graph_markers, obstacle_markers, path_message, \
     pose_from_message
 from svg_mppi_ros.planning import make_planner, Planner
@@ -63,6 +63,7 @@ class GlobalPlanner(Node):
         self.goal: tuple[float, float] | None = (
             tuple(self.world.goal) if self.values['plan_on_start'] else None)
         self.poses = PoseInput(self, self.world)
+        self.refusals = Repeats()
         self.unknown: tuple[str, ...] = ()
         self.waiting = True
         self.planned_once = False
@@ -151,14 +152,14 @@ class GlobalPlanner(Node):
     def _on_goal(self, msg: PoseStamped) -> None:
         x, y, _ = pose_from_message(msg)
         if msg.header.frame_id != self.world.frame_id:
-            self.get_logger().error(f'goal refused: frame {short(msg.header.frame_id, 40)}, '
-                                    f'expected {self.world.frame_id!r}; the previous path stays',
-                                    throttle_duration_sec=1.0)
+            self.refusals(self.get_logger().error,
+                          f'goal refused: frame {short(msg.header.frame_id, 40)}, expected '
+                          f'{self.world.frame_id!r}; the previous path stays')
             return
         problem = self.world.goal_problem(float(x), float(y))
         if problem:
-            self.get_logger().error(f'goal refused: {problem}; the previous path stays',
-                                    throttle_duration_sec=1.0)
+            self.refusals(self.get_logger().error,
+                          f'goal refused: {problem}; the previous path stays')
             return
         self.goal = (float(x), float(y))
         self.get_logger().info(f'new goal ({x:.2f}, {y:.2f})')
@@ -169,8 +170,8 @@ class GlobalPlanner(Node):
         mass = float(self.values['non_movable_mass'])
         marked = mark_non_movable(self.beliefs, name, mass)
         if marked is None:
-            self.get_logger().warning(f'non_movable: no obstacle named {short(name)}; ignored',
-                                      throttle_duration_sec=2.0)
+            self.refusals(self.get_logger().warning,
+                          f'non_movable: no obstacle named {short(name)}; ignored')
             return
         if marked[1] == mass:
             return

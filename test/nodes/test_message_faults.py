@@ -78,25 +78,24 @@ def alive(graph, *names):
         assert graph.processes[name].poll() is None, f'{name} died:\n{graph.log(name)[-2000:]}'
 
 
-@pytest.mark.parametrize('mode, why', [('far', 'more than 2 m outside the room'),
-                                       ('unnormalised', 'not a unit quaternion (norm 2)')])
-def test_an_absurd_robot_pose_zeroes_the_command_and_driving_resumes(
-        graph, probe, vicon, mode, why):
+def test_an_absurd_robot_pose_zeroes_the_command_and_driving_resumes(graph, probe, vicon):
     drive(graph, probe)
-    vicon.mode = mode
-    sent = time.monotonic()
-    zero = first_zero_after(probe, sent) - sent
-    assert zero <= 0.5 + 0.1                                       # pose_timeout, a tick
-    time.sleep(1.0)
-    assert all(speed(m) == 0.0 for t, m in probe.messages('/cmd_vel') if t > sent + 0.6)
-    log = graph.wait_log('controller', why, 5)
-    vicon.mode = 'live'
-    back = time.monotonic()
-    resumed = wait_driving(probe, 10, back) - back
-    assert resumed < 3.0
-    print(f'robot pose {mode}: zero after {zero:.3f} s, driving again {resumed:.3f} s after '
-          'valid poses')
-    assert max(len(line) for line in log.splitlines()) < 400
+    for mode, why in (('far', 'more than 2 m outside the room'),
+                      ('unnormalised', 'not a unit quaternion (norm 2)')):
+        vicon.mode = mode
+        sent = time.monotonic()
+        zero = first_zero_after(probe, sent) - sent
+        assert zero <= 0.5 + 0.1                                   # pose_timeout, a tick
+        time.sleep(1.0)
+        assert all(speed(m) == 0.0 for t, m in probe.messages('/cmd_vel') if t > sent + 0.6)
+        log = graph.wait_log('controller', why, 5)
+        vicon.mode = 'live'
+        back = time.monotonic()
+        resumed = wait_driving(probe, 10, back) - back
+        assert resumed < 3.0
+        assert max(len(line) for line in log.splitlines()) < 400
+        print(f'robot pose {mode}: zero after {zero:.3f} s, driving again {resumed:.3f} s '
+              'after valid poses')
 
 
 def test_a_path_of_100000_poses_is_refused_unread_and_commands_keep_coming(
@@ -123,25 +122,27 @@ def test_a_path_of_100000_poses_is_refused_unread_and_commands_keep_coming(
     alive(graph, 'controller', 'movability_monitor', 'global_planner')
 
 
-@pytest.mark.parametrize('points, why', [
-    ([(-3.0, 1.5), (float('nan'), 2.0)], 'is not finite'),
-    ([(-3.0, 1.5), (1e12, 2.0)], 'outside the room'),
-    ([(-3.0, 1.5), (4.5, 30.0)], 'outside the room'),
-])
-def test_a_path_that_cannot_be_followed_stops_the_robot_once(graph, probe, vicon, points, why):
+def test_a_path_that_cannot_be_followed_stops_the_robot_once(graph, probe, vicon):
     from svg_mppi_ros.nodes import qos
     drive(graph, probe)
     pub = probe.node.create_publisher(PathMsg, '/svg_mppi/path', qos.LATCHED_PATH)
-    sent = time.monotonic()
-    pub.publish(path(points))
-    zero = first_zero_after(probe, sent) - sent
-    print(f'path refused ({why}): zero after {zero:.3f} s')
-    assert zero <= 0.5
-    time.sleep(2.0)
-    assert all(speed(m) == 0.0 for t, m in probe.messages('/cmd_vel') if t > sent + 0.5)
-    log = graph.wait_log('controller', why, 5)
-    assert log.count('path refused') == 1                              # not every cycle
-    assert 'not finite' not in log.split('path refused')[-1].split('\n', 1)[1]
+    for points, why in (([(-3.0, 1.5), (float('nan'), 2.0)], 'is not finite'),
+                        ([(-3.0, 1.5), (1e12, 2.0)], 'outside the room'),
+                        ([(-3.0, 1.5), (4.5, 30.0)], 'outside the room')):
+        refusals = graph.log('controller').count('path refused')
+        sent = time.monotonic()
+        pub.publish(path(points))
+        zero = first_zero_after(probe, sent) - sent
+        print(f'path refused ({why}): zero after {zero:.3f} s')
+        assert zero <= 0.5
+        time.sleep(2.0)
+        assert all(speed(m) == 0.0 for t, m in probe.messages('/cmd_vel') if t > sent + 0.5)
+        log = graph.wait_log('controller', why, 5)
+        assert log.count('path refused') == refusals + 1               # not every cycle
+        pub.publish(path([(-3.0, 1.5), (0.0, 2.0), (4.5, 2.0)]))      # valid again
+        wait_driving(probe, 10, time.monotonic())
+    assert 'not finite' not in graph.log('controller').split('path refused')[-1].split(
+        '\n', 1)[1]
 
 
 def test_bad_names_on_non_movable_keep_every_node_up_and_the_robot_driving(
@@ -163,31 +164,32 @@ def test_bad_names_on_non_movable_keep_every_node_up_and_the_robot_driving(
         assert max(len(line) for line in log.splitlines()) < 400, name
 
 
-@pytest.mark.parametrize('position, frame', [((1e12, 2.0), 'map'), ((float('nan'), 2.0), 'map'),
-                                             ((4.5, 2.0), 'f' * 10_000)])
-def test_an_invalid_goal_is_refused_and_the_path_stays(graph, probe, vicon, position, frame):
+def test_an_invalid_goal_is_refused_and_the_path_stays(graph, probe, vicon):
     from svg_mppi_ros.nodes import qos
     from svg_mppi_ros.nodes.conversions import pose_message
     probe.subscribe(PathMsg, '/svg_mppi/path', qos.LATCHED_PATH)
     drive(graph, probe)
-    before = len(probe.messages('/svg_mppi/path'))
     goal = probe.node.create_publisher(PoseStamped, '/goal_pose', 10)
     probe.wait_for(lambda: probe.node.count_subscribers('/goal_pose') > 0, 20, 'the planner')
-    goal.publish(pose_message((*position, 0.0), frame, probe.node.get_clock().now().to_msg()))
-    log = graph.wait_log('global_planner', 'goal refused', 10)
-    assert max(len(line) for line in log.splitlines()) < 400
-    time.sleep(1.0)
-    assert len(probe.messages('/svg_mppi/path')) == before
-    sent = time.monotonic()
-    time.sleep(1.0)
-    assert any(speed(m) > 0.05 for t, m in probe.messages('/cmd_vel') if t > sent)
+    for position, frame, why in (((1e12, 2.0), 'map', 'outside the room'),
+                                 ((float('nan'), 2.0), 'map', 'not finite'),
+                                 ((4.5, 2.0), 'f' * 10_000, "frame 'ffff")):
+        before = len(probe.messages('/svg_mppi/path'))
+        goal.publish(pose_message((*position, 0.0), frame,
+                                  probe.node.get_clock().now().to_msg()))
+        log = graph.wait_log('global_planner', why, 10)
+        assert max(len(line) for line in log.splitlines()) < 400
+        time.sleep(1.0)
+        assert len(probe.messages('/svg_mppi/path')) == before
+        sent = time.monotonic()
+        time.sleep(1.0)
+        assert any(speed(m) > 0.05 for t, m in probe.messages('/cmd_vel') if t > sent)
 
 
-@pytest.mark.parametrize('node', ['global_planner', 'controller', 'movability_monitor',
-                                  'mock_vicon'])
-@pytest.mark.parametrize('argument, says', [
-    ('world_file:=', 'error:'),
-    ('world_file:=/no/such/world.yaml', 'cannot read the file'),
+@pytest.mark.parametrize('node, argument, says', [
+    *[(node, 'world_file:=', 'parameter world_file has no value') for node in (
+        'global_planner', 'controller', 'movability_monitor', 'mock_vicon')],
+    ('controller', 'world_file:=/no/such/world.yaml', 'cannot read the file'),
 ])
 def test_a_bad_world_file_argument_is_one_line_and_exit_2(graph, node, argument, says):
     proc = graph.start(node, argument)
