@@ -92,7 +92,7 @@ def test_replan_world_needs_the_replan():
     # It went round below the divider (lower edge y = -0.3, the robot's half width 0.26;
     # the lowest point over the eight seeds: -0.77 to -0.96).
     assert result.trajectory[:, 1].min() < -0.56
-    stubborn = run_closed_loop(world, replace(settings, replan=False))
+    stubborn = run_closed_loop(world, replace(settings, replan=False, stuck_s=20.0))
     assert not stubborn.reached and stubborn.replans == 0
     assert stubborn.reason in ('stuck', 'timeout')
 
