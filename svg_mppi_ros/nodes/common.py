@@ -91,12 +91,13 @@ def subscribe_bounded(node: Node, msg_type, topic: str, callback: Callable, qos_
 
 class Repeats:
     """
-    Say each distinct line at once, and the same line again at most every ``period`` s.
+    Tell whether a line is worth saying: a new one at once, the same again every ``period`` s.
 
     For refusals of input from outside (goals, paths, names): a person sending a wrong
     goal from RViz hears about every one, a publisher repeating one bad message at 100 Hz
     does not flood the log. rclpy's ``throttle_duration_sec`` throttles a call site, and
-    so would swallow a second, different refusal.
+    so would swallow a second, different refusal. The caller logs (``if repeats.fresh(
+    text): logger.error(text)``): rclpy fixes a call site's severity at its first call.
     """
 
     def __init__(self, period: float = 2.0, memory: int = 64) -> None:
@@ -104,14 +105,15 @@ class Repeats:
         self.memory = memory
         self.said: dict[str, float] = {}
 
-    def __call__(self, log: Callable[[str], None], text: str) -> None:
+    def fresh(self, text: str) -> bool:
+        """Return whether ``text`` should be said now (and remember that it was)."""
         now = time.monotonic()
         if now - self.said.get(text, -math.inf) < self.period:
-            return
+            return False
         if len(self.said) >= self.memory:
             self.said = {t: w for t, w in self.said.items() if now - w < self.period}
         self.said[text] = now
-        log(text)
+        return True
 
 
 def checked_waypoints(msg, world: World):

@@ -174,8 +174,9 @@ class ControllerNode(Node):
         """Stop: a path that cannot be followed replaces the one being followed."""
         with self.lock:
             self.waypoints = np.zeros((0, 2))
-        self.refusals(self.get_logger().error,
-                      f'path refused: {why}; stopped until a valid path comes')
+        text = f'path refused: {why}; stopped until a valid path comes'
+        if self.refusals.fresh(text):
+            self.get_logger().error(text)
 
     def _on_non_movable(self, msg: String) -> None:
         mass = float(self.values['non_movable_mass'])
@@ -184,8 +185,9 @@ class ControllerNode(Node):
             if marked is not None:
                 self.beliefs, before = marked
         if marked is None:
-            self.refusals(self.get_logger().warning,
-                          f'non_movable: no obstacle named {short(msg.data)}; ignored')
+            text = f'non_movable: no obstacle named {short(msg.data)}; ignored'
+            if self.refusals.fresh(text):
+                self.get_logger().warning(text)
             return
         self.get_logger().info(f'{msg.data} is not movable: mass {before} -> {mass} kg in the '
                                'clones')

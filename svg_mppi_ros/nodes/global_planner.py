@@ -152,14 +152,16 @@ class GlobalPlanner(Node):
     def _on_goal(self, msg: PoseStamped) -> None:
         x, y, _ = pose_from_message(msg)
         if msg.header.frame_id != self.world.frame_id:
-            self.refusals(self.get_logger().error,
-                          f'goal refused: frame {short(msg.header.frame_id, 40)}, expected '
-                          f'{self.world.frame_id!r}; the previous path stays')
+            text = (f'goal refused: frame {short(msg.header.frame_id, 40)}, expected '
+                    f'{self.world.frame_id!r}; the previous path stays')
+            if self.refusals.fresh(text):
+                self.get_logger().error(text)
             return
         problem = self.world.goal_problem(float(x), float(y))
         if problem:
-            self.refusals(self.get_logger().error,
-                          f'goal refused: {problem}; the previous path stays')
+            text = f'goal refused: {problem}; the previous path stays'
+            if self.refusals.fresh(text):
+                self.get_logger().error(text)
             return
         self.goal = (float(x), float(y))
         self.get_logger().info(f'new goal ({x:.2f}, {y:.2f})')
@@ -170,8 +172,9 @@ class GlobalPlanner(Node):
         mass = float(self.values['non_movable_mass'])
         marked = mark_non_movable(self.beliefs, name, mass)
         if marked is None:
-            self.refusals(self.get_logger().warning,
-                          f'non_movable: no obstacle named {short(name)}; ignored')
+            text = f'non_movable: no obstacle named {short(name)}; ignored'
+            if self.refusals.fresh(text):
+                self.get_logger().warning(text)
             return
         if marked[1] == mass:
             return

@@ -198,11 +198,13 @@ def test_without_odometry_the_monitor_says_so_and_still_judges_deviation(graph, 
     log = graph.wait_log('movability_monitor', 'no odometry on /odom for 1.0 s', 30)
     log = graph.wait_log('movability_monitor', 'deviating for 1.', 30)
     assert log.count('no odometry on /odom') == 1                     # said once
-    status = probe.wait_for(lambda: [
-        {kv.key: kv.value for kv in d.status[0].values} for _, d in probe.messages(
-            '/diagnostics') if d.status and d.status[0].name == 'svg_mppi: movability monitor'
-        and any(kv.key == 'odometry' for kv in d.status[0].values)], 10, 'the status')
-    assert status[-1]['odometry'] == 'missing'
+    # The status published after the log line says so (one published before it may
+    # still say 'waiting': diagnostics go out every second).
+    probe.wait_for(lambda: [
+        d for _, d in probe.messages('/diagnostics')
+        if d.status and d.status[0].name == 'svg_mppi: movability monitor' and any(
+            kv.key == 'odometry' and kv.value == 'missing' for kv in d.status[0].values)],
+        10, "the status saying 'missing'")
 
 
 def test_an_obstacle_silent_past_obstacle_pose_timeout_is_unknown_and_planned_around(
