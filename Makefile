@@ -77,10 +77,10 @@ demo: $(STAMP)
 	@echo "demo: the ROS graph drove the hallway; plan, run picture, bag and JSON in out/demo/"
 
 test: $(STAMP) $(LAUNCH_STAMP)
-	$(BIN)/python -m pytest -q test --ignore=test/nodes
+	$(BIN)/python -m pytest -q --durations=8 test --ignore=test/nodes
 	@if [ -f $(BUILDING312) ]; then echo "make: waiting for the Python 3.12 build (.ci/run) before the node tests"; \
 	while [ -f $(BUILDING312) ]; do sleep 2; done; fi
-	$(BIN)/python -m pytest -q test/nodes
+	$(BIN)/python -m pytest -q --durations=8 test/nodes
 
 # The slow part (pybullet from source), without touching the source tree: the editable
 # install, which writes svg_mppi_ros.egg-info here, comes after.
