@@ -21,8 +21,8 @@ export OPENBLAS_NUM_THREADS ?= 1
 export MPLBACKEND := Agg
 export PATH := $(abspath $(BIN)):$(PATH)
 
-# The robot's Python (Ubuntu 24.04): the core tests (but the two closed loops marked slow,
-# 75 s of pure logic) and one end-to-end node test run on it too (.ci/run does when it is
+# The robot's Python (Ubuntu 24.04): the core tests (but the closed loops marked slow,
+# judged over several seeds: pure logic, about 3 minutes) and one end-to-end node test run on it too (.ci/run does when it is
 # here). pybullet has no wheel for it on this index: pip builds it (~5 min).
 PYTHON312 ?= $(shell for p in python3.12 $$(pyenv root 2>/dev/null)/versions/3.12*/bin/python3.12; do \
 	"$$p" -c 'import sys; assert sys.version_info[:2] == (3, 12)' 2>/dev/null && echo "$$p" && break; done)
@@ -93,15 +93,16 @@ $(DEPS312): requirements-dev.txt $(CONSTRAINTS) Makefile
 
 venv312-dependencies: $(DEPS312)
 
-# The whole suite on the previous releases of the two libraries the physics depends on
-# (numpy one minor older; pybullet's previous release, the oldest with a Python 3.11
-# wheel), in a venv of its own: make test-older.
+# The whole suite on the previous releases of the two libraries the physics depends on,
+# in a venv of its own: make test-older. numpy one minor older; pybullet's previous
+# release, built from source (its wheel was built against numpy 1 and does not import
+# under numpy 2; 3.1.9, one minor older, is a source archive only), about 5 minutes.
 OLDER_PINS := numpy==2.3.5 pybullet==3.2.6
 constraints-older.txt: $(CONSTRAINTS)
 	sed $(foreach p,$(OLDER_PINS),-e 's/^$(firstword $(subst ==, ,$(p)))==.*/$(p)/') $< > $@
 
 test-older: constraints-older.txt
-	$(MAKE) test VENV=.venv-older CONSTRAINTS=constraints-older.txt
+	PIP_NO_BINARY=pybullet $(MAKE) test VENV=.venv-older CONSTRAINTS=constraints-older.txt
 
 $(STAMP312): $(DEPS312) setup.py setup.cfg package.xml
 	$(VENV312)/bin/$(PIP_PINNED) -e .

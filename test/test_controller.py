@@ -58,6 +58,7 @@ def test_reaches_a_waypoint_two_metres_away():
     assert force == pytest.approx(0.0, abs=1e-6)
 
 
+@pytest.mark.slow
 def test_force_term_pushes_less():
     # The waypoints run straight through a 5 kg box in an open room, with room beyond the
     # goal for the box to be pushed on. Without the force term the robot shoves the box
@@ -150,6 +151,7 @@ def push_two_boxes(light_first, weights, measure, seed, cycles=250):
     return (moved[0], moved[1]) if light_first else (moved[1], moved[0])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize('light_first', [True, False])
 def test_where_it_must_push_it_pushes_the_lighter_box(light_first):
     # The paper's five terms. Spread over seeds 0-5, 100-102, 200-202 (both orders, 200
@@ -165,6 +167,7 @@ def test_where_it_must_push_it_pushes_the_lighter_box(light_first):
     assert np.median([heavier for _, heavier in arrived]) < 0.1, runs
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize('light_first, n', [(True, 5), (False, 3)])
 def test_with_path_clearance_by_footprint_it_mostly_pushes_the_lighter_box(light_first, n):
     # With the path-clearance term (beyond the paper) measuring boxes by footprint the

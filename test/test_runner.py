@@ -52,6 +52,7 @@ def test_lp1_is_solved_by_pushing_the_box():
     assert result.forces.max() <= 150.0 * 2 ** 0.5 + 1.0   # two axes at the 150 N limit
 
 
+@pytest.mark.slow
 def test_path_clearance_pushes_the_box_aside_instead_of_down_the_path():
     # LP1: a 10 kg box stands across the corridor, the path bends through it to the goal
     # 2.5 m beyond. Without the clearance term MPPI shoves the box ahead of itself along
