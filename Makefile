@@ -22,8 +22,9 @@ export MPLBACKEND := Agg
 export PATH := $(abspath $(BIN)):$(PATH)
 
 # The robot's Python (Ubuntu 24.04): the core tests (but the closed loops marked slow,
-# judged over several seeds: pure logic, about 3 minutes) and one end-to-end node test run on it too (.ci/run does when it is
-# here). pybullet has no wheel for it on this index: pip builds it (~5 min).
+# judged over several seeds: pure logic, about 3 minutes) and one end-to-end node test
+# run on it too (.ci/run does when it is here). pybullet has no wheel for it on this
+# index: pip builds it (~5 min).
 PYTHON312 ?= $(shell for p in python3.12 $$(pyenv root 2>/dev/null)/versions/3.12*/bin/python3.12; do \
 	"$$p" -c 'import sys; assert sys.version_info[:2] == (3, 12)' 2>/dev/null && echo "$$p" && break; done)
 VENV312 ?= .venv312
