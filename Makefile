@@ -30,9 +30,8 @@ PYTHON312 ?= $(shell for p in python3.12 $$(pyenv root 2>/dev/null)/versions/3.1
 VENV312 ?= .venv312
 DEPS312 := $(VENV312)/.dependencies
 STAMP312 := $(VENV312)/.installed
-# .ci/run builds the 3.12 dependencies in the background while make test runs the core
-# tests; this file exists meanwhile, and make test waits for it to go before the node
-# tests, whose rates and exit times a compiler on both cores would disturb.
+# .ci/run builds the 3.12 dependencies in the background (at nice 19) while make test runs;
+# this file exists meanwhile.
 BUILDING312 := .venv312.building
 CORE_TESTS := $(wildcard test/test_*.py) test/bench test/mppi test/physics test/planning
 E2E_312 := test/nodes/test_end_to_end.py::test_hallway_goal_reached_by_pushing_the_light_box
@@ -79,8 +78,6 @@ demo: $(STAMP)
 
 test: $(STAMP) $(LAUNCH_STAMP)
 	$(BIN)/python -m pytest -q --durations=8 test --ignore=test/nodes
-	@if [ -f $(BUILDING312) ]; then echo "make: waiting for the Python 3.12 build (.ci/run) before the node tests"; \
-	while [ -f $(BUILDING312) ]; do sleep 2; done; fi
 	$(BIN)/python -m pytest -q --durations=8 test/nodes
 
 # The slow part (pybullet from source), without touching the source tree: the editable
