@@ -33,6 +33,19 @@ WORLDS = REPO / 'config' / 'worlds'
 TEST_SEED = int(os.environ.get('SVG_MPPI_TEST_SEED', '0'))
 
 
+def children(pid):
+    """Return the pids whose parent is ``pid`` (from /proc)."""
+    found = []
+    for stat in Path('/proc').glob('[0-9]*/stat'):
+        try:
+            fields = stat.read_text().rsplit(')', 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid:
+            found.append(int(stat.parent.name))
+    return found
+
+
 def seeds(n):
     """Return ``n`` MPPI seeds for a test judged over several (from TEST_SEED on)."""
     return [TEST_SEED * 100 + k for k in range(n)]

@@ -21,7 +21,7 @@ import subprocess
 import sys
 import time
 
-from conftest import REPO, WORLDS
+from conftest import children, REPO, WORLDS
 import pytest
 from svg_mppi_ros.bench.closed_loop import (benchmark_closed_loop, Job, markdown_tables,
                                             read_results, settings_for, summarise)
@@ -133,19 +133,6 @@ def test_two_benchmarks_on_one_folder_refuse_instead_of_interleaving(tmp_path):
     assert benchmark_closed_loop(jobs, settings, tmp_path, workers=1, show_progress=False)
 
 
-def _children(pid):
-    """Return the pids whose parent is ``pid`` (from /proc)."""
-    found = []
-    for stat in Path('/proc').glob('[0-9]*/stat'):
-        try:
-            fields = stat.read_text().rsplit(')', 1)[1].split()
-        except OSError:
-            continue
-        if int(fields[1]) == pid:
-            found.append(int(stat.parent.name))
-    return found
-
-
 def _alive(pid):
     try:
         state = Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()[0]
@@ -179,7 +166,7 @@ def test_a_sigkilled_benchmark_leaves_no_worker_and_resumes_with_each_row_once(t
             break
         time.sleep(0.2)
     assert proc.poll() is None, 'the benchmark ended before it could be killed'
-    workers = _children(proc.pid)
+    workers = children(proc.pid)
     assert workers, 'no workers seen'
     before = read_results(results)
     proc.kill()                                              # SIGKILL, mid-run

@@ -19,6 +19,7 @@ import signal
 import subprocess
 import time
 
+from conftest import children
 from geometry_msgs.msg import Twist
 import pytest
 
@@ -30,19 +31,6 @@ NODES = ('controller', 'global_planner', 'movability_monitor', 'mock_vicon')
 def shared_memory():
     """Return the POSIX shared-memory segments Python's multiprocessing has made."""
     return {p.name for p in Path('/dev/shm').glob('psm_*')}
-
-
-def children(pid):
-    """Return the pids whose parent is ``pid``."""
-    found = []
-    for stat in Path('/proc').glob('[0-9]*/stat'):
-        try:
-            fields = stat.read_text().rsplit(')', 1)[1].split()
-        except OSError:
-            continue
-        if int(fields[1]) == pid:
-            found.append(int(stat.parent.name))
-    return found
 
 
 def alive(pid):
