@@ -42,11 +42,14 @@ E2E_312 := test/nodes/test_end_to_end.py::test_hallway_goal_reached_by_pushing_t
 # constraints.txt: the versions the tests and the stored benchmarks ran with. `make lock`
 # regenerates it on purpose (a fresh venv, newest releases, then pip freeze).
 CONSTRAINTS := constraints.txt
+# setuptools at Ubuntu 24.04's python3-setuptools (what colcon builds with on the robot);
+# a venv's own copy differs per Python (3.11 bundles 65.5, which does not import on 3.12).
+SETUPTOOLS := setuptools==68.1.2
 PIP_PINNED = python -m pip install --quiet -c $(abspath $(CONSTRAINTS))
 
 $(STAMP): setup.py setup.cfg package.xml requirements-dev.txt $(CONSTRAINTS) Makefile
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/$(PIP_PINNED) --upgrade pip
+	$(BIN)/$(PIP_PINNED) --upgrade pip setuptools
 	$(BIN)/$(PIP_PINNED) -r requirements-dev.txt
 	$(BIN)/$(PIP_PINNED) -e .
 	touch $(STAMP)
@@ -54,7 +57,7 @@ $(STAMP): setup.py setup.cfg package.xml requirements-dev.txt $(CONSTRAINTS) Mak
 lock:
 	rm -rf .venv-lock
 	$(PYTHON) -m venv .venv-lock
-	.venv-lock/bin/python -m pip install --quiet --upgrade pip
+	.venv-lock/bin/python -m pip install --quiet --upgrade pip $(SETUPTOOLS)
 	.venv-lock/bin/python -m pip install --quiet -r requirements-dev.txt -e .
 	{ echo '# Exact versions of every Python dependency (make lock wrote it on $(shell date -u +%F),'; \
 	  echo '# $(shell $(PYTHON) -V)); make installs with it. Regenerate on purpose: make lock.'; \
@@ -85,7 +88,7 @@ test: $(STAMP) $(LAUNCH_STAMP)
 $(DEPS312): requirements-dev.txt $(CONSTRAINTS) Makefile
 	@test -n "$(PYTHON312)" || { echo "make: no Python 3.12 here"; exit 2; }
 	$(PYTHON312) -m venv $(VENV312)
-	$(VENV312)/bin/$(PIP_PINNED) --upgrade pip
+	$(VENV312)/bin/$(PIP_PINNED) --upgrade pip setuptools
 	$(VENV312)/bin/$(PIP_PINNED) -r requirements-dev.txt pybullet
 	touch $(DEPS312)
 
