@@ -27,6 +27,10 @@ from svg_mppi_ros.geometry import FloatArray, separation
 from svg_mppi_ros.text import short
 from svg_mppi_ros.world import Bounds, Pose2D, World
 
+__all__ = ['AREA_MARGIN', 'BodyState', 'MAX_PATH_POSES', 'measured_pose', 'observed_world',
+           'ObservedWorld', 'outside', 'path_problem', 'PoseBook', 'StampedPose',
+           'STAMP_SOURCES']
+
 AREA_MARGIN = 2.0       # [m] how far outside the room a measured pose or waypoint may lie
 MAX_HEIGHT = 10.0       # [m]
 MAX_PATH_POSES = 5000   # a path of 250 m at 5 cm spacing; ours have tens
@@ -63,10 +67,6 @@ def path_problem(waypoints: FloatArray, area: Bounds,
         return f'waypoint {k} at ({x:.4g}, {y:.4g}) is {outside(area, margin)}'
     return None
 
-
-__all__ = ['AREA_MARGIN', 'BodyState', 'MAX_PATH_POSES', 'measured_pose', 'observed_world',
-           'ObservedWorld', 'outside', 'path_problem', 'PoseBook', 'StampedPose',
-           'STAMP_SOURCES']
 
 STAMP_SOURCES = ('header', 'receipt')
 # A position of exactly (0, 0, 0) is what Vicon bridges publish for an occluded body.

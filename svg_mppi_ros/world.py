@@ -415,15 +415,6 @@ def parse_world(data: Any, source: str = '<memory>') -> World:
                  source=source)
 
 
-def _footprint(x: float, y: float, yaw: float, length: float, width: float):
-    from shapely.geometry import Polygon
-    c, s = math.cos(yaw), math.sin(yaw)
-    corners = [(x + c * u - s * v, y + s * u + c * v)
-               for u, v in ((length / 2, width / 2), (-length / 2, width / 2),
-                            (-length / 2, -width / 2), (length / 2, -width / 2))]
-    return Polygon(corners)
-
-
 def _depth(a: BoxObstacle, b: BoxObstacle | Robot) -> float:
     """How far two footprints are in each other [m] (the shortest move that parts them)."""
     from svg_mppi_ros.geometry import separation
@@ -444,13 +435,14 @@ def _check_layout(reader: _Reader, bounds: Bounds, goal: Sequence[float], robot:
     other: walls meet at corners), and the goal may not lie inside a box (the robot
     could never stand there).
     """
-    from shapely.geometry import Point, box as rectangle
+    from shapely.geometry import Point, Polygon, box as rectangle
     from shapely.strtree import STRtree
+
+    from svg_mppi_ros.geometry import obstacle_corners
 
     room = rectangle(bounds.x_min - WALL_REACH, bounds.y_min - WALL_REACH,
                      bounds.x_max + WALL_REACH, bounds.y_max + WALL_REACH)
-    shapes = [_footprint(o.pose.x, o.pose.y, o.pose.yaw, o.size[0], o.size[1])
-              for o in obstacles]
+    shapes = [Polygon(obstacle_corners(o)) for o in obstacles]
     for k, (obstacle, shape) in enumerate(zip(obstacles, shapes)):
         if not shape.intersects(room):
             raise reader.fail(f'obstacles[{k}].pose',
@@ -461,7 +453,7 @@ def _check_layout(reader: _Reader, bounds: Bounds, goal: Sequence[float], robot:
     goal_point = Point(goal[0], goal[1])
     tree = STRtree(shapes) if shapes else None
     for k, (obstacle, shape) in enumerate(zip(obstacles, shapes)):
-        if _depth(obstacle, Robot(start=robot.start, size=robot.size)) > OVERLAP_DEPTH:
+        if _depth(obstacle, robot) > OVERLAP_DEPTH:
             raise reader.fail('robot.start', f'the robot at its start overlaps '
                                              f'obstacles[{k}] ({obstacle.name})')
         if shape.contains(goal_point):
