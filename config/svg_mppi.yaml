@@ -1,4 +1,4 @@
-# Parameters of every svg_mppi_ros node (DESIGN.md defaults).
+# Parameters of every svg_mppi_ros node (docs/parameters.md).
 #   ros2 run svg_mppi_ros controller --ros-args --params-file config/svg_mppi.yaml
 # world_file: a path, or a name under the package's config/worlds/.
 # Descriptions and ranges: ros2 param describe /controller <name>, or nodes/params.py.
@@ -41,7 +41,7 @@
     max_samples: 128
     horizon: 25
     temperature: 0.05
-    vx_min: -0.2  # m/s: the velocity limits MPPI commands within (DESIGN.md)
+    vx_min: -0.2  # m/s: the velocity limits MPPI commands within
     vx_max: 0.4  # m/s (0.2 for a cautious first run)
     vy_min: -0.2  # m/s
     vy_max: 0.4  # m/s

@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import argparse
 from dataclasses import replace
-import json
 import logging
 import math
 import os
@@ -29,8 +28,10 @@ from typing import Sequence
 # Before numpy loads: OpenBLAS threads would spin on the core the physics workers need.
 os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
 
+from svg_mppi_ros import __version__  # noqa: E402
 from svg_mppi_ros.planning import make_planner, PLANNER_NAMES, PlannerSettings  # noqa: E402
 from svg_mppi_ros.scenario import random_room  # noqa: E402
+from svg_mppi_ros.text import json_text  # noqa: E402
 from svg_mppi_ros.world import load_world, save_world, WorldFileError  # noqa: E402
 
 __all__ = ['main']
@@ -207,7 +208,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         save_plan_figure(args.png, world, roadmap, plan, settings, title)
         print(f'wrote {args.png}', file=sys.stderr)
     if args.json:
-        print(json.dumps(result))
+        print(json_text(result))
     else:
         if plan:
             print(f'{world.name}: {args.planner} found a path of {plan.length_m:.2f} m, '
@@ -273,7 +274,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         from svg_mppi_ros.bench.figures import save_run_animation
         save_run_animation(args.gif, world, result, PlannerSettings())
         print(f'wrote {args.gif}', file=sys.stderr)
-    print(json.dumps(result.summary()))
+    print(json_text(result.summary()))
     return 0 if result.reached else 1
 
 
@@ -326,14 +327,14 @@ def _cmd_bag_record(args: argparse.Namespace) -> int:
     world = load_world(args.world) if args.world else None
     counts = record(args.out, duration=args.duration, topics=args.topics,
                     storage=args.storage, world=world)
-    print(json.dumps({'bag': args.out, 'messages': counts}))
+    print(json_text({'bag': args.out, 'messages': counts}))
     return 0
 
 
 def _cmd_bag_play(args: argparse.Namespace) -> int:
     from svg_mppi_ros.nodes.bag import play
     count = play(args.bag, rate=args.rate, loop=args.loop, clock=args.clock, topics=args.topics)
-    print(json.dumps({'bag': args.bag, 'published': count}))
+    print(json_text({'bag': args.bag, 'published': count}))
     return 0
 
 
@@ -343,7 +344,7 @@ def _cmd_bag_plot(args: argparse.Namespace) -> int:
     world = load_world(args.world)
     run = run_from_bag(args.bag, world)
     save_run_figure(args.png, world, run, PlannerSettings())
-    print(json.dumps(run.summary()))
+    print(json_text(run.summary()))
     return 0
 
 
@@ -357,6 +358,7 @@ def build_parser() -> argparse.ArgumentParser:
     """Return the argument parser of ``svg-mppi``."""
     parser = argparse.ArgumentParser(prog='svg-mppi', description=__doc__)
     parser.add_argument('-v', '--verbose', action='store_true', help='debug logging')
+    parser.add_argument('--version', action='version', version=f'%(prog)s {__version__}')
     sub = parser.add_subparsers(dest='command', required=True)
 
     plan = sub.add_parser('plan', help='plan a path on a world file')

@@ -51,8 +51,8 @@ class MonitorSettings:
         has stayed within ``progress_radius`` of one spot for this long [s]; 0 turns it
         off.
     :param progress_radius: see ``progress_window`` [m]. 0.5 m: MPPI that will not push
-        a box hovers in front of it, 0.3-0.45 m from one spot (random_14, 19, 20, 30, 32
-        of Table I ran into the 90 s stuck limit at 0.25 m).
+        a box hovers in front of it, 0.3-0.45 m from one spot (at 0.25 m five rooms of
+        Table I ran into the stuck limit; docs/experiments/closed_loop.md).
     :param progress_name_distance: a no-progress event names the nearest movable obstacle
         within this distance of the footprint, or ``contact_distance`` if that is larger
         [m]. A robot that hovers in front of a box it will not push is near it, not on
@@ -61,14 +61,13 @@ class MonitorSettings:
     :param progress_needs_command: count a window as no progress only if the robot was
         asked to move (at or above ``epsilon``) on at least half its samples. Off by
         default: MPPI that will not push a box often stands still in front of it,
-        commanding nothing (random_30: under 0.01 m/s from t = 20 s until the run ended
-        stuck at 103 s), and that is the same failure as hovering. At the goal the
+        commanding nothing, and that is the same failure as hovering. At the goal the
         window never fires either way.
     :param mass_threshold: an obstacle believed at or above this mass [kg] is never named
         (the planner already goes round it): the one named is the nearest one still
         believed movable. Beyond the paper; naming a box marked before changes nothing,
-        and random_33 named the same marked box five times while the box in its way,
-        farther off, was never named. Default: the planner's threshold.
+        and a robot could name the same marked box again and again while the box in its
+        way, farther off, was never named. Default: the planner's threshold.
     """
 
     epsilon: float = 0.1
@@ -287,10 +286,10 @@ def beliefs_to_try(marked: World, before: World, original: World,
     First with the obstacle marked immovable. If that leaves no path, with the mark
     kept and one earlier mark undone, oldest first (beyond the paper: the robot has
     given up on every way through, and the box it gave up on first may have been
-    jammed rather than immovable; random_24 hovered in front of one gap for 250 s while
-    the new mark was undone again and again). Then without this mark (the obstacle may
-    be jammed rather than immovable); if still none, with every earlier mark forgotten
-    (``original``). A belief identical to the one before it is not tried twice.
+    jammed rather than immovable; without this a robot could hover in front of one gap
+    for minutes while the new mark was undone again and again). Then without this mark
+    (the obstacle may be jammed rather than immovable); if still none, with every earlier
+    mark forgotten (``original``). A belief identical to the one before it is not tried twice.
 
     :param earlier: the obstacles marked before this one, oldest first.
     """

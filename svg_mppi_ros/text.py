@@ -11,13 +11,15 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""Short renderings of values from outside (files, messages) for one-line errors and logs."""
+"""Renderings for output: short one-line values for errors and logs, strict JSON."""
 
 from __future__ import annotations
 
+import json
+import math
 from typing import Any
 
-__all__ = ['short']
+__all__ = ['finite_json', 'json_text', 'short']
 
 
 def short(value: Any, limit: int = 60) -> str:
@@ -38,3 +40,24 @@ def short(value: Any, limit: int = 60) -> str:
         value = value[:limit]
     text = repr(value).replace('\n', ' ')
     return text if len(text) <= limit else text[:limit - 3] + '...'
+
+
+def finite_json(value: object) -> object:
+    """Replace NaN and infinities by None in nested dicts and lists (strict JSON)."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: finite_json(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [finite_json(v) for v in value]
+    return value
+
+
+def json_text(value: object, **options: Any) -> str:
+    """
+    Return ``value`` as strict JSON: NaN and infinities become ``null``.
+
+    >>> json_text({'time_s': float('nan'), 'n': [1, float('inf')]})
+    '{"time_s": null, "n": [1, null]}'
+    """
+    return json.dumps(finite_json(value), allow_nan=False, **options)

@@ -35,6 +35,20 @@ def test_command_is_installed_on_path():
     assert exe, 'pip install -e . must put svg-mppi in the bin/ of the environment'
     out = subprocess.run([exe, '--help'], capture_output=True, text=True, timeout=60)
     assert out.returncode == 0 and 'plan' in out.stdout
+    version = subprocess.run([exe, '--version'], capture_output=True, text=True, timeout=60)
+    from svg_mppi_ros import __version__
+    assert version.returncode == 0 and version.stdout.strip() == f'svg-mppi {__version__}'
+
+
+def test_commands_print_no_pybullet_banner():
+    # pybullet prints its build time to stderr when imported; a command that simulates
+    # (run) loads it, and its output must be the command's own.
+    code = ('import sys; from svg_mppi_ros.physics import planar; '
+            'print("pybullet" in sys.modules)')
+    out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                         timeout=60)
+    assert out.returncode == 0 and out.stdout.strip() == 'True'
+    assert 'pybullet build time' not in out.stderr + out.stdout
 
 
 def test_plan_prints_json_and_draws(tmp_path, capsys):

@@ -28,8 +28,9 @@ import time
 from typing import Iterable, Sequence
 
 from svg_mppi_ros.bench.progress import Progress
-from svg_mppi_ros.bench.stats import finite_json, mean_se
+from svg_mppi_ros.bench.stats import mean_se
 from svg_mppi_ros.runner import RunSettings, with_tau
+from svg_mppi_ros.text import finite_json, json_text
 
 __all__ = ['CSV_FIELDS', 'FolderLock', 'Job', 'benchmark_closed_loop', 'markdown_tables',
            'read_results', 'summarise']
@@ -236,7 +237,7 @@ def _benchmark(jobs: Sequence[Job], settings: RunSettings, out: Path, workers: i
     methods = list(dict.fromkeys(j.method for j in jobs))
     wanted = {(j.world, j.method) for j in jobs}
     summary = summarise([r for r in done if (r['world'], r['method']) in wanted], methods)
-    (out / 'summary.json').write_text(json.dumps(finite_json(summary), indent=2) + '\n',
+    (out / 'summary.json').write_text(json_text(summary, indent=2) + '\n',
                                       encoding='utf-8')
     return summary
 

@@ -16,7 +16,6 @@
 from __future__ import annotations
 
 import csv
-import json
 from pathlib import Path
 import platform
 import time
@@ -31,6 +30,7 @@ from svg_mppi_ros.mppi.optimizer import MPPISettings
 from svg_mppi_ros.mppi.policy import scene_bodies
 from svg_mppi_ros.planning import make_planner
 from svg_mppi_ros.sim import Simulator
+from svg_mppi_ros.text import json_text
 from svg_mppi_ros.world import Pose2D, World
 
 __all__ = ['benchmark_mppi', 'markdown_table']
@@ -80,7 +80,7 @@ def benchmark_mppi(worlds: Sequence[World], samples: Sequence[int], out_dir: str
                           'workers': workers}
     summary['worlds'] = [w.name for w in worlds]
     summary['cycles_per_world'] = cycles
-    (out / 'summary.json').write_text(json.dumps(summary, indent=2) + '\n', encoding='utf-8')
+    (out / 'summary.json').write_text(json_text(summary, indent=2) + '\n', encoding='utf-8')
     return summary
 
 

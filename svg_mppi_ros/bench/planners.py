@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import csv
 from dataclasses import dataclass, replace
-import json
 import logging
 import math
 from pathlib import Path
@@ -26,9 +25,10 @@ import time
 from typing import Iterable, Sequence
 
 from svg_mppi_ros.bench.progress import Progress
-from svg_mppi_ros.bench.stats import finite_json, mean_se
+from svg_mppi_ros.bench.stats import mean_se
 from svg_mppi_ros.planning import make_planner, PlannerSettings
 from svg_mppi_ros.scenario import random_room
+from svg_mppi_ros.text import json_text
 from svg_mppi_ros.world import load_world, World
 
 __all__ = ['PlannerResult', 'benchmark_planners', 'load_benchmark_worlds', 'markdown_table',
@@ -148,7 +148,7 @@ def benchmark_planners(worlds: Sequence[World], planners: Iterable[str], out_dir
     summary['settings'] = {f: getattr(settings, f) for f in settings.__slots__}
     summary['machine'] = {'python': platform.python_version(), 'machine': platform.machine(),
                           'processor': platform.processor()}
-    (out / 'summary.json').write_text(json.dumps(finite_json(summary), indent=2) + '\n',
+    (out / 'summary.json').write_text(json_text(summary, indent=2) + '\n',
                                       encoding='utf-8')
     return summary
 

@@ -18,7 +18,7 @@ from __future__ import annotations
 import math
 from typing import Sequence
 
-__all__ = ['finite_json', 'mean_se']
+__all__ = ['mean_se']
 
 
 def mean_se(values: Sequence[float]) -> tuple[float, float]:
@@ -38,14 +38,3 @@ def mean_se(values: Sequence[float]) -> tuple[float, float]:
         return mean, 0.0
     var = sum((v - mean) ** 2 for v in values) / (n - 1)
     return mean, math.sqrt(var / n)
-
-
-def finite_json(value: object) -> object:
-    """Replace NaN and infinities by None in nested dicts and lists (strict JSON)."""
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if isinstance(value, dict):
-        return {k: finite_json(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [finite_json(v) for v in value]
-    return value

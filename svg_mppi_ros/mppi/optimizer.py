@@ -59,7 +59,7 @@ class CostWeights:
 @dataclass(frozen=True, slots=True)
 class MPPISettings:
     """
-    MPPI parameters (defaults: paper Sec. IV-A and DESIGN.md).
+    MPPI parameters (defaults: paper Sec. IV-A).
 
     :param samples: K rollouts per update.
     :param horizon: T steps per rollout.
@@ -77,7 +77,7 @@ class MPPISettings:
         earlier default, with K = 64) keeps the rollouts that look best without contact,
         which are those that drive hardest into the boxes: every rollout left to score
         was pushing, the force term could only choose among them, and the robot spent
-        half its time at its 150 N limit (random_0: 218 of 460 steps above 160 N).
+        half its time at its 150 N limit (docs/experiments/closed_loop.md).
     :param physics_max: at most this fraction of the batch is simulated (best first):
         a bound on the update's compute time whatever the scene. Default: all, at
         K = 32, which costs what K = 64 with a quarter simulated did (31 ms median,
@@ -86,10 +86,10 @@ class MPPISettings:
         rollout's nearest one (4 x 0.5 m covers the 1.1 m a 2 s horizon can travel, with
         room to spare); ``None`` searches the whole rest of the path.
     :param physics_iterations: solver iterations of the clones' pybullet worlds. 20, as
-        the simulator uses and as box-pushes-box chains need (``../shared/PHYSICS.md``:
-        1.4-5 cm error at 10, under 0.3 cm at 20, for 16 % more time per clone-step);
-        with 10 the clones let a box wedged between the robot and a pillar give way, and
-        MPPI pressed on at 212 N for seconds where the simulator held it (random_0).
+        the simulator uses and as box-pushes-box chains need (docs/physics.md: 1.4-5 cm
+        error at 10, under 0.3 cm at 20, for 16 % more time per clone-step); with 10 the
+        clones let a box wedged between the robot and a pillar give way, and MPPI pressed
+        on at over 200 N for seconds where the simulator held it.
     :param clearance_measure: how the path-clearance term measures a box's reach towards
         the path: ``footprint`` (its extent along the direction to the path) or
         ``circle`` (its circumscribed radius, the term's first form; see

@@ -490,7 +490,7 @@ class ParallelRollouts:
         self._per = per
         self._conns = []
         self._procs = []
-        # A worker must not start OpenBLAS threads: they spin on the other core (PHYSICS.md).
+        # A worker must not start OpenBLAS threads: they spin on the other core (docs/physics.md).
         saved = os.environ.get('OPENBLAS_NUM_THREADS')
         os.environ['OPENBLAS_NUM_THREADS'] = '1'
         try:

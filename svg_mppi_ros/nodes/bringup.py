@@ -16,7 +16,6 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-import json
 import math
 import os
 from pathlib import Path
@@ -29,6 +28,7 @@ import time
 from typing import Sequence
 
 from svg_mppi_ros.nodes.common import package_share, resolve_world_file
+from svg_mppi_ros.text import json_text
 
 __all__ = ['Bringup', 'BringupResult', 'find_executable', 'ROBOT_NODES', 'SIM_NODES']
 
@@ -299,7 +299,7 @@ def run_bringup(sim: bool, world_file: str | None, params_file: str | None,
         summary['png'] = png
         summary['pushes_m'] = run.pushes
         print(f'wrote {png}', file=sys.stderr)
-    print(json.dumps(summary))
+    print(json_text(summary))
     if until_goal:
         return 0 if result.reached else 1
     return 0 if result.reason in ('interrupted', '') else 1

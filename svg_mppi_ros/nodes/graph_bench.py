@@ -15,7 +15,6 @@
 
 from __future__ import annotations
 
-import json
 import math
 import os
 from pathlib import Path
@@ -36,6 +35,7 @@ from svg_mppi_ros.nodes import qos, topics
 from svg_mppi_ros.nodes.bringup import default_params_file, find_executable
 from svg_mppi_ros.nodes.commands import KINDS
 from svg_mppi_ros.nodes.common import resolve_world_file
+from svg_mppi_ros.text import json_text
 from svg_mppi_ros.world import load_world
 
 __all__ = ['command_gaps', 'shutdown_cycles']
@@ -273,8 +273,8 @@ def run(args) -> int:
                   f' s, max {row["exit_s"]["max"]:.2f} s; {row["nonzero_codes"]} non-zero codes,'
                   f' {row["tracebacks"]} tracebacks, {row["shm_left"]} segments left',
                   file=sys.stderr)
-    (out / 'graph.json').write_text(json.dumps(result, indent=1) + '\n', encoding='utf-8')
-    print(json.dumps({k: v for k, v in result.items() if k != 'shutdown'} | {
+    (out / 'graph.json').write_text(json_text(result, indent=1) + '\n', encoding='utf-8')
+    print(json_text({k: v for k, v in result.items() if k != 'shutdown'} | {
         'shutdown': [{k: v for k, v in r.items() if k != 'rows'}
                      for r in result.get('shutdown', [])]}))
     return 0

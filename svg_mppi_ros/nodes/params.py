@@ -85,7 +85,7 @@ class Param:
         return None
 
 
-WORLD_FILE = Param('world_file', '', 'World YAML file (DESIGN.md schema): robot, obstacles, '
+WORLD_FILE = Param('world_file', '', 'World YAML file (docs/world_format.md): robot, obstacles, '
                    'topics, goal, frame.', read_only=True)
 POSE_TIMEOUT = Param('pose_timeout', 0.5, "The robot's pose older than this counts as "
                      'missing and stops it; an obstacle older than this is held at its last '
@@ -246,7 +246,7 @@ MOCK_VICON: tuple[Param, ...] = (
           choices=('silence', 'origin')),
     Param('rate', 100.0, 'Rate of the PoseStamped topics [Hz].', 1.0, 1000.0, read_only=True),
     Param('sim_dt', 0.08, 'Physics step of the simulated world [s] (the box-pushing set-up '
-          'of PHYSICS.md is measured at 0.08).', 0.001, 0.2, read_only=True),
+          'of docs/physics.md is measured at 0.08).', 0.001, 0.2, read_only=True),
     Param('iterations', 20, 'Solver iterations of the simulated world.', 1, 500,
           read_only=True),
     Param('cmd_timeout', 0.5, 'Watchdog: zero velocity when /cmd_vel is silent this long '
@@ -354,3 +354,52 @@ def monitor_settings(values: Mapping[str, Value]) -> MonitorSettings:
                            progress_name_distance=float(values['progress_name_distance']),
                            progress_needs_command=bool(values['progress_needs_command']),
                            mass_threshold=float(values['mass_threshold']))
+
+
+NODES: dict[str, tuple[Param, ...]] = {'global_planner': PLANNER, 'controller': CONTROLLER,
+                                       'movability_monitor': MONITOR, 'mock_vicon': MOCK_VICON}
+
+
+def _cell(value: Value | float | None) -> str:
+    if value is None:
+        return ''
+    if isinstance(value, bool):
+        return 'true' if value else 'false'
+    if isinstance(value, str):
+        return f'`{value}`' if value else "`''`"
+    return f'{value:g}' if isinstance(value, float) else str(value)
+
+
+def markdown() -> str:
+    """
+    Return docs/parameters.md: every node's parameters, from the tables above.
+
+    ``python -m svg_mppi_ros.nodes.params > docs/parameters.md`` writes it; a test fails
+    when the file and the tables differ.
+    """
+    lines = ['# Node parameters', '',
+             'Generated from `svg_mppi_ros/nodes/params.py` (`python -m '
+             'svg_mppi_ros.nodes.params > docs/parameters.md`); `config/svg_mppi.yaml` '
+             'holds every one at its default. A parameter marked read-only is set at '
+             'start; the others can be changed while the node runs (`ros2 param set`), '
+             'and a value out of range is refused with the reason. `ros2 param describe '
+             '<node> <name>` gives the same description and range.', '']
+    for node, table in NODES.items():
+        lines += [f'## {node}', '', '| name | default | range or choices | read-only | '
+                  'meaning |', '| --- | --- | --- | --- | --- |']
+        for p in table:
+            if p.choices:
+                allowed = ', '.join(f'`{c}`' for c in p.choices)
+            elif p.low is not None and p.high is not None:
+                allowed = f'{_cell(p.low)} to {_cell(p.high)}'
+            else:
+                allowed = ''
+            meaning = p.description.replace('|', '\\|')
+            lines.append(f'| `{p.name}` | {_cell(p.default)} | {allowed} | '
+                         f'{"yes" if p.read_only else ""} | {meaning} |')
+        lines.append('')
+    return '\n'.join(lines)
+
+
+if __name__ == '__main__':
+    print(markdown(), end='')

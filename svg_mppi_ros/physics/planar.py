@@ -11,7 +11,7 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""The floorless planar pybullet model: robot and boxes as 3-DOF bodies (PHYSICS.md)."""
+"""The floorless planar pybullet model: robot and boxes as 3-DOF bodies (docs/physics.md)."""
 
 from __future__ import annotations
 
@@ -21,9 +21,11 @@ from typing import Sequence
 
 import numpy as np
 from numpy.typing import NDArray
-import pybullet as pb
 
 from svg_mppi_ros.geometry import FloatArray
+from svg_mppi_ros.physics.quiet import import_pybullet
+
+pb = import_pybullet()
 
 __all__ = ['BodySpec', 'CloneGroups', 'CloneWorld', 'GRAVITY', 'RobotModel']
 
@@ -93,7 +95,7 @@ class CloneWorld:
     obstacles are static bodies (no joints, no solver rows). Clones sit on a grid far
     apart, so no collision filtering is needed; robots are chained into one simulation
     island by zero-force gear constraints, and boxes sleep after every reset (the two
-    scaling fixes of PHYSICS.md). Bodies are added and removed by name
+    scaling fixes of docs/physics.md). Bodies are added and removed by name
     (:meth:`sync_bodies`), so a clone holds only the obstacles near the robot: every
     box is its own island, and Bullet scans every motor once per island. The contact
     force on the robot is read from the motor: F = m dv/dt - F_motor.

@@ -122,9 +122,9 @@ def edge_push_costs(a: FloatArray, b: FloatArray, corners: FloatArray, cost_mass
     Beyond the paper. Eq. 2 weighs a passage node by how deep into each neighbour's
     margin it lies, max(0, 1 - d / r) m; an edge that runs on past other boxes inside
     their margins (the robot is 0.52 m wide, r is 0.3 m) pushes them too but paid
-    nothing, so SVG's search, which pays for mass at nodes only, preferred such edges:
-    random_34's plan slid 5.5 m along the north wall, 0.11 m from it, past two boxes
-    lying 0.2 m off the wall, because no node there cost anything. Per edge and box
+    nothing, so SVG's search, which pays for mass at nodes only, preferred such edges
+    (a plan could slide metres along a wall past boxes lying just off it, because no
+    node there cost anything). Per edge and box
     the charge is m (max(0, 1 - d_edge / r) - max(0, 1 - d_end / r)) where it is
     positive: d_edge the edge's least distance to the box, d_end the nearer end's, so
     the depth a node already has (and pays for, if the box is its pair's) is not paid

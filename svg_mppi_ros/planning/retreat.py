@@ -57,9 +57,9 @@ def plan_with_retreat(planner: Planner, world: World, trail: FloatArray,
     Plan from the robot's position, or else back along its trail and on from there.
 
     Beyond the paper. When the monitor marks the box the robot is stuck at, the robot
-    may stand where no path leaves (random_33 after its second mark, even with the
-    first one undone): the planner keeps a start inside a margin from going deeper,
-    and the pocket the robot pushed into may only open past the marked box. Undoing
+    may stand where no path leaves (even with earlier marks undone): the planner keeps a
+    start inside a margin from going deeper, and the pocket the robot pushed into may
+    only open past the marked box. Undoing
     the mark then sends it into the same jam again. The way it came is a way out: every
     ``step`` metres back along the trail, up to ``reach``, plan again from that point;
     the first point with a path gives the plan, which first retraces the trail to it.

@@ -41,7 +41,7 @@ class NodeKind(enum.IntEnum):
 @dataclass(frozen=True, slots=True)
 class PlannerSettings:
     """
-    Numbers shared by every planner (defaults: paper Sec. IV-A and DESIGN.md).
+    Numbers shared by every planner (defaults: paper Sec. IV-A).
 
     :param safety_margin: obstacle inflation r [m].
     :param mass_threshold: max pushable mass [kg]; at or above it an obstacle is fixed.

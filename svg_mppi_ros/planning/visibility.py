@@ -145,7 +145,7 @@ class VisibilityGraphPlanner:
 
         Beyond the paper. The reduced graph keeps an edge into a free-space vertex only if
         it is tangent there, which is right between free-space vertices but not where the
-        path goes on through a passage: random_16 went out to a passage node, doubled
+        path goes on through a passage: a path could go out to a passage node, double
         back to a vertex the start could not reach directly, and on through the clutter.
         A segment in no margin (every obstacle kept r away) is never worse: shorter, and
         it skips node costs. Greedy, from the start: each vertex joins the farthest later
@@ -351,8 +351,8 @@ class VisibilityGraphPlanner:
         # Tangency at free-space vertex ends (indices 2 .. 2 + n_free - 1), except from
         # inside the vertex's own margin (``within``): from inside a convex margin no line
         # to its own vertices is tangent, and those vertices are the way out. Passage nodes
-        # lie within r of their boxes by construction (random_0's path went 1.5 m out to
-        # another vertex and back because the one beside it was refused); a start or goal
+        # lie within r of their boxes by construction (refusing them sent paths metres out
+        # to another vertex and back); a start or goal
         # inside any margin skips the test for every vertex.
         free_lo, free_hi = 2, 2 + n_free
         r = self.settings.safety_margin

@@ -43,3 +43,13 @@ def test_velocity_limits_reach_mppi():
     settings = params.mppi_settings(values)
     assert settings.u_max == (0.2, 0.4, 0.25)
     assert settings.u_min == (-0.2, -0.1, -0.4)
+
+
+def test_docs_parameters_md_is_what_the_tables_generate():
+    text = (REPO / 'docs' / 'parameters.md').read_text(encoding='utf-8')
+    assert text == params.markdown(), (
+        'docs/parameters.md differs from the parameter tables: regenerate it with '
+        'python -m svg_mppi_ros.nodes.params > docs/parameters.md')
+    for node, table in params.NODES.items():
+        assert f'## {node}' in text
+        assert all(f'| `{p.name}` |' in text for p in table)
