@@ -32,8 +32,8 @@ from svg_mppi_ros.bench.stats import mean_se
 from svg_mppi_ros.runner import RunSettings, with_tau
 from svg_mppi_ros.text import finite_json, json_text
 
-__all__ = ['CSV_FIELDS', 'FolderLock', 'Job', 'benchmark_closed_loop', 'markdown_tables',
-           'read_results', 'summarise']
+__all__ = ['CSV_FIELDS', 'FolderLock', 'Job', 'PAPER_TABLE_I', 'benchmark_closed_loop',
+           'comparison_table', 'markdown_tables', 'read_results', 'summarise']
 
 CSV_FIELDS = ('world', 'method', 'path_found', 'planner_time_s', 'reached', 'exec_time_s',
               'cumulative_force_kN', 'replans', 'reason', 'pushes')
@@ -337,6 +337,49 @@ def markdown_tables(summary: dict[str, object]) -> str:
                      f'{pm(r["exec_time_mean_s"], r["exec_time_se_s"], 1)} | '
                      f'{pm(r["force_kN_mean"], r["force_kN_se"], 1)} | {r["n"]} |')
     return '\n'.join(left) + '\n\n' + '\n'.join(right)
+
+
+# The paper's Table I (50 random rooms, a GPU): per method, planning success [%], planner
+# time [s], execution success [%], execution time [s] and cumulative force [kN] (means).
+PAPER_TABLE_I: dict[str, dict[str, float]] = {
+    'nvg-mppi': {'path_success': 16.4, 'planner_time_s': 0.169, 'exec_success': 12.7,
+                 'exec_time_s': 109.0, 'force_kN': 39.0},
+    'bvg-mppi': {'path_success': 98.2, 'planner_time_s': 0.195, 'exec_success': 49.1,
+                 'exec_time_s': 129.0, 'force_kN': 165.0},
+    'rrt-mppi': {'path_success': 92.7, 'planner_time_s': 1.120, 'exec_success': 50.9,
+                 'exec_time_s': 130.0, 'force_kN': 175.0},
+    'svg-mppi': {'path_success': 98.2, 'planner_time_s': 0.196, 'exec_success': 54.5,
+                 'exec_time_s': 120.0, 'force_kN': 97.0},
+}
+
+
+def comparison_table(summary: dict[str, object]) -> str:
+    """
+    One markdown table: every method's figures here beside the paper's (in brackets).
+
+    Planner time here is per run (every replan summed); the paper's is per plan.
+    """
+    lines = ['| method | path found (%) | planner time per run (s) | goal reached (%) | '
+             'execution time (s) | cumulative force (kN) | n |',
+             '| --- | --- | --- | --- | --- | --- | --- |']
+
+    def num(value, digits):
+        return '-' if value is None or not math.isfinite(value) else f'{value:.{digits}f}'
+
+    for method, r in summary['methods'].items():
+        paper = PAPER_TABLE_I.get(method, {})
+
+        def both(ours, key, digits):
+            theirs = paper.get(key)
+            return f'{num(ours, digits)} ({num(theirs, digits)})' if theirs else num(ours, digits)
+
+        lines.append(
+            f'| {method.upper()} | {both(100 * r["path_success_rate"], "path_success", 1)} | '
+            f'{both(r["planner_time_mean_s"], "planner_time_s", 3)} | '
+            f'{both(100 * r["exec_success_rate"], "exec_success", 1)} | '
+            f'{both(r["exec_time_mean_s"], "exec_time_s", 1)} | '
+            f'{both(r["force_kN_mean"], "force_kN", 1)} | {r["n"]} |')
+    return '\n'.join(lines)
 
 
 def jobs_for(worlds: Sequence[tuple[str, int | None, str | None]], methods: Sequence[str]

@@ -219,30 +219,51 @@ def save_run_figure(path: str | Path, world: World, result, settings: PlannerSet
 
 
 def save_closed_loop_figure(path: str | Path, summary: dict) -> None:
-    """Bars per method: execution success, execution time and force (mean with SE)."""
+    """
+    Bars per method, ours beside the paper's Table I: success, time and force.
+
+    Time and force are means (with SE) over the runs that reached the goal, as in the
+    paper; each bar of ours is labelled with how many runs that is.
+    """
+    from svg_mppi_ros.bench.closed_loop import PAPER_TABLE_I
     names = list(summary['methods'])
     rows = [summary['methods'][n] for n in names]
     x = np.arange(len(names))
+    width = 0.38
     labels = [n.upper() for n in names]
-    fig, axes = plt.subplots(1, 3, figsize=(11, 3.4), dpi=110)
+    fig, axes = plt.subplots(1, 3, figsize=(11.5, 3.6), dpi=110)
 
     def val(r, key):
         v = r.get(key)
         return 0.0 if v is None or not np.isfinite(v) else v
 
-    axes[0].bar(x, [100 * val(r, 'exec_success_rate') for r in rows], color='tab:green')
-    axes[0].set_ylabel('execution success [%]')
-    axes[0].set_ylim(0, 105)
-    axes[1].bar(x, [val(r, 'exec_time_mean_s') for r in rows],
-                yerr=[val(r, 'exec_time_se_s') for r in rows], color='tab:blue', capsize=4)
-    axes[1].set_ylabel('execution time [s] (successful runs)')
-    axes[2].bar(x, [val(r, 'force_kN_mean') for r in rows],
-                yerr=[val(r, 'force_kN_se') for r in rows], color='tab:red', capsize=4)
-    axes[2].set_ylabel('cumulative force [kN] (successful runs)')
-    for ax in axes:
+    panels = (('exec_success_rate', None, 100.0, 'exec_success', 'goal reached [%]'),
+              ('exec_time_mean_s', 'exec_time_se_s', 1.0, 'exec_time_s',
+               'execution time [s]\n(runs that reached the goal)'),
+              ('force_kN_mean', 'force_kN_se', 1.0, 'force_kN',
+               'cumulative force [kN]\n(runs that reached the goal)'))
+    for ax, (key, se, scale, paper_key, label) in zip(axes, panels):
+        ours = [scale * val(r, key) for r in rows]
+        errors = [val(r, se) for r in rows] if se else None
+        bars = ax.bar(x - width / 2, ours, width, yerr=errors, capsize=3, color='tab:blue',
+                      label='this implementation (2 CPU cores)')
+        ax.bar(x + width / 2, [PAPER_TABLE_I.get(n, {}).get(paper_key, 0.0) for n in names],
+               width, color='0.75', hatch='//', edgecolor='0.4', label='paper, Table I (GPU)')
+        if se is None:          # the success panel: how many runs the other two average
+            reached = [round(r['exec_success_rate'] * r['n']) for r in rows]
+            for bar, k in zip(bars, reached):
+                ax.annotate(f'{k}/{rows[0]["n"]}', (bar.get_x() + bar.get_width() / 2,
+                                                    bar.get_height()),
+                            ha='center', va='bottom', fontsize=6, xytext=(0, 1),
+                            textcoords='offset points')
+        ax.set_ylabel(label, fontsize=8)
         ax.set_xticks(x, labels, fontsize=7)
+    axes[0].set_ylim(0, 110)
+    axes[0].legend(fontsize=6, loc='upper left')
     n = rows[0]['n'] if rows else 0
-    fig.suptitle(f'Closed loop over {n} worlds (mean ± SE)', fontsize=9)
+    fig.suptitle(f'Table I: closed loop on {n} random rooms per method, ours beside the '
+                 f"paper's (left: runs that reached the goal, which the other two average)",
+                 fontsize=9)
     fig.tight_layout()
     _save(fig, path)
 

@@ -1,0 +1,129 @@
+# Copyright 2026 The svg_mppi_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+"""Every command in the README and docs runs as written; links lead somewhere."""
+
+from pathlib import Path
+import re
+import shlex
+
+from conftest import REPO
+import pytest
+from svg_mppi_ros.cli import build_parser
+
+PAGES = [REPO / 'README.md', *sorted((REPO / 'docs').rglob('*.md'))]
+FENCE = re.compile(r'```(?:bash|sh)\n(.*?)```', re.S)
+LAUNCH_ARGUMENT = re.compile(r"^\s+\('(\w+)', ", re.M)
+
+
+def shell_commands(page: Path) -> list[tuple[int, str]]:
+    """Return (line, command) for every command in the page's bash blocks."""
+    text = page.read_text(encoding='utf-8')
+    found = []
+    for block in FENCE.finditer(text):
+        first = text.count('\n', 0, block.start(1)) + 1
+        joined = block.group(1).replace('\\\n', ' ')
+        for k, line in enumerate(joined.splitlines()):
+            line = line.split(' #')[0].strip()
+            if line and not line.startswith('#'):
+                found.append((first + k, line))
+    return found
+
+
+def commands(tool: str) -> list[tuple[str, int, str]]:
+    out = []
+    for page in PAGES:
+        for line, command in shell_commands(page):
+            for part in re.split(r'&&|;|\|', command):
+                words = part.split()
+                # `PIP_...=1 rosdep ...`, `sudo ...`: the tool is the first other word.
+                while words and ('=' in words[0] or words[0] == 'sudo'):
+                    words.pop(0)
+                if words and words[0] == tool:
+                    out.append((f'{page.relative_to(REPO)}:{line}', line, ' '.join(words)))
+    return out
+
+
+def _id(case):
+    return case[0]
+
+
+def test_the_pages_hold_commands():
+    assert len(commands('svg-mppi')) >= 15
+    assert commands('ros2') and commands('make')
+
+
+@pytest.mark.parametrize('case', commands('svg-mppi'), ids=_id)
+def test_every_svg_mppi_command_parses(case):
+    where, _, command = case
+    args = shlex.split(command)[1:]
+    try:
+        build_parser().parse_args(args)
+    except SystemExit as error:
+        pytest.fail(f'{where}: `{command}` does not parse (exit {error.code})')
+
+
+@pytest.mark.parametrize('case', commands('make'), ids=_id)
+def test_every_make_target_exists(case):
+    where, _, command = case
+    makefile = (REPO / 'Makefile').read_text(encoding='utf-8')
+    for target in shlex.split(command)[1:]:
+        if '=' not in target and not target.startswith('-'):
+            assert re.search(rf'^{re.escape(target)}:', makefile, re.M), \
+                f'{where}: no make target {target}'
+
+
+@pytest.mark.parametrize('case', commands('ros2'), ids=_id)
+def test_every_ros2_command_names_what_the_package_has(case):
+    where, _, command = case
+    words = command.split()
+    declared = set(LAUNCH_ARGUMENT.findall(
+        (REPO / 'launch' / 'svg_mppi.launch.py').read_text(encoding='utf-8')))
+    setup = (REPO / 'setup.py').read_text(encoding='utf-8')
+    if words[1] == 'launch':
+        assert words[2] == 'svg_mppi_ros', where
+        assert (REPO / 'launch' / words[3]).is_file(), f'{where}: no launch/{words[3]}'
+        for word in words[4:]:
+            name = word.split(':=')[0]
+            assert ':=' in word and name in declared, \
+                f'{where}: launch argument {name} is not declared'
+    elif words[1] == 'run':
+        assert words[2] == 'svg_mppi_ros', where
+        assert f"'{words[3]} = svg_mppi_ros." in setup, f'{where}: no executable {words[3]}'
+
+
+def test_relative_links_lead_to_files():
+    link = re.compile(r'\]\(([^)#\s]+)(?:#[^)]*)?\)')
+    for page in PAGES:
+        for target in link.findall(page.read_text(encoding='utf-8')):
+            if '://' in target:
+                continue
+            assert (page.parent / target).exists(), f'{page.relative_to(REPO)}: {target}'
+
+
+def test_no_page_points_where_users_cannot_follow():
+    # Users have the repository, not the folders around it where it was developed.
+    for page in [*PAGES, *(REPO / 'svg_mppi_ros').rglob('*.py'), *(REPO / 'config').rglob('*')]:
+        if page.is_file():
+            text = page.read_text(encoding='utf-8', errors='replace')
+            for banned in ('../shared', 'PHYSICS.md', 'DESIGN.md', 'STYLE.md'):
+                assert banned not in text, f'{page.relative_to(REPO)} mentions {banned}'
+
+
+def test_the_readme_is_a_manual():
+    readme = (REPO / 'README.md').read_text(encoding='utf-8')
+    assert len(readme.splitlines()) <= 250
+    assert not re.search(r'\b[Ii]ssue \d', readme)
+    for section in ('Quick start', 'real Dingo', 'parameters', 'World files', 'Python API',
+                    'Results', 'Layout', 'Development'):
+        assert section in readme, section
