@@ -31,8 +31,12 @@ os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
 from svg_mppi_ros import __version__  # noqa: E402
 from svg_mppi_ros.planning import make_planner, PLANNER_NAMES, PlannerSettings  # noqa: E402
 from svg_mppi_ros.scenario import random_room  # noqa: E402
+from svg_mppi_ros.share import resolve_world_file  # noqa: E402
 from svg_mppi_ros.text import json_text  # noqa: E402
 from svg_mppi_ros.world import load_world, save_world, WorldFileError  # noqa: E402
+
+# runner.METHODS in Table I's order (the runner loads pybullet: not for plan or check).
+METHODS = ('nvg-mppi', 'bvg-mppi', 'rrt-mppi', 'svg-mppi')
 
 __all__ = ['main']
 
@@ -182,7 +186,7 @@ def _add_settings(parser: argparse.ArgumentParser) -> None:
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
-    world = load_world(args.world)
+    world = load_world(resolve_world_file(args.world))
     settings = _settings(args)
     planner = make_planner(args.planner, settings, seed=args.seed)
     t0 = time.perf_counter()
@@ -238,7 +242,7 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
 
 def _cmd_check(args: argparse.Namespace) -> int:
     for path in args.worlds:
-        world = load_world(path)
+        world = load_world(resolve_world_file(path))
         movable = sum(1 for o in world.obstacles if not o.static)
         print(f'{path}: ok ({world.name}, {movable} movable, '
               f'{len(world.obstacles) - movable} static obstacles)')
@@ -263,7 +267,7 @@ def _cmd_bench_planners(args: argparse.Namespace) -> int:
 
 def _cmd_run(args: argparse.Namespace) -> int:
     from svg_mppi_ros.runner import run_closed_loop
-    world = load_world(args.world)
+    world = load_world(resolve_world_file(args.world))
     settings = replace(_run_settings(args, args.seed), method=args.method)
     result = run_closed_loop(world, settings)
     if args.png:
@@ -281,7 +285,6 @@ def _cmd_run(args: argparse.Namespace) -> int:
 def _cmd_bench_closed_loop(args: argparse.Namespace) -> int:
     from svg_mppi_ros.bench.closed_loop import benchmark_closed_loop, jobs_for, markdown_tables
     from svg_mppi_ros.bench.figures import save_closed_loop_figure
-    from svg_mppi_ros.runner import METHODS
     methods = _names(args.methods, list(METHODS), 'bench closed-loop', 'method')
     if args.random is not None:
         worlds = [(f'random_{args.seed + k}', args.seed + k, None) for k in range(args.random)]
@@ -324,7 +327,7 @@ def _cmd_bench_graph(args: argparse.Namespace) -> int:
 
 def _cmd_bag_record(args: argparse.Namespace) -> int:
     from svg_mppi_ros.nodes.bag import record
-    world = load_world(args.world) if args.world else None
+    world = load_world(resolve_world_file(args.world)) if args.world else None
     counts = record(args.out, duration=args.duration, topics=args.topics,
                     storage=args.storage, world=world)
     print(json_text({'bag': args.out, 'messages': counts}))
@@ -341,7 +344,7 @@ def _cmd_bag_play(args: argparse.Namespace) -> int:
 def _cmd_bag_plot(args: argparse.Namespace) -> int:
     from svg_mppi_ros.bench.figures import save_run_figure
     from svg_mppi_ros.nodes.bag import run_from_bag
-    world = load_world(args.world)
+    world = load_world(resolve_world_file(args.world))
     run = run_from_bag(args.bag, world)
     save_run_figure(args.png, world, run, PlannerSettings())
     print(json_text(run.summary()))
@@ -354,6 +357,27 @@ def _cmd_bringup(args: argparse.Namespace) -> int:
                        args.until_goal, args.timeout, args.png)
 
 
+class _Help(argparse.HelpFormatter):
+    """Help that ends every option's line with its default (choices show in its name)."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ''
+        default = action.default
+        if ('%(default)' in text or not action.option_strings or default is None
+                or default is False or default == '' or default == []
+                or default == argparse.SUPPRESS):
+            return text
+        return f'{text} (default: %(default)s)'
+
+
+def _with_help_formatter(parser: argparse.ArgumentParser) -> None:
+    parser.formatter_class = _Help
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for child in action.choices.values():
+                _with_help_formatter(child)
+
+
 def build_parser() -> argparse.ArgumentParser:
     """Return the argument parser of ``svg-mppi``."""
     parser = argparse.ArgumentParser(prog='svg-mppi', description=__doc__)
@@ -363,7 +387,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     plan = sub.add_parser('plan', help='plan a path on a world file')
     plan.add_argument('world', help='world YAML file')
-    plan.add_argument('--planner', choices=PLANNER_NAMES, default='svg')
+    plan.add_argument('--planner', choices=PLANNER_NAMES, default='svg',
+                      help='global planner: SVG or a baseline of the paper')
     plan.add_argument('--png', help='write a picture of the graph and path here')
     plan.add_argument('--json', action='store_true', help='print the result as JSON')
     plan.add_argument('--seed', type=int, default=0, help='B-RRT sampler seed')
@@ -371,7 +396,8 @@ def build_parser() -> argparse.ArgumentParser:
     plan.set_defaults(func=_cmd_plan)
 
     scenario = sub.add_parser('scenario', help='write a random paper-protocol room')
-    scenario.add_argument('--seed', type=int, required=True)
+    scenario.add_argument('--seed', type=int, required=True,
+                          help='room seed (Table I uses 0-49)')
     scenario.add_argument('--out', required=True, help='world YAML file to write')
     scenario.add_argument('--png', help='also draw it, with the SVG plan')
     scenario.set_defaults(func=_cmd_scenario)
@@ -379,29 +405,32 @@ def build_parser() -> argparse.ArgumentParser:
     run = sub.add_parser('run', help='closed loop: plan, control, simulate, replan')
     run.add_argument('world', help='world YAML file')
     run.add_argument('--method', default='svg-mppi',
-                     choices=('svg-mppi', 'nvg-mppi', 'bvg-mppi', 'rrt-mppi'))
-    run.add_argument('--seed', type=int, default=0)
+                     choices=METHODS, help="planner and clone policy, as the paper's Table I")
+    run.add_argument('--seed', type=int, default=0, help='MPPI sampler and B-RRT seed')
     _add_run_settings(run)
     run.add_argument('--png', help='picture of the run')
     run.add_argument('--gif', help='animation of the run')
     run.set_defaults(func=_cmd_run)
 
     check = sub.add_parser('check', help='validate world files')
-    check.add_argument('worlds', nargs='+')
+    check.add_argument('worlds', nargs='+',
+                       help='world files (paths, or names under config/worlds)')
     check.set_defaults(func=_cmd_check)
 
     bench = sub.add_parser('bench', help='benchmarks')
     bench_sub = bench.add_subparsers(dest='bench', required=True)
     planners = bench_sub.add_parser('planners', help="the paper's planner table")
     _add_world_source(planners)
-    planners.add_argument('--planners', default=','.join(PLANNER_NAMES))
+    planners.add_argument('--planners', default=','.join(PLANNER_NAMES),
+                          help=f'comma separated, of {",".join(PLANNER_NAMES)}')
     planners.add_argument('--out', required=True, help='output folder')
     _add_settings(planners)
     planners.set_defaults(func=_cmd_bench_planners)
 
     loop = bench_sub.add_parser('closed-loop', help="the paper's Table I in closed loop")
     _add_world_source(loop)
-    loop.add_argument('--methods', default='nvg-mppi,bvg-mppi,rrt-mppi,svg-mppi')
+    loop.add_argument('--methods', default=','.join(METHODS),
+                      help=f'comma separated, of {",".join(METHODS)}')
     loop.add_argument('--workers', type=int, default=2, help='runs in parallel')
     _add_run_settings(loop)
     loop.add_argument('--out', required=True, help='output folder (resumable)')
@@ -423,7 +452,7 @@ def build_parser() -> argparse.ArgumentParser:
     graph.add_argument('--command-rates', type=float, nargs='+', default=[12.5, 25.0],
                        help='controller command_rate values to time [Hz]')
     graph.add_argument('--command-type', choices=('auto', 'twist', 'twist_stamped'),
-                       default='auto')
+                       default='auto', help="the controller's command_type")
     graph.add_argument('--duration', type=float, default=60.0,
                        help='longest timing window per run, from the first command [s]')
     graph.add_argument('--busy', type=int, default=0,
@@ -432,7 +461,7 @@ def build_parser() -> argparse.ArgumentParser:
     graph.add_argument('--cycles', type=int, default=20,
                        help='controller start/stop cycles per signal (0: none)')
     graph.add_argument('--signals', nargs='+', choices=('sigint', 'sigterm'),
-                       default=['sigint', 'sigterm'])
+                       default=['sigint', 'sigterm'], help='signals the shutdown cycles send')
     graph.add_argument('--out', default='out/bench_graph', help='folder for graph.json')
     graph.set_defaults(func=_cmd_bench_graph)
 
@@ -440,17 +469,18 @@ def build_parser() -> argparse.ArgumentParser:
     bag_sub = bag.add_subparsers(dest='bag', required=True)
     rec = bag_sub.add_parser('record', help='record topics into a new bag folder')
     rec.add_argument('out', help='bag folder to create (never overwritten)')
-    rec.add_argument('--duration', type=float, help='seconds to record (default: until Ctrl-C)')
-    rec.add_argument('--topics', nargs='*', default=[], help='only these (default: all)')
-    rec.add_argument('--storage', choices=('mcap', 'sqlite3'), default='mcap')
+    rec.add_argument('--duration', type=float, help='seconds to record (none: until Ctrl-C)')
+    rec.add_argument('--topics', nargs='*', default=[], help='only these (none: all)')
+    rec.add_argument('--storage', choices=('mcap', 'sqlite3'), default='mcap',
+                     help='rosbag2 storage plugin')
     rec.add_argument('--world', help="subscribe to this world's topics from the start")
     rec.set_defaults(func=_cmd_bag_record)
     ply = bag_sub.add_parser('play', help='publish a bag with its original timing')
     ply.add_argument('bag', help='bag folder')
-    ply.add_argument('--rate', type=float, default=1.0, help='speed factor (default 1)')
+    ply.add_argument('--rate', type=float, default=1.0, help='speed factor')
     ply.add_argument('--loop', action='store_true', help='start again at the end')
     ply.add_argument('--clock', action='store_true', help='publish /clock from the bag time')
-    ply.add_argument('--topics', nargs='*', default=[], help='only these (default: all)')
+    ply.add_argument('--topics', nargs='*', default=[], help='only these (none: all)')
     ply.set_defaults(func=_cmd_bag_play)
     plot = bag_sub.add_parser('plot', help='picture of a recorded run')
     plot.add_argument('bag', help='bag folder')
@@ -460,8 +490,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     bringup = sub.add_parser('bringup', help='start the nodes, as ros2 launch would')
     bringup.add_argument('--sim', action='store_true', help='also start mock_vicon')
-    bringup.add_argument('--world', help="world file (default: the params file's)")
-    bringup.add_argument('--params-file', help="default: the package's config/svg_mppi.yaml")
+    bringup.add_argument('--world', help="world file (none: the params file's)")
+    bringup.add_argument('--params-file', help='parameters of every node (none: the '
+                         "package's config/svg_mppi.yaml)")
     bringup.add_argument('--set', action='append', default=[], metavar='[NODE:]NAME:=VALUE',
                          help='override a parameter (of one node, or of all)')
     bringup.add_argument('--record', help='record every topic into this new bag folder')
@@ -471,6 +502,7 @@ def build_parser() -> argparse.ArgumentParser:
                          help='with --until-goal: give up after this many seconds')
     bringup.add_argument('--png', help='with --record: picture of the executed trajectory')
     bringup.set_defaults(func=_cmd_bringup)
+    _with_help_formatter(parser)
     return parser
 
 

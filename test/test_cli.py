@@ -174,3 +174,31 @@ def test_clearance_measure_reaches_the_controller_settings():
         MPPISettings(clearance_measure='square')
     with pytest.raises(SystemExit):
         build_parser().parse_args(['run', 'w.yaml', '--clearance-measure', 'square'])
+
+
+def _parsers(parser):
+    import argparse
+    yield parser
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for child in action.choices.values():
+                yield from _parsers(child)
+
+
+def test_every_option_says_what_it_does_and_its_default():
+    from svg_mppi_ros.cli import build_parser
+    for parser in _parsers(build_parser()):
+        text = parser.format_help()
+        for action in parser._actions:
+            if not action.option_strings or action.dest in ('help', 'version'):
+                continue
+            assert action.help, f'{parser.prog} {action.option_strings[0]}: no help'
+            if not (action.default is None or action.default is False
+                    or action.default in ('', [])):
+                assert 'default' in parser._get_formatter()._get_help_string(action), \
+                    f'{parser.prog} {action.option_strings[0]}: no default shown'
+            if action.choices:
+                assert '{' + ','.join(map(str, action.choices)) + '}' in text
+    from svg_mppi_ros.cli import METHODS
+    from svg_mppi_ros.runner import METHODS as RUNNER_METHODS
+    assert set(METHODS) == set(RUNNER_METHODS)

@@ -371,6 +371,14 @@ def run_from_bag(bag: str | Path, world, goal_tolerance: float = 0.30):
                       f'{expected[c.topic]}; skipped', file=sys.stderr)
                 continue
             wanted.append(c)
+        recorded = {c.topic for c in wanted}
+        missing = [o.name for o in world.obstacles
+                   if not o.static and o.topic not in recorded]
+        if world.robot.topic not in recorded or missing:
+            absent = ([world.robot.name] if world.robot.topic not in recorded else []) + missing
+            raise BagError(f'{path}: no poses of {", ".join(absent[:5])}'
+                           f'{" ..." if len(absent) > 5 else ""} (world {world.name}, '
+                           f'{world.source}); was the bag recorded with another world?')
         for connection, stamp, data in reader.messages(connections=wanted):
             try:
                 msg = typestore.deserialize_cdr(data, connection.msgtype)

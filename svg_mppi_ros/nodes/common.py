@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import contextlib
 import math
-from pathlib import Path
 import signal
 import sys
 import threading
@@ -39,6 +38,7 @@ from svg_mppi_ros.nodes import qos
 from svg_mppi_ros.nodes.conversions import stamp_seconds, waypoints_from_path
 from svg_mppi_ros.poses import (MAX_PATH_POSES, measured_pose, observed_world, ObservedWorld,
                                 path_problem, PoseBook)
+from svg_mppi_ros.share import package_share, resolve_world_file
 from svg_mppi_ros.text import short
 from svg_mppi_ros.world import load_world, World, WorldFileError
 
@@ -126,33 +126,6 @@ def checked_waypoints(msg, world: World):
                                   f'{world.frame_id!r}')
     problem = path_problem(waypoints, world.bounds)
     return (np.zeros((0, 2)), problem) if problem else (waypoints, None)
-
-
-def package_share() -> list[Path]:
-    """Return the folders that may hold the package's config/: its share, or the source."""
-    here = Path(__file__).resolve()
-    # colcon install: <prefix>/lib/pythonX.Y/site-packages/svg_mppi_ros/nodes/common.py
-    share = here.parents[5] / 'share' / 'svg_mppi_ros' if len(here.parents) > 5 else None
-    source = here.parents[2]
-    return [p for p in (share, source) if p is not None and (p / 'config').is_dir()]
-
-
-def resolve_world_file(path: str) -> Path:
-    """
-    Find a world file: as given, else under the package's ``config/worlds`` or ``config``.
-
-    So ``world_file:=hallway.yaml`` works from any folder; a missing file is reported as
-    given (the loader names it).
-    """
-    given = Path(path).expanduser()
-    if given.exists() or given.is_absolute():
-        return given
-    for root in package_share():
-        for candidate in (root / 'config' / 'worlds' / given, root / 'config' / given,
-                          root / given):
-            if candidate.exists():
-                return candidate
-    return given
 
 
 def now_seconds(node: Node) -> float:

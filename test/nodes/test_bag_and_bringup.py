@@ -185,6 +185,40 @@ def _pose_cdr(x, y):
     return bytes(store.serialize_cdr(msg, 'geometry_msgs/msg/PoseStamped'))
 
 
+def _hallway_bag(path, **replace):
+    """Write a bag of the hallway world's bodies (``replace``: other connections per topic)."""
+    topics = {'/vicon/dingo': [_pose_cdr(-3.0 + 0.1 * k, 1.5) for k in range(20)],
+              '/vicon/movable1': [_pose_cdr(1.2, 2.725)],
+              '/vicon/movable2': [_pose_cdr(1.6, 1.105)],
+              '/vicon/movable3': [_pose_cdr(1.4, 2.015)]}
+    connections = [(t, 'geometry_msgs/msg/PoseStamped', None, m) for t, m in topics.items()
+                   if t not in replace]
+    _bag_with(path, connections + list(replace.values()))
+
+
+def test_bag_plot_takes_a_bare_world_name_from_any_folder(tmp_path, capsys, monkeypatch):
+    from svg_mppi_ros import cli
+    _hallway_bag(tmp_path / 'run')
+    monkeypatch.chdir(tmp_path)
+    code = cli.main(['bag', 'plot', 'run', '--world', 'hallway.yaml', '--png', 'run.png'])
+    out, err = capsys.readouterr()
+    assert code == 0, err
+    summary = json.loads(out)
+    assert summary['cumulative_force_kN'] is None       # not observable from topics: null
+    assert (tmp_path / 'run.png').stat().st_size > 10_000
+
+
+def test_bag_plot_refuses_a_world_whose_bodies_the_bag_lacks(tmp_path, capsys):
+    from svg_mppi_ros import cli
+    _hallway_bag(tmp_path / 'run')
+    code = cli.main(['bag', 'plot', str(tmp_path / 'run'), '--world', 'replan.yaml',
+                     '--png', str(tmp_path / 'run.png')])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1, err
+    assert 'no poses of' in err[0] and 'another world' in err[0]
+    assert not (tmp_path / 'run.png').exists()
+
+
 def test_bag_plot_skips_topics_of_an_unexpected_or_unknown_type(tmp_path, capsys):
     from svg_mppi_ros import cli
     from rosbags.typesys import get_typestore, Stores
@@ -192,31 +226,29 @@ def test_bag_plot_skips_topics_of_an_unexpected_or_unknown_type(tmp_path, capsys
     text = bytes(store.serialize_cdr(store.types['std_msgs/msg/String'](data='hello'),
                                      'std_msgs/msg/String'))
     bag = tmp_path / 'odd'
-    _bag_with(bag, [
-        ('/vicon/dingo', 'geometry_msgs/msg/PoseStamped', None,
-         [_pose_cdr(-3.0 + 0.1 * k, 1.5) for k in range(20)]),
-        ('/vicon/movable1', 'vicon_receiver/msg/Position', 'string data\n', [text]),  # unknown
-        ('/vicon/movable2', 'std_msgs/msg/String', None, [text]),                     # wrong
-    ])
+    _hallway_bag(bag, **{
+        '/vicon/movable1': ('/vicon/movable1', 'vicon_receiver/msg/Position',    # unknown
+                            'string data\n', [text]),
+        '/vicon/movable2': ('/vicon/movable2', 'std_msgs/msg/String', None, [text])})  # wrong
     code = cli.main(['bag', 'plot', str(bag), '--world', str(HALLWAY),
                      '--png', str(tmp_path / 'run.png')])
     err = capsys.readouterr().err
-    assert code == 0, err
     assert 'Traceback' not in err and 'KeyError' not in err
     assert '/vicon/movable1 holds vicon_receiver/msg/Position, expected' in err
     assert '/vicon/movable2 holds std_msgs/msg/String' in err
-    assert (tmp_path / 'run.png').stat().st_size > 10_000
+    # Skipped, those two boxes are not in the bag: refused, naming them.
+    assert code == 2 and 'no poses of box_a, box_b' in err
 
 
 def test_bag_plot_of_a_bag_without_the_robot_is_one_line_exit_2(tmp_path, capsys):
     from svg_mppi_ros import cli
     bag = tmp_path / 'norobot'
-    _bag_with(bag, [('/vicon/movable1', 'geometry_msgs/msg/PoseStamped', None,
-                     [_pose_cdr(1.2, 2.7)])])
+    _hallway_bag(bag, **{'/vicon/dingo': ('/vicon/other', 'geometry_msgs/msg/PoseStamped',
+                                          None, [_pose_cdr(1.2, 2.7)])})
     code = cli.main(['bag', 'plot', str(bag), '--world', str(HALLWAY),
                      '--png', str(tmp_path / 'run.png')])
     err = capsys.readouterr().err.strip().splitlines()
-    assert code == 2 and len(err) == 1 and 'no messages on the robot topic' in err[0]
+    assert code == 2 and len(err) == 1 and 'no poses of dingo' in err[0]
 
 
 def test_bag_record_warns_of_a_topic_nothing_published(install, graph, tmp_path):
