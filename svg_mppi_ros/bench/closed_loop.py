@@ -35,6 +35,8 @@ from svg_mppi_ros.text import finite_json, json_text
 __all__ = ['CSV_FIELDS', 'FolderLock', 'Job', 'PAPER_TABLE_I', 'benchmark_closed_loop',
            'comparison_table', 'markdown_tables', 'read_results', 'summarise']
 
+# A worker's row also carries how long its run took (for the time left), not stored.
+WALL = '_wall_s'
 CSV_FIELDS = ('world', 'method', 'path_found', 'planner_time_s', 'reached', 'exec_time_s',
               'cumulative_force_kN', 'replans', 'reason', 'pushes')
 
@@ -76,13 +78,15 @@ def _run(args: tuple[Job, RunSettings]) -> dict[str, object]:
     os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
     from svg_mppi_ros.runner import run_closed_loop
     job, settings = args
+    start = time.monotonic()
     result = run_closed_loop(_load(job), replace(settings, method=job.method))
     row = result.summary()
     return {'world': job.world, 'method': job.method, 'path_found': row['path_found'],
             'planner_time_s': row['planner_time_s'], 'reached': row['reached'],
             'exec_time_s': row['exec_time_s'],
             'cumulative_force_kN': row['cumulative_force_kN'], 'replans': row['replans'],
-            'reason': row['reason'], 'pushes': json.dumps(row['pushes'])}
+            'reason': row['reason'], 'pushes': json.dumps(row['pushes']),
+            WALL: time.monotonic() - start}
 
 
 def _typed(raw: Sequence[str]) -> dict[str, object]:
@@ -224,16 +228,26 @@ def _benchmark(jobs: Sequence[Job], settings: RunSettings, out: Path, workers: i
     tmp.replace(results_path)
     finished = {(r['world'], r['method']) for r in done}
     todo = [j for j in jobs if (j.world, j.method) not in finished]
-    progress = Progress(len(todo), 'closed loop') if show_progress and todo else None
-    with open(results_path, 'a', newline='', encoding='utf-8') as stream:
-        writer = csv.DictWriter(stream, fieldnames=CSV_FIELDS)
-        for row in _execute(todo, settings, workers):
-            writer.writerow(row)
-            stream.flush()
-            done.append(row)
-            if progress:
-                progress.advance(f'{row["world"]} {row["method"]}: '
-                                 f'{"reached" if row["reached"] else row["reason"]}')
+    if show_progress and done:
+        print(f'{results_path}: {len(done)} finished runs found, {len(todo)} of '
+              f'{len(jobs)} to run', file=sys.stderr)
+    progress = Progress(len(todo), 'closed loop', workers=min(workers, len(todo))) \
+        if show_progress and todo else None
+    try:
+        with open(results_path, 'a', newline='', encoding='utf-8') as stream:
+            writer = csv.DictWriter(stream, fieldnames=CSV_FIELDS)
+            for row in _execute(todo, settings, workers):
+                wall = row.pop(WALL, None)
+                writer.writerow(row)
+                stream.flush()
+                done.append(row)
+                if progress:
+                    progress.advance(f'{row["world"]} {row["method"]}: '
+                                     f'{"reached" if row["reached"] else row["reason"]}',
+                                     duration=wall)
+    finally:
+        if progress:
+            progress.close()
     methods = list(dict.fromkeys(j.method for j in jobs))
     wanted = {(j.world, j.method) for j in jobs}
     summary = summarise([r for r in done if (r['world'], r['method']) in wanted], methods)
