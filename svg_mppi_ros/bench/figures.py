@@ -153,11 +153,9 @@ def save_planner_bench_figure(path: str | Path, summary: dict) -> None:
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(9, 3.4), dpi=110)
     x = np.arange(len(names))
     ax1.bar(x, [100 * r['success_rate'] for r in rows], color='tab:green')
-    passable = summary.get('worlds', {}).get('passable_without_movables_rate')
-    if passable is not None:
-        ax1.axhline(100 * passable, color='k', ls='--', lw=1,
-                    label='rooms passable without\nimmovable pushes')
-        ax1.legend(fontsize=7, loc='lower right')
+    # No "passable" line: the share of rooms connected at r once the movable boxes are
+    # gone is no bound (a push path may pass an immovable box closer than r), and a
+    # planner above it looked like an error. It stays in summary.json.
     ax1.set_xticks(x, [n.upper() for n in names])
     ax1.set_ylabel('path planning success [%]')
     ax1.set_ylim(0, 105)

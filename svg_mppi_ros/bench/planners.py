@@ -84,9 +84,9 @@ def passable_without_movables(world: World, settings: PlannerSettings) -> bool:
     """
     Tell whether start and goal are connected once every believed-movable box is gone.
 
-    A planner that never pushes an immovable obstacle can only succeed where this holds
-    (up to passage nodes that graze a heavy box), so it bounds the success rate a room
-    set allows.
+    A measure of how closed-off a room set is by what cannot be pushed, not a bound on a
+    planner's success: a push path (a passage node's edges) may pass an immovable box
+    closer than r, where this check keeps r from it.
     """
     kept = tuple(o for o in world.obstacles if not o.is_movable(settings.mass_threshold))
     return make_planner('nvg', settings).plan(replace(world, obstacles=kept)) is not None
