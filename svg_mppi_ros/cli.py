@@ -29,7 +29,8 @@ from typing import Sequence
 os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
 
 from svg_mppi_ros import __version__  # noqa: E402
-from svg_mppi_ros.planning import make_planner, PLANNER_NAMES, PlannerSettings  # noqa: E402
+from svg_mppi_ros.planning import (FALLBACK_MARGIN, make_planner, PLANNER_NAMES,  # noqa: E402
+                                   PlannerSettings)
 from svg_mppi_ros.scenario import random_room  # noqa: E402
 from svg_mppi_ros.share import resolve_world_file  # noqa: E402
 from svg_mppi_ros.text import json_text  # noqa: E402
@@ -98,7 +99,7 @@ def _add_run_settings(parser: argparse.ArgumentParser) -> None:
     from svg_mppi_ros.monitor import MonitorSettings
     from svg_mppi_ros.mppi.optimizer import CLEARANCE_MEASURES, MPPISettings
     _add_settings(parser)
-    parser.add_argument('--fallback-margin', type=float, default=0.26,
+    parser.add_argument('--fallback-margin', type=float, default=FALLBACK_MARGIN,
                         help='plan at this smaller r when r finds no path; 0 = never '
                         '(default %(default)s: half the robot width + 1.5 mm)')
     parser.add_argument('--samples', type=int, default=MPPISettings().samples,
@@ -380,6 +381,7 @@ def _with_help_formatter(parser: argparse.ArgumentParser) -> None:
 
 def build_parser() -> argparse.ArgumentParser:
     """Return the argument parser of ``svg-mppi``."""
+    from svg_mppi_ros.mppi.optimizer import MPPISettings
     parser = argparse.ArgumentParser(prog='svg-mppi', description=__doc__)
     parser.add_argument('-v', '--verbose', action='store_true', help='debug logging')
     parser.add_argument('--version', action='version', version=f'%(prog)s {__version__}')
@@ -438,7 +440,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     mppi = bench_sub.add_parser('mppi', help='time MPPI updates in closed-loop runs')
     _add_world_source(mppi)
-    mppi.add_argument('--samples', default='64,128,256', help='sample counts K, comma separated')
+    mppi.add_argument('--samples', default=str(MPPISettings().samples),
+                      help='sample counts K, comma separated')
     mppi.add_argument('--cycles', type=int, default=100, help='control cycles per world')
     mppi.add_argument('--workers', type=int, default=2, help='physics worker processes')
     mppi.add_argument('--out', required=True, help='output folder')

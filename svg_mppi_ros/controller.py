@@ -27,7 +27,7 @@ from svg_mppi_ros.mppi.optimizer import MPPI, MPPIResult, MPPISettings
 from svg_mppi_ros.mppi.policy import ClonePolicy, scene_bodies
 from svg_mppi_ros.mppi.rollout import ParallelRollouts, PhysicsRollouts, RolloutEngine
 from svg_mppi_ros.physics.planar import RobotModel
-from svg_mppi_ros.world import BoxObstacle
+from svg_mppi_ros.world import BoxObstacle, MASS_THRESHOLD, Robot
 
 __all__ = ['Controller', 'ControllerOutput', 'ControllerSettings', 'make_engine']
 
@@ -48,7 +48,7 @@ class ControllerSettings:
     mppi: MPPISettings = field(default_factory=MPPISettings)
     goal_tolerance: float = 0.30
     policy: ClonePolicy = ClonePolicy.CONTINUOUS
-    mass_threshold: float = 30.0
+    mass_threshold: float = MASS_THRESHOLD
     nominal_mass: float = 20.0
 
 
@@ -73,13 +73,22 @@ class ControllerOutput:
         return None if self.result is None else self.result.states
 
 
-def make_engine(settings: MPPISettings, workers: int = 2,
-                robot: RobotModel = RobotModel()) -> RolloutEngine:
-    """Pybullet clones on ``workers`` processes (1: in this process)."""
+def make_engine(settings: MPPISettings, robot: Robot | None = None,
+                workers: int = 2) -> RolloutEngine:
+    """
+    Build the rollout engine: pybullet clones of ``robot`` on ``workers`` processes.
+
+    The one way an engine is made (controller, runner, nodes, benchmarks): the clones
+    follow ``settings`` (samples, horizon, dt, solver iterations) and the world's robot
+    (its mass and footprint; the Dingo-O when ``None``). ``workers`` 1 keeps the clones
+    in this process.
+    """
+    robot = robot if robot is not None else Robot()
+    model = RobotModel(mass=robot.mass, size=robot.size)
     if workers > 1:
-        return ParallelRollouts(settings.samples, settings.horizon, settings.dt, robot,
+        return ParallelRollouts(settings.samples, settings.horizon, settings.dt, model,
                                 settings.physics_iterations, workers=workers)
-    return PhysicsRollouts(settings.samples, settings.horizon, settings.dt, robot,
+    return PhysicsRollouts(settings.samples, settings.horizon, settings.dt, model,
                            settings.physics_iterations)
 
 

@@ -24,7 +24,7 @@ import numpy as np
 from shapely.geometry import Polygon
 
 from svg_mppi_ros.geometry import box_corners, FloatArray, obstacle_corners
-from svg_mppi_ros.world import BoxObstacle, World
+from svg_mppi_ros.world import BoxObstacle, MASS_THRESHOLD, World
 
 __all__ = ['beliefs_to_try', 'marks_of', 'MonitorEvent', 'MonitorSettings', 'MovabilityMonitor',
            'obstacle_in_contact']
@@ -79,7 +79,7 @@ class MonitorSettings:
     progress_radius: float = 0.50
     progress_name_distance: float = 0.50
     progress_needs_command: bool = False
-    mass_threshold: float = 30.0
+    mass_threshold: float = MASS_THRESHOLD
 
     def __post_init__(self) -> None:
         for name in ('epsilon', 'deviation', 'slip', 'tau_replan', 'contact_distance',

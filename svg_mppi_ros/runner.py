@@ -22,15 +22,15 @@ import time
 
 import numpy as np
 
-from svg_mppi_ros.controller import Controller, ControllerSettings
+from svg_mppi_ros.controller import Controller, ControllerSettings, make_engine
 from svg_mppi_ros.geometry import FloatArray
 from svg_mppi_ros.monitor import beliefs_to_try, marks_of, MonitorEvent, MonitorSettings, \
     MovabilityMonitor
 from svg_mppi_ros.mppi.batch import RobotState
 from svg_mppi_ros.mppi.optimizer import MPPISettings
 from svg_mppi_ros.mppi.policy import ClonePolicy
-from svg_mppi_ros.mppi.rollout import PhysicsRollouts, RolloutEngine
-from svg_mppi_ros.planning import make_planner, Plan, PlannerSettings
+from svg_mppi_ros.mppi.rollout import RolloutEngine
+from svg_mppi_ros.planning import FALLBACK_MARGIN, make_planner, Plan, PlannerSettings
 from svg_mppi_ros.planning.retreat import plan_with_retreat
 from svg_mppi_ros.planning.waypoints import path_length
 from svg_mppi_ros.sim import SimSettings, Simulator
@@ -60,7 +60,7 @@ class RunSettings:
         this long [s] (the run counts as failed, labelled ``stuck``).
     :param non_movable_mass: believed mass given to an obstacle the monitor names [kg].
     :param planner: the global planner's numbers (r, threshold, and the fallback margin
-        tried where r finds no path, 0.26 m by default as in ``svg-mppi run``).
+        tried where r finds no path, ``FALLBACK_MARGIN`` (0.26 m) by default).
     :param clones: how the controller's clones see masses, a :class:`ClonePolicy` value,
         for ablations (a method's planner with another method's controller); ``''``: the
         method's own.
@@ -77,7 +77,7 @@ class RunSettings:
     non_movable_mass: float = 1000.0
     goal_tolerance: float = 0.30
     planner: PlannerSettings = field(
-        default_factory=lambda: PlannerSettings(fallback_margin=0.26))
+        default_factory=lambda: PlannerSettings(fallback_margin=FALLBACK_MARGIN))
     clones: str = ''
 
     def __post_init__(self) -> None:
@@ -172,9 +172,7 @@ def run_closed_loop(world: World, settings: RunSettings = RunSettings(),
                          {}, 'no path', state.robot[None].copy(), start_obstacles,
                          start_obstacles.copy())
     own_engine = engine is None
-    engine = engine or PhysicsRollouts(settings.mppi.samples, settings.mppi.horizon,
-                                       settings.mppi.dt,
-                                       iterations=settings.mppi.physics_iterations)
+    engine = engine or make_engine(settings.mppi, world.robot, workers=1)
     controller = Controller(ControllerSettings(mppi=settings.mppi, policy=policy,
                                                goal_tolerance=settings.goal_tolerance), engine)
     # The monitor never names what the planner already believes immovable.

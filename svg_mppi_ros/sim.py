@@ -21,7 +21,7 @@ import math
 import numpy as np
 
 from svg_mppi_ros.geometry import FloatArray
-from svg_mppi_ros.physics.planar import BodySpec, CloneWorld, RobotModel
+from svg_mppi_ros.physics.planar import BodySpec, CloneWorld, RobotModel, SOLVER_ITERATIONS
 from svg_mppi_ros.world import World
 
 __all__ = ['SimSettings', 'SimState', 'Simulator']
@@ -33,14 +33,14 @@ class SimSettings:
     How the simulator differs from the controller's rollouts (it is not their twin).
 
     :param dt: step [s] (the control period, 1 / 12.5 Hz).
-    :param iterations: solver iterations (rollouts use 10; box chains need about 20).
+    :param iterations: solver iterations (20, as the clones; box chains need about 20).
     :param friction_noise: relative std of a per-box friction perturbation.
     :param mass_noise: relative std of a per-box mass perturbation.
     :param seed: seed of those perturbations.
     """
 
     dt: float = 0.08
-    iterations: int = 20
+    iterations: int = SOLVER_ITERATIONS
     friction_noise: float = 0.0
     mass_noise: float = 0.0
     seed: int = 0
@@ -80,7 +80,7 @@ class Simulator:
     The world file as a pybullet world, driven by body-frame velocity commands.
 
     Uses ``true_mass`` (the belief ``mass`` when there is none), the same planar model as
-    the rollouts (:class:`CloneWorld` with one clone) and more solver iterations.
+    the rollouts (:class:`CloneWorld` with one clone) and as many solver iterations.
     Deterministic: the same world, settings and commands give the same states.
     """
 

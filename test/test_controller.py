@@ -29,7 +29,9 @@ from svg_mppi_ros.world import load_world, parse_world, Pose2D
 
 def closed_loop(world, waypoints, settings, cycles):
     """Run controller and simulator in lockstep; return the final state, force sum, reason."""
-    engine = PhysicsRollouts(settings.mppi.samples, settings.mppi.horizon)
+    # Clones at 10 solver iterations (the simulator stays at 20): the spreads these tests'
+    # margins come from were measured so.
+    engine = PhysicsRollouts(settings.mppi.samples, settings.mppi.horizon, iterations=10)
     controller = Controller(settings, engine)
     sim = Simulator(world)
     state, force = sim.state, 0.0

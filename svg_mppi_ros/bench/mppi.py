@@ -66,7 +66,8 @@ def benchmark_mppi(worlds: Sequence[World], samples: Sequence[int], out_dir: str
         writer.writeheader()
         for k in samples:
             settings = ControllerSettings(mppi=MPPISettings(samples=k, horizon=horizon))
-            engine = make_engine(settings.mppi, workers)
+            # One engine for every world: their robot is the same (the Dingo-O).
+            engine = make_engine(settings.mppi, worlds[0].robot, workers)
             try:
                 for world in worlds:
                     for row in _run(world, settings, engine, cycles, progress):

@@ -28,6 +28,7 @@ from svg_mppi_ros.mppi.critics import (ContactForceCritic, ControlCritic, Critic
                                        WaypointDistanceCritic)
 from svg_mppi_ros.mppi.rollout import RolloutEngine, SceneBody
 from svg_mppi_ros.mppi.sampling import make_sampler
+from svg_mppi_ros.physics.planar import SOLVER_ITERATIONS
 
 __all__ = ['CLEARANCE_MEASURES', 'CostWeights', 'MPPI', 'MPPIResult', 'MPPISettings']
 
@@ -111,7 +112,7 @@ class MPPISettings:
     waypoint_window: int | None = 4
     seed: int = 0
     weights: CostWeights = field(default_factory=CostWeights)
-    physics_iterations: int = 20
+    physics_iterations: int = SOLVER_ITERATIONS
     clearance_measure: str = 'circle'
 
     def __post_init__(self) -> None:

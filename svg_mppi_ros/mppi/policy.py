@@ -20,7 +20,7 @@ from typing import Iterable
 
 from svg_mppi_ros.mppi.rollout import SceneBody
 from svg_mppi_ros.physics.planar import BodySpec
-from svg_mppi_ros.world import BoxObstacle
+from svg_mppi_ros.world import BoxObstacle, MASS_THRESHOLD
 
 __all__ = ['ClonePolicy', 'scene_bodies']
 
@@ -34,7 +34,8 @@ class ClonePolicy(enum.Enum):
 
 
 def scene_bodies(obstacles: Iterable[BoxObstacle], policy: ClonePolicy,
-                 mass_threshold: float = 30.0, nominal_mass: float = 20.0) -> list[SceneBody]:
+                 mass_threshold: float = MASS_THRESHOLD,
+                 nominal_mass: float = 20.0) -> list[SceneBody]:
     """
     Turn obstacles (current poses, believed masses) into the bodies the clones simulate.
 

@@ -31,7 +31,7 @@ from numpy.typing import NDArray
 from svg_mppi_ros.geometry import box_corners, ConvexSet, FloatArray, inflate_box
 from svg_mppi_ros.mppi.batch import (BodyOutcome, integrate_kinematic, PhysicsBudget,
                                      RobotState, RolloutBatch, select_for_physics)
-from svg_mppi_ros.physics.planar import BodySpec, CloneGroups, RobotModel
+from svg_mppi_ros.physics.planar import BodySpec, CloneGroups, RobotModel, SOLVER_ITERATIONS
 
 __all__ = ['BodySelector', 'ContactScreen', 'KinematicRollouts', 'ParallelRollouts',
            'PhysicsRollouts', 'RolloutEngine', 'SceneBody', 'near_bodies']
@@ -234,7 +234,7 @@ class PhysicsRollouts:
     """
 
     def __init__(self, samples: int, horizon: int, dt: float = 0.08,
-                 robot: RobotModel = RobotModel(), iterations: int = 10,
+                 robot: RobotModel = RobotModel(), iterations: int = SOLVER_ITERATIONS,
                  max_speed: float = 0.4 * math.sqrt(2.0), reach: float | None = None) -> None:
         self.samples, self.horizon, self.dt = samples, horizon, dt
         self.robot = robot
@@ -478,7 +478,8 @@ class ParallelRollouts:
     """
 
     def __init__(self, samples: int, horizon: int, dt: float = 0.08,
-                 robot: RobotModel = RobotModel(), iterations: int = 10, workers: int = 2,
+                 robot: RobotModel = RobotModel(), iterations: int = SOLVER_ITERATIONS,
+                 workers: int = 2,
                  max_speed: float = 0.4 * math.sqrt(2.0)) -> None:
         self.samples, self.horizon, self.dt = samples, horizon, dt
         self.screen = ContactScreen(robot, dt, max_speed)

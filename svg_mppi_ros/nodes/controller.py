@@ -108,7 +108,7 @@ class ControllerNode(Node):
         capacity = max(int(self.values['max_samples']), self.settings.mppi.samples)
         with children_ignore_sigint():
             engine = make_engine(replace(self.settings.mppi, samples=capacity),
-                                 workers=int(self.values['workers']))
+                                 self.world.robot, workers=int(self.values['workers']))
         self.core = Controller(self.settings, engine)
         self.create_timer(self.command_period, self._publish)
         self.create_timer(float(self.values['diagnostics_period']), self._diagnose)

@@ -25,7 +25,7 @@ import numpy as np
 from std_msgs.msg import ColorRGBA, Header
 from svg_mppi_ros.geometry import FloatArray
 from svg_mppi_ros.planning import NodeKind, RoadMap
-from svg_mppi_ros.world import BoxObstacle
+from svg_mppi_ros.world import BoxObstacle, MASS_THRESHOLD
 from visualization_msgs.msg import Marker, MarkerArray
 
 __all__ = [
@@ -190,7 +190,7 @@ def rollout_markers(rollouts: FloatArray | None, best: FloatArray | None, frame_
 
 
 def obstacle_markers(obstacles: Sequence[BoxObstacle], frame_id: str, stamp: Time,
-                     mass_threshold: float = 30.0) -> MarkerArray:
+                     mass_threshold: float = MASS_THRESHOLD) -> MarkerArray:
     """
     Return every obstacle as a cube at its pose, coloured by believed movability.
 

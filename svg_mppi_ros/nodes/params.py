@@ -24,7 +24,7 @@ from rclpy.node import Node
 
 from svg_mppi_ros.monitor import MonitorSettings
 from svg_mppi_ros.mppi.optimizer import CLEARANCE_MEASURES, CostWeights, MPPISettings
-from svg_mppi_ros.planning import PLANNER_NAMES, PlannerSettings
+from svg_mppi_ros.planning import FALLBACK_MARGIN, PLANNER_NAMES, PlannerSettings
 from svg_mppi_ros.poses import STAMP_SOURCES
 
 __all__ = [
@@ -102,7 +102,8 @@ POSE_RATE = Param('pose_rate', 50.0, 'How often the latest pose of every tracked
 POSES = (POSE_TIMEOUT, OBSTACLE_POSE_TIMEOUT, STAMP_SOURCE, POSE_RATE)
 NON_MOVABLE_MASS = Param('non_movable_mass', 1000.0, 'Believed mass given to an obstacle '
                          'the monitor names non-movable [kg].', 30.0, 1e6)
-MASS_THRESHOLD = Param('mass_threshold', 30.0, 'Max pushable mass: at or above it an '
+MASS_THRESHOLD = Param('mass_threshold', PlannerSettings().mass_threshold, 'Max pushable '
+                       'mass: at or above it an '
                        'obstacle is immovable [kg].', 0.1, 1000.0)
 GOAL_TOLERANCE = Param('goal_tolerance', 0.30, 'Distance to the goal that counts as '
                        'arrived [m].', 0.01, 2.0)
@@ -116,8 +117,8 @@ PLANNER: tuple[Param, ...] = (
     Param('planner', 'svg', 'Global planner (Sec. III-A; baselines Sec. IV-B).',
           choices=PLANNER_NAMES),
     Param('safety_margin', _P.safety_margin, 'Obstacle inflation r [m].', 0.01, 2.0),
-    Param('fallback_margin', 0.26, 'Smaller r tried when r finds no path; 0 = never [m].',
-          0.0, 2.0),
+    Param('fallback_margin', FALLBACK_MARGIN, 'Smaller r tried when r finds no path; 0 = '
+          'never [m].', 0.0, 2.0),
     Param('waypoint_spacing', _P.waypoint_spacing, 'Waypoint interval of the path [m].',
           0.05, 5.0),
     Param('count_backing', _P.count_backing, 'SVG: a pushed box weighs with what lies in '

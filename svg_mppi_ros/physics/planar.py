@@ -27,9 +27,12 @@ from svg_mppi_ros.physics.quiet import import_pybullet
 
 pb = import_pybullet()
 
-__all__ = ['BodySpec', 'CloneGroups', 'CloneWorld', 'GRAVITY', 'RobotModel']
+__all__ = ['BodySpec', 'CloneGroups', 'CloneWorld', 'GRAVITY', 'RobotModel', 'SOLVER_ITERATIONS']
 
 GRAVITY = 9.81
+# Solver iterations of every pybullet world, simulator and clones alike: box-pushes-box
+# chains are right to under 0.3 cm at 20 and 1.4-5 cm off at 10 (docs/physics.md).
+SOLVER_ITERATIONS = 20
 # Force limit that makes a box "fixed" (static walls, or policy-fixed boxes) [N].
 FIXED_FORCE = 1e7
 
@@ -103,7 +106,7 @@ class CloneWorld:
     """
 
     def __init__(self, count: int, robot: RobotModel = RobotModel(), dt: float = 0.08,
-                 iterations: int = 10, spacing: float = 40.0) -> None:
+                 iterations: int = SOLVER_ITERATIONS, spacing: float = 40.0) -> None:
         if count < 1:
             raise ValueError(f'CloneWorld needs at least one clone, got {count}')
         self.count = count
@@ -400,7 +403,7 @@ class CloneGroups:
     """
 
     def __init__(self, count: int, robot: RobotModel = RobotModel(), dt: float = 0.08,
-                 iterations: int = 10, group_size: int = 16) -> None:
+                 iterations: int = SOLVER_ITERATIONS, group_size: int = 16) -> None:
         if count < 1:
             raise ValueError(f'CloneGroups needs at least one clone, got {count}')
         sizes = [min(group_size, count - start) for start in range(0, count, group_size)]

@@ -18,12 +18,14 @@ from __future__ import annotations
 from dataclasses import replace
 from typing import Protocol
 
-from svg_mppi_ros.planning.roadmap import NodeKind, PassageNode, Plan, PlannerSettings, RoadMap
+from svg_mppi_ros.planning.roadmap import (FALLBACK_MARGIN, NodeKind, PassageNode, Plan,
+                                           PlannerSettings, RoadMap)
 from svg_mppi_ros.planning.rrt import BinaryRRTPlanner
 from svg_mppi_ros.planning.visibility import Movability, VisibilityGraphPlanner
 from svg_mppi_ros.world import World
 
 __all__ = [
+    'FALLBACK_MARGIN',
     'PLANNER_NAMES', 'BinaryRRTPlanner', 'MarginFallback', 'MidpointFallback', 'Movability',
     'NodeKind', 'PassageNode', 'Plan', 'Planner', 'PlannerSettings', 'RoadMap',
     'VisibilityGraphPlanner', 'make_planner',

@@ -25,8 +25,13 @@ from numpy.typing import NDArray
 
 from svg_mppi_ros.geometry import FloatArray
 from svg_mppi_ros.planning.waypoints import path_length
+from svg_mppi_ros.world import MASS_THRESHOLD
 
-__all__ = ['NodeKind', 'PassageNode', 'Plan', 'PlannerSettings', 'RoadMap']
+__all__ = ['FALLBACK_MARGIN', 'NodeKind', 'PassageNode', 'Plan', 'PlannerSettings', 'RoadMap']
+
+# The smaller margin tried where r finds no path (the robot's half-width plus 1.5 mm) in
+# closed loop, on the nodes and in svg-mppi run; a bare planner does not fall back.
+FALLBACK_MARGIN = 0.26
 
 
 class NodeKind(enum.IntEnum):
@@ -68,7 +73,7 @@ class PlannerSettings:
     """
 
     safety_margin: float = 0.30
-    mass_threshold: float = 30.0
+    mass_threshold: float = MASS_THRESHOLD
     waypoint_spacing: float = 0.50
     rrt_margin: float = 0.01
     rrt_step: float = 0.5

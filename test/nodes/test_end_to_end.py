@@ -64,6 +64,7 @@ def test_hallway_goal_reached_by_pushing_the_light_box(graph, probe):
     b = probe.messages('/vicon/movable2')[-1][1].pose.position
     moved_c = np.hypot(c.x - 1.4, c.y - 2.015)
     moved_b = np.hypot(b.x - 1.6, b.y - 1.105)
+    print(f'hallway over DDS: box C (5 kg) moved {moved_c:.2f} m, box B (20 kg) {moved_b:.2f} m')
     assert moved_c > 0.1 and moved_c > moved_b, (moved_c, moved_b)
     graph.wait_log('controller', '/cmd_vel: goal reached', 10)
 

@@ -53,3 +53,52 @@ def test_docs_parameters_md_is_what_the_tables_generate():
     for node, table in params.NODES.items():
         assert f'## {node}' in text
         assert all(f'| `{p.name}` |' in text for p in table)
+
+
+def _fields(*objects):
+    from dataclasses import fields
+    return {f.name: getattr(o, f.name) for o in objects for f in fields(o)}
+
+
+def test_every_parameter_default_is_its_settings_default():
+    # The settings dataclasses are the one place a default is typed: a parameter that
+    # names one of their fields (or a cost weight, as `<name>.weight`) must carry it.
+    from svg_mppi_ros.controller import ControllerSettings
+    from svg_mppi_ros.monitor import MonitorSettings
+    from svg_mppi_ros.mppi.optimizer import CostWeights, MPPISettings
+    from svg_mppi_ros.planning import PlannerSettings
+    from svg_mppi_ros.runner import RunSettings
+    run = RunSettings()
+    sources = {
+        'global_planner': _fields(run.planner),
+        'controller': {**_fields(MPPISettings(), ControllerSettings()),
+                       **{f'{k}.weight': v for k, v in _fields(CostWeights()).items()},
+                       'contact_force.eps': CostWeights().contact_force_eps},
+        'movability_monitor': {**_fields(MonitorSettings()),
+                               'goal_tolerance': ControllerSettings().goal_tolerance,
+                               'mass_threshold': PlannerSettings().mass_threshold},
+    }
+    checked = 0
+    for node, defaults in sources.items():
+        for p in TABLES[node]:
+            if p.name in defaults:
+                assert p.default == defaults[p.name], f'{node} {p.name}'
+                checked += 1
+    assert checked >= 30
+
+
+def test_every_cli_default_is_its_settings_default():
+    from svg_mppi_ros.cli import build_parser
+    from svg_mppi_ros.monitor import MonitorSettings
+    from svg_mppi_ros.runner import RunSettings
+    run = RunSettings()
+    defaults = {**_fields(run.planner), **_fields(run.mppi), **_fields(MonitorSettings()),
+                'timeout': run.timeout_s}
+    args = vars(build_parser().parse_args(['bench', 'closed-loop', '--random', '1',
+                                           '--out', 'x']))
+    checked = 0
+    for name, value in args.items():
+        if name in defaults and value is not None and name != 'weights':  # a text spec
+            assert value == defaults[name], name
+            checked += 1
+    assert checked >= 8
