@@ -51,30 +51,39 @@ def _settings(args: argparse.Namespace) -> PlannerSettings:
                            edge_cost=args.edge_cost, eq1_shift=args.eq1_shift)
 
 
-WEIGHT_NAMES = {'control': 'control', 'distance': 'waypoint_distance', 'progress': 'progress',
-                'rotation': 'rotation', 'force': 'contact_force', 'clearance': 'path_clearance',
-                'force_eps': 'contact_force_eps'}
+# What --weights once took, for a hint: NAME=V now uses the parameter names.
+_OLD_WEIGHT_NAMES = {'distance': 'waypoint_distance.weight', 'force': 'contact_force.weight',
+                     'clearance': 'path_clearance.weight', 'force_eps': 'contact_force.eps'}
 
 
 def _weights(text: str):
-    """Parse ``force=2,progress=3`` into :class:`CostWeights` (others at their defaults)."""
+    """
+    Parse ``contact_force.weight=2,progress.weight=3`` into :class:`CostWeights`.
+
+    The names are the controller's parameter names; the others keep their defaults.
+    """
     from svg_mppi_ros.mppi.optimizer import CostWeights
+    names = CostWeights.parameters()
     values = {}
     for item in (t.strip() for t in text.split(',') if t.strip()):
         name, sep, value = item.partition('=')
         name = name.strip()
-        if not sep or name not in WEIGHT_NAMES:
+        if not sep or name not in names:
+            old = _OLD_WEIGHT_NAMES.get(name)
+            if old is None and f'{name}.weight' in names:
+                old = f'{name}.weight'
+            hint = f' (did you mean {old}?)' if old else ''
             raise SystemExit(f'--weights: {item!r} is not NAME=VALUE with NAME one of '
-                             f'{", ".join(WEIGHT_NAMES)}')
+                             f'{", ".join(names)}{hint}')
         try:
             number = float(value)
         except ValueError:
             raise SystemExit(f'--weights: {item!r}: {value!r} is not a number') from None
         if not (math.isfinite(number) and number >= 0.0):
             raise SystemExit(f'--weights: {item!r}: expected a finite number >= 0')
-        if name == 'force_eps' and number == 0.0:
+        if names[name] == 'contact_force_eps' and number == 0.0:
             raise SystemExit(f'--weights: {item!r}: the epsilon of Eq. 8 must be > 0')
-        values[WEIGHT_NAMES[name]] = number
+        values[names[name]] = number
     return CostWeights(**values)
 
 
@@ -136,10 +145,11 @@ def _add_run_settings(parser: argparse.ArgumentParser) -> None:
                         default=MonitorSettings().progress_name_distance,
                         help='a no-progress replan marks the nearest movable obstacle '
                         'within this distance of the robot [m] (default %(default)s)')
+    from svg_mppi_ros.mppi.optimizer import CostWeights
     parser.add_argument('--weights', default='',
-                        help='MPPI cost weights NAME=VALUE,... with NAME in '
-                        f'{", ".join(WEIGHT_NAMES)} (force_eps: the epsilon of Eq. 8 [N], '
-                        'default 1e-6)')
+                        help="MPPI cost weights NAME=VALUE,... with the controller's "
+                        f'parameter names: {", ".join(CostWeights.parameters())} (the '
+                        'defaults: docs/parameters.md)')
 
 
 def _names(text: str, allowed: Sequence[str], command: str, what: str) -> list[str]:

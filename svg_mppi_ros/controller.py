@@ -24,10 +24,10 @@ import numpy as np
 from svg_mppi_ros.geometry import FloatArray
 from svg_mppi_ros.mppi.batch import RobotState
 from svg_mppi_ros.mppi.optimizer import MPPI, MPPIResult, MPPISettings
-from svg_mppi_ros.mppi.policy import ClonePolicy, scene_bodies
+from svg_mppi_ros.mppi.policy import scene_bodies
 from svg_mppi_ros.mppi.rollout import ParallelRollouts, PhysicsRollouts, RolloutEngine
 from svg_mppi_ros.physics.planar import RobotModel
-from svg_mppi_ros.world import BoxObstacle, MASS_THRESHOLD, Robot
+from svg_mppi_ros.world import BoxObstacle, MASS_THRESHOLD, Movability, Robot
 
 __all__ = ['Controller', 'ControllerOutput', 'ControllerSettings', 'make_engine']
 
@@ -47,7 +47,7 @@ class ControllerSettings:
 
     mppi: MPPISettings = field(default_factory=MPPISettings)
     goal_tolerance: float = 0.30
-    policy: ClonePolicy = ClonePolicy.CONTINUOUS
+    policy: Movability = Movability.CONTINUOUS
     mass_threshold: float = MASS_THRESHOLD
     nominal_mass: float = 20.0
 

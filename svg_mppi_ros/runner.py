@@ -28,13 +28,12 @@ from svg_mppi_ros.monitor import beliefs_to_try, marks_of, MonitorEvent, Monitor
     MovabilityMonitor
 from svg_mppi_ros.mppi.batch import RobotState
 from svg_mppi_ros.mppi.optimizer import MPPISettings
-from svg_mppi_ros.mppi.policy import ClonePolicy
 from svg_mppi_ros.mppi.rollout import RolloutEngine
 from svg_mppi_ros.planning import FALLBACK_MARGIN, make_planner, Plan, PlannerSettings
 from svg_mppi_ros.planning.retreat import plan_with_retreat
 from svg_mppi_ros.planning.waypoints import path_length
 from svg_mppi_ros.sim import SimSettings, Simulator
-from svg_mppi_ros.world import Pose2D, World
+from svg_mppi_ros.world import Movability, Pose2D, World
 
 __all__ = ['METHODS', 'RunResult', 'RunSettings', 'run_closed_loop']
 
@@ -42,10 +41,10 @@ log = logging.getLogger(__name__)
 
 # Each method of the paper's Table I: its planner and the movability its clones see.
 METHODS = {
-    'svg-mppi': ('svg', ClonePolicy.CONTINUOUS),
-    'nvg-mppi': ('nvg', ClonePolicy.NONE),
-    'bvg-mppi': ('bvg', ClonePolicy.BINARY),
-    'rrt-mppi': ('rrt', ClonePolicy.BINARY),
+    'svg-mppi': ('svg', Movability.CONTINUOUS),
+    'nvg-mppi': ('nvg', Movability.NONE),
+    'bvg-mppi': ('bvg', Movability.BINARY),
+    'rrt-mppi': ('rrt', Movability.BINARY),
 }
 
 
@@ -61,7 +60,7 @@ class RunSettings:
     :param non_movable_mass: believed mass given to an obstacle the monitor names [kg].
     :param planner: the global planner's numbers (r, threshold, and the fallback margin
         tried where r finds no path, ``FALLBACK_MARGIN`` (0.26 m) by default).
-    :param clones: how the controller's clones see masses, a :class:`ClonePolicy` value,
+    :param clones: how the controller's clones see masses, a :class:`Movability` value,
         for ablations (a method's planner with another method's controller); ``''``: the
         method's own.
     """
@@ -84,7 +83,7 @@ class RunSettings:
         if self.method not in METHODS:
             raise ValueError(f'unknown method {self.method!r}; expected one of '
                              f'{", ".join(METHODS)}')
-        policies = [p.value for p in ClonePolicy]
+        policies = [p.value for p in Movability]
         if self.clones and self.clones not in policies:
             raise ValueError(f'unknown clone policy {self.clones!r}; expected one of '
                              f'{", ".join(policies)} (or empty: the method\'s own)')
@@ -158,7 +157,7 @@ def run_closed_loop(world: World, settings: RunSettings = RunSettings(),
     ``stuck_s``. Simulated time throughout.
     """
     planner_name, policy = METHODS[settings.method]
-    policy = ClonePolicy(settings.clones) if settings.clones else policy
+    policy = Movability(settings.clones) if settings.clones else policy
     sim = Simulator(world, settings.sim)
     belief = world
     state = sim.state

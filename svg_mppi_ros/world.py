@@ -17,6 +17,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
 import difflib
+import enum
 import math
 from pathlib import Path
 import re
@@ -26,8 +27,8 @@ from svg_mppi_ros.text import short as _short
 import yaml
 
 __all__ = [
-    'Bounds', 'BoxObstacle', 'DEFAULT_FRICTION', 'MASS_THRESHOLD', 'Pose2D', 'Robot', 'World',
-    'WorldFileError',
+    'Bounds', 'BoxObstacle', 'DEFAULT_FRICTION', 'MASS_THRESHOLD', 'Movability', 'Pose2D',
+    'Robot', 'World', 'WorldFileError',
     'load_world', 'parse_world', 'save_world', 'world_to_dict',
 ]
 
@@ -56,6 +57,21 @@ MAX_TOPIC = 256
 MAX_DESCRIPTION = 10_000
 WALL_REACH = 1.0            # [m] how far outside the bounds an obstacle (a wall) may lie
 OVERLAP_DEPTH = 0.02        # [m] boxes this far into each other are touching (or Vicon noise)
+
+
+class Movability(enum.Enum):
+    """
+    How a method reads obstacle masses, in its planner and in its clones alike.
+
+    ``CONTINUOUS`` (SVG, SVG-MPPI): every box its believed mass; passage nodes weighed by
+    mass (Eq. 1-2). ``BINARY`` (BVG, B-RRT and their MPPI): movable or not; passage nodes
+    at the gap midpoints at no cost, movable boxes one nominal mass in the clones.
+    ``NONE`` (NVG, NVG-MPPI): everything fixed.
+    """
+
+    CONTINUOUS = 'continuous'
+    BINARY = 'binary'
+    NONE = 'none'
 
 
 class WorldFileError(ValueError):

@@ -119,13 +119,17 @@ def test_readme_table_command_resumes_the_stored_table(tmp_path):
                                       '--workers', '2', '--out', str(tmp_path)])
     _check_settings(tmp_path / 'settings.json', _run_settings(args, 0))
     changed = build_parser().parse_args(['bench', 'closed-loop', '--random', '50',
-                                         '--weights', 'force_eps=1000', '--out', str(tmp_path)])
+                                         '--weights', 'contact_force.eps=1000', '--out',
+                                         str(tmp_path)])
     with pytest.raises(ValueError, match='other settings'):
         _check_settings(tmp_path / 'settings.json', _run_settings(changed, 0))
 
 
-@pytest.mark.parametrize('text, message', [('force=-1', '>= 0'), ('speed=2', 'NAME=VALUE'),
-                                           ('force_eps=0', 'must be > 0')])
+@pytest.mark.parametrize('text, message', [
+    ('contact_force.weight=-1', '>= 0'), ('speed=2', 'NAME=VALUE'),
+    ('contact_force.eps=0', 'must be > 0'),
+    ('force=2', 'did you mean contact_force.weight'),      # the old short names: a hint
+    ('progress=2', 'did you mean progress.weight')])
 def test_bad_weights_are_refused_naming_the_item(text, message, capsys):
     with pytest.raises(SystemExit) as stop:
         main(['run', str(WORLDS / 'empty.yaml'), '--weights', text])
@@ -134,7 +138,7 @@ def test_bad_weights_are_refused_naming_the_item(text, message, capsys):
 
 def test_weights_parse_into_cost_weights():
     from svg_mppi_ros.cli import _weights
-    weights = _weights('force=2, force_eps=1000')
+    weights = _weights('contact_force.weight=2, contact_force.eps=1000')
     assert (weights.contact_force, weights.contact_force_eps) == (2.0, 1000.0)
     assert weights.path_clearance == 1.0                        # the others at defaults
 

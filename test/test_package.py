@@ -86,7 +86,8 @@ def test_every_third_party_module_the_nodes_import_is_declared():
                 modules.add(node.module.split('.')[0])
     key_of = {'numpy': 'python3-numpy', 'shapely': 'python3-shapely',
               'networkx': 'python3-networkx', 'yaml': 'python3-yaml',
-              'matplotlib': 'python3-matplotlib', 'pybullet': 'python3-pybullet-pip'}
+              'matplotlib': 'python3-matplotlib', 'mpl_toolkits': 'python3-matplotlib',
+              'pybullet': 'python3-pybullet-pip'}
     _, keys = package_keys()
     stdlib = set(sys.stdlib_module_names) | {'svg_mppi_ros', 'rosbags'}
     for module in sorted(modules - stdlib):

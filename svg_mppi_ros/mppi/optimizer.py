@@ -56,6 +56,26 @@ class CostWeights:
     path_clearance: float = 1.0
     contact_force_eps: float = 1e-6
 
+    @staticmethod
+    def parameter(field_name: str) -> str:
+        """
+        Return the one name of a weight outside Python: node parameter and ``--weights``.
+
+        ``<term>.weight`` for a weight, ``contact_force.eps`` for Eq. 8's epsilon (ROS
+        parameters group by the dot: ``contact_force: {weight: 1.0, eps: 1.0e-06}``).
+
+        >>> CostWeights.parameter('path_clearance'), CostWeights.parameter('contact_force_eps')
+        ('path_clearance.weight', 'contact_force.eps')
+        """
+        return 'contact_force.eps' if field_name == 'contact_force_eps' \
+            else f'{field_name}.weight'
+
+    @classmethod
+    def parameters(cls) -> dict[str, str]:
+        """Return every parameter name with its field, in the fields' order."""
+        from dataclasses import fields
+        return {cls.parameter(f.name): f.name for f in fields(cls)}
+
 
 @dataclass(frozen=True, slots=True)
 class MPPISettings:

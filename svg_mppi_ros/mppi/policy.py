@@ -15,25 +15,16 @@
 
 from __future__ import annotations
 
-import enum
 from typing import Iterable
 
 from svg_mppi_ros.mppi.rollout import SceneBody
 from svg_mppi_ros.physics.planar import BodySpec
-from svg_mppi_ros.world import BoxObstacle, MASS_THRESHOLD
+from svg_mppi_ros.world import BoxObstacle, MASS_THRESHOLD, Movability
 
-__all__ = ['ClonePolicy', 'scene_bodies']
-
-
-class ClonePolicy(enum.Enum):
-    """Movability in the rollouts, paired with the planners as the paper does."""
-
-    CONTINUOUS = 'continuous'   # SVG-MPPI: every box its believed mass
-    BINARY = 'binary'           # BVG-MPPI, B-RRT-MPPI: movable boxes one nominal mass
-    NONE = 'none'               # NVG-MPPI: every obstacle fixed
+__all__ = ['scene_bodies']
 
 
-def scene_bodies(obstacles: Iterable[BoxObstacle], policy: ClonePolicy,
+def scene_bodies(obstacles: Iterable[BoxObstacle], policy: Movability,
                  mass_threshold: float = MASS_THRESHOLD,
                  nominal_mass: float = 20.0) -> list[SceneBody]:
     """
@@ -47,9 +38,9 @@ def scene_bodies(obstacles: Iterable[BoxObstacle], policy: ClonePolicy,
     for o in obstacles:
         half = (o.size[0] / 2, o.size[1] / 2, o.size[2] / 2)
         movable = o.is_movable(mass_threshold)
-        if policy == ClonePolicy.NONE or o.static or o.mass is None:
+        if policy == Movability.NONE or o.static or o.mass is None:
             fixed, mass = True, 1.0
-        elif policy == ClonePolicy.BINARY:
+        elif policy == Movability.BINARY:
             fixed, mass = not movable, nominal_mass
         else:
             fixed, mass = False, float(o.mass)

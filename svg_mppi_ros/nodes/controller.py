@@ -31,7 +31,6 @@ from std_msgs.msg import String
 from svg_mppi_ros.controller import Controller, ControllerSettings, make_engine
 from svg_mppi_ros.geometry import FloatArray
 from svg_mppi_ros.mppi.batch import RobotState
-from svg_mppi_ros.mppi.policy import ClonePolicy
 from svg_mppi_ros.nodes import params, qos, topics
 from svg_mppi_ros.nodes.commands import CommandPublisher, KINDS
 from svg_mppi_ros.nodes.common import checked_waypoints, children_ignore_sigint, \
@@ -39,7 +38,7 @@ from svg_mppi_ros.nodes.common import checked_waypoints, children_ignore_sigint,
     PoseInput, Repeats, run_node, subscribe_bounded
 from svg_mppi_ros.nodes.conversions import rollout_markers
 from svg_mppi_ros.text import short
-from svg_mppi_ros.world import World
+from svg_mppi_ros.world import Movability, World
 from visualization_msgs.msg import MarkerArray
 
 __all__ = ['ControllerNode', 'main']
@@ -133,7 +132,7 @@ class ControllerNode(Node):
     def _settings(self, values) -> ControllerSettings:
         mppi = params.mppi_settings(values)
         return ControllerSettings(mppi=mppi, goal_tolerance=float(values['goal_tolerance']),
-                                  policy=ClonePolicy(values['movability']),
+                                  policy=Movability(values['movability']),
                                   mass_threshold=float(values['mass_threshold']),
                                   nominal_mass=float(values['nominal_mass']))
 

@@ -312,14 +312,9 @@ def planner_settings(values: Mapping[str, Value]) -> PlannerSettings:
 
 
 def cost_weights(values: Mapping[str, Value]) -> CostWeights:
-    """Return the MPPI cost weights from the ``<critic>.weight`` parameters."""
-    return CostWeights(control=float(values['control.weight']),
-                       waypoint_distance=float(values['waypoint_distance.weight']),
-                       progress=float(values['progress.weight']),
-                       rotation=float(values['rotation.weight']),
-                       contact_force=float(values['contact_force.weight']),
-                       path_clearance=float(values['path_clearance.weight']),
-                       contact_force_eps=float(values['contact_force.eps']))
+    """Return the MPPI cost weights from their parameters (:meth:`CostWeights.parameter`)."""
+    return CostWeights(**{field: float(values[name])
+                          for name, field in CostWeights.parameters().items()})
 
 
 def mppi_settings(values: Mapping[str, Value], base: MPPISettings = MPPISettings()

@@ -21,8 +21,8 @@ from typing import Protocol
 from svg_mppi_ros.planning.roadmap import (FALLBACK_MARGIN, NodeKind, PassageNode, Plan,
                                            PlannerSettings, RoadMap)
 from svg_mppi_ros.planning.rrt import BinaryRRTPlanner
-from svg_mppi_ros.planning.visibility import Movability, VisibilityGraphPlanner
-from svg_mppi_ros.world import World
+from svg_mppi_ros.planning.visibility import VisibilityGraphPlanner
+from svg_mppi_ros.world import Movability, World
 
 __all__ = [
     'FALLBACK_MARGIN',

@@ -16,7 +16,6 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-import enum
 import math
 
 import numpy as np
@@ -27,17 +26,9 @@ from svg_mppi_ros.planning.astar import astar
 from svg_mppi_ros.planning.passage import backing_masses, edge_push_costs, passage_nodes
 from svg_mppi_ros.planning.roadmap import NodeKind, PassageNode, Plan, PlannerSettings, RoadMap
 from svg_mppi_ros.planning.waypoints import interpolate_waypoints, path_length
-from svg_mppi_ros.world import World
+from svg_mppi_ros.world import Movability, World
 
-__all__ = ['Movability', 'Scene', 'VisibilityGraphPlanner', 'plan_on_roadmap']
-
-
-class Movability(enum.Enum):
-    """How a planner reads obstacle masses."""
-
-    CONTINUOUS = 'continuous'  # SVG: mass-weighted passage nodes (Eq. 1-2)
-    BINARY = 'binary'          # BVG: movable or not, passage nodes at the midpoint, no cost
-    NONE = 'none'              # NVG: everything is fixed, no passage nodes
+__all__ = ['Scene', 'VisibilityGraphPlanner', 'plan_on_roadmap']
 
 
 @dataclass(frozen=True, slots=True)

@@ -19,12 +19,12 @@ from conftest import corridor, WORLDS
 import numpy as np
 import pytest
 from svg_mppi_ros.mppi.batch import integrate_kinematic, RobotState
-from svg_mppi_ros.mppi.policy import ClonePolicy, scene_bodies
+from svg_mppi_ros.mppi.policy import scene_bodies
 from svg_mppi_ros.mppi.rollout import (ContactScreen, KinematicRollouts, ParallelRollouts,
                                        PhysicsRollouts)
 from svg_mppi_ros.mppi.sampling import HaltonSplineSampler
 from svg_mppi_ros.physics.planar import RobotModel
-from svg_mppi_ros.world import load_world, parse_world
+from svg_mppi_ros.world import load_world, Movability, parse_world
 
 T = 12
 
@@ -54,7 +54,7 @@ def full_physics(engine, start, u, scene):
 
 def test_screen_finds_the_first_contact_step():
     world = box_world()
-    scene = scene_bodies(world.obstacles, ClonePolicy.CONTINUOUS)
+    scene = scene_bodies(world.obstacles, Movability.CONTINUOUS)
     start = np.array([0.7, 1.0, 0.0])
     u = np.zeros((2, T, 3))
     u[0, :, 0] = 0.4           # drives into the box: front at 0.96 m, box face at 1.1 m
@@ -71,7 +71,7 @@ def test_screen_finds_the_first_contact_step():
 
 def test_kinematic_shortcut_equals_full_physics():
     world = box_world()
-    scene = scene_bodies(world.obstacles, ClonePolicy.CONTINUOUS)
+    scene = scene_bodies(world.obstacles, Movability.CONTINUOUS)
     start = RobotState(np.array([0.7, 1.0, 0.1]), np.array([0.2, 0.0, 0.0]))
     u = controls(16)
     engine = PhysicsRollouts(16, T)
@@ -86,7 +86,7 @@ def test_kinematic_shortcut_equals_full_physics():
 
 def test_free_rollouts_match_the_kinematic_engine():
     world = load_world(WORLDS / 'empty.yaml')
-    scene = scene_bodies(world.obstacles, ClonePolicy.CONTINUOUS)
+    scene = scene_bodies(world.obstacles, Movability.CONTINUOUS)
     start = RobotState.at(0.0, 0.0, 0.4)
     u = controls(8)
     engine = PhysicsRollouts(8, T)
@@ -100,7 +100,7 @@ def test_free_rollouts_match_the_kinematic_engine():
 def test_clones_use_the_belief_never_the_true_mass():
     # Believed 5 kg, truly 300 kg: the rollouts push it as if it were light.
     world = box_world(mass=5.0, true_mass=300.0)
-    scene = scene_bodies(world.obstacles, ClonePolicy.CONTINUOUS)
+    scene = scene_bodies(world.obstacles, Movability.CONTINUOUS)
     assert next(b for b in scene if b.spec.name == 'box').spec.mass == 5.0
     start = RobotState(np.array([0.78, 1.0, 0.0]), np.zeros(3))
     u = np.zeros((2, T, 3))
@@ -112,25 +112,25 @@ def test_clones_use_the_belief_never_the_true_mass():
     engine.close()
 
 
-@pytest.mark.parametrize('policy, fixed', [(ClonePolicy.CONTINUOUS, False),
-                                           (ClonePolicy.BINARY, False), (ClonePolicy.NONE, True)])
+@pytest.mark.parametrize('policy, fixed', [(Movability.CONTINUOUS, False),
+                                           (Movability.BINARY, False), (Movability.NONE, True)])
 def test_clone_policies(policy, fixed):
     world = load_world(WORLDS / 'lp2.yaml')
     bodies = {b.spec.name: b.spec for b in scene_bodies(world.obstacles, policy)}
     assert bodies['light'].fixed is fixed
     assert bodies['wall_south'].fixed
-    if policy == ClonePolicy.CONTINUOUS:
+    if policy == Movability.CONTINUOUS:
         assert (bodies['light'].mass, bodies['heavy'].mass) == (8.0, 28.0)
-    if policy == ClonePolicy.BINARY:
+    if policy == Movability.BINARY:
         assert bodies['light'].mass == bodies['heavy'].mass == 20.0
     heavy = world.with_obstacle_mass('heavy', 1000.0)
-    binary = {b.spec.name: b.spec for b in scene_bodies(heavy.obstacles, ClonePolicy.BINARY)}
+    binary = {b.spec.name: b.spec for b in scene_bodies(heavy.obstacles, Movability.BINARY)}
     assert binary['heavy'].fixed
 
 
 def test_two_workers_give_the_same_rollouts_as_one_process():
     world = box_world()
-    scene = scene_bodies(world.obstacles, ClonePolicy.CONTINUOUS)
+    scene = scene_bodies(world.obstacles, Movability.CONTINUOUS)
     start = RobotState(np.array([0.7, 1.0, 0.0]), np.zeros(3))
     u = controls(12, seed=2)
     local = PhysicsRollouts(12, T)
@@ -154,7 +154,7 @@ def test_rollouts_report_where_the_pushed_box_ends():
     # (0.7 - 0.3 - 0.2585 = 0.14 m gap): straight at 0.4 m/s for 12 steps (0.38 m) the
     # robot pushes it about 0.24 m; backing away at 0.2 m/s it never touches it.
     world = box_world()
-    scene = scene_bodies(world.obstacles, ClonePolicy.CONTINUOUS)
+    scene = scene_bodies(world.obstacles, Movability.CONTINUOUS)
     start = RobotState(np.array([0.7, 1.0, 0.0]), np.zeros(3))
     u = np.zeros((2, T, 3))
     u[0, :, 0] = 0.4
@@ -196,7 +196,7 @@ def test_default_clones_predict_a_stalled_box_chain_as_the_simulator_does():
     truth = np.array([sim.step(u[0, t]).robot[:2] for t in range(steps)])
     sim.close()
     assert truth[-1, 0] - 0.7 < 0.1                   # stalled well short of 1 m
-    scene = scene_bodies(world.obstacles, ClonePolicy.CONTINUOUS)
+    scene = scene_bodies(world.obstacles, Movability.CONTINUOUS)
     start = RobotState(np.array([0.7, 1.0, 0.0]), np.zeros(3))
     error = {}
     for iterations in (MPPISettings().physics_iterations, 10):

@@ -72,8 +72,8 @@ def test_every_parameter_default_is_its_settings_default():
     sources = {
         'global_planner': _fields(run.planner),
         'controller': {**_fields(MPPISettings(), ControllerSettings()),
-                       **{f'{k}.weight': v for k, v in _fields(CostWeights()).items()},
-                       'contact_force.eps': CostWeights().contact_force_eps},
+                       **{name: getattr(CostWeights(), field)
+                          for name, field in CostWeights.parameters().items()}},
         'movability_monitor': {**_fields(MonitorSettings()),
                                'goal_tolerance': ControllerSettings().goal_tolerance,
                                'mass_threshold': PlannerSettings().mass_threshold},
@@ -85,6 +85,8 @@ def test_every_parameter_default_is_its_settings_default():
                 assert p.default == defaults[p.name], f'{node} {p.name}'
                 checked += 1
     assert checked >= 30
+    controller = {p.name for p in TABLES['controller']}
+    assert set(CostWeights.parameters()) <= controller      # every weight, by its one name
 
 
 def test_every_cli_default_is_its_settings_default():
