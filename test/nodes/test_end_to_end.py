@@ -65,7 +65,12 @@ def test_hallway_goal_reached_by_pushing_the_light_box(graph, probe):
     moved_c = np.hypot(c.x - 1.4, c.y - 2.015)
     moved_b = np.hypot(b.x - 1.6, b.y - 1.105)
     print(f'hallway over DDS: box C (5 kg) moved {moved_c:.2f} m, box B (20 kg) {moved_b:.2f} m')
-    assert moved_c > 0.1 and moved_c > moved_b, (moved_c, moved_b)
+    # The light box is pushed out of the B-C gap in every run: over 8 runs (seeds 1-6,
+    # and seed 1 twice more) C moved 0.36-3.38 m. Which other box the robot brushes on
+    # the way is chaotic over DDS: B moved 0-1.04 m, and in one of the 8 runs more than C
+    # did, so B is not judged here (the choice of the lighter box is asserted, over
+    # seeds, in test_controller.py and by the planner tests).
+    assert moved_c > 0.2, (moved_c, moved_b)
     graph.wait_log('controller', '/cmd_vel: goal reached', 10)
 
 
