@@ -212,14 +212,16 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         'path_length_m': plan.length_m if plan else None,
         'cost': plan.cost if plan else None,
         'passage_nodes': roadmap.passage_count,
+        'passage_nodes_on_path': len(plan.passage_ids) if plan else 0,
         'waypoints': plan.waypoints.round(4).tolist() if plan else [],
         'reason': '' if plan else (roadmap.reason or 'no path in the roadmap'),
     }
     if args.png:
         from svg_mppi_ros.bench.figures import save_plan_figure
         name = plan.planner if plan is not None else args.planner
+        through = f', the path through {len(plan.passage_ids)}' if plan is not None else ''
         title = (f'{world.name}: {name.upper()}, {elapsed * 1e3:.1f} ms, '
-                 f'{roadmap.passage_count} passage nodes')
+                 f'{roadmap.passage_count} passage nodes{through}')
         save_plan_figure(args.png, world, roadmap, plan, settings, title)
         print(f'wrote {args.png}', file=sys.stderr)
     if args.json:

@@ -270,7 +270,8 @@ class GlobalPlanner(Node):
         if plan.lead_in:
             why += f' (no path from here: back along the trail first, {plan.lead_in} points)'
         message = (f'{why}: {plan.planner} path of {plan.length_m:.2f} m, '
-                   f'{len(plan.waypoints)} waypoints, {len(plan.passage_ids)} passage nodes, '
+                   f'{len(plan.waypoints)} waypoints, through {len(plan.passage_ids)} of the '
+                   f"graph's {plan.roadmap.passage_count} passage nodes, "
                    f'{elapsed * 1e3:.0f} ms')
         self.get_logger().info(message)
         return True, message
