@@ -67,6 +67,52 @@ def _kinematic(start: RobotState, controls: FloatArray, dt: float,
     return integrate_kinematic(start.pose, controls, dt)
 
 
+@dataclass(frozen=True, slots=True)
+class _Screened:
+    """
+    The engine-independent part of one batch: kinematics, screening, bodies to hold.
+
+    Both engines (in this process, on workers) run the same pipeline: integrate every
+    rollout kinematically, find where each first comes within contact distance, choose
+    the rollouts the budget sends to physics and the bodies their clones hold; then the
+    engine continues those rollouts in pybullet; then :meth:`batch` assembles the result.
+    """
+
+    near: list[SceneBody]
+    states: FloatArray
+    world: FloatArray
+    first: NDArray[np.intp]
+    touched: NDArray[np.bool_]
+    contact: NDArray[np.intp]
+    valid: NDArray[np.bool_]
+    held: list[SceneBody]
+
+    @classmethod
+    def of(cls, engine, start: RobotState, controls: FloatArray,
+           scene: Sequence[SceneBody], budget: PhysicsBudget | None) -> _Screened:
+        """Screen a batch for ``engine`` (its reach, dt, horizon, screen and selector)."""
+        near = near_bodies(scene, start.pose, engine.reach)
+        states, world = _kinematic(start, controls, engine.dt, budget)
+        first, touched = engine.screen.first_contact(states, near)
+        contact, valid = select_for_physics(first, engine.horizon, budget)
+        held = engine.selector.select(near, touched[contact])
+        return cls(near, states, world, first, touched, contact, valid, held)
+
+    def placement(self) -> NDArray[np.bool_]:
+        """Which held bodies each physics rollout's clone places."""
+        return placement(self.held, self.near, self.touched, self.contact)
+
+    def batch(self, controls: FloatArray, states: FloatArray, world: FloatArray,
+              forces: FloatArray, ends: FloatArray, horizon: int) -> RolloutBatch:
+        """Assemble the batch from the physical states (``ends``: held bodies' poses)."""
+        n = len(controls)
+        velocities = _world_to_body(states[:, :-1], world)
+        steps = np.where(np.isin(np.arange(n), self.contact), horizon - self.first, 0)
+        return RolloutBatch(controls, states, velocities, forces, steps.astype(float),
+                            self.valid, body_outcome(self.near, self.held, self.contact, ends,
+                                                     n))
+
+
 def _world_to_body(poses: FloatArray, world: FloatArray) -> FloatArray:
     yaw = poses[..., 2]
     c, s = np.cos(yaw), np.sin(yaw)
@@ -269,20 +315,15 @@ class PhysicsRollouts:
 
     def rollout(self, start: RobotState, controls: FloatArray, scene: Sequence[SceneBody],
                 budget: PhysicsBudget | None = None) -> RolloutBatch:
-        near = near_bodies(scene, start.pose, self.reach)
-        states, world = _kinematic(start, controls, self.dt, budget)
-        first, touched = self.screen.first_contact(states, near)
-        contact, valid = select_for_physics(first, self.horizon, budget)
-        held = self.selector.select(near, touched[contact])
-        self.world.sync_bodies([b.spec for b in held])
+        screened = _Screened.of(self, start, controls, scene, budget)
+        self.world.sync_bodies([b.spec for b in screened.held])
+        states, world = screened.states, screened.world        # continued in place
         forces = np.zeros(controls.shape[:2])
-        ends = np.zeros((len(contact), len(held), 3))
-        self.simulate(start, controls, states, world, forces, contact, first[contact], held,
-                      placement(held, near, touched, contact), ends)
-        velocities = _world_to_body(states[:, :-1], world)
-        steps = np.where(np.isin(np.arange(len(first)), contact), self.horizon - first, 0)
-        return RolloutBatch(controls, states, velocities, forces, steps.astype(float), valid,
-                            body_outcome(near, held, contact, ends, len(controls)))
+        ends = np.zeros((len(screened.contact), len(screened.held), 3))
+        self.simulate(start, controls, states, world, forces, screened.contact,
+                      screened.first[screened.contact], screened.held, screened.placement(),
+                      ends)
+        return screened.batch(controls, states, world, forces, ends, self.horizon)
 
     def simulate(self, start: RobotState, controls: FloatArray, states: FloatArray,
                  world: FloatArray, forces: FloatArray, rollouts: NDArray[np.intp],
@@ -537,25 +578,22 @@ class ParallelRollouts:
 
     def rollout(self, start: RobotState, controls: FloatArray, scene: Sequence[SceneBody],
                 budget: PhysicsBudget | None = None) -> RolloutBatch:
-        near = near_bodies(scene, start.pose, self.reach)
         a = self.shared.arrays
         n = len(controls)
         if n > self.samples:
             raise ValueError(f'{n} rollouts for an engine of {self.samples}')
-        states, world = _kinematic(start, controls, self.dt, budget)
-        first, touched = self.screen.first_contact(states, near)
-        contact, valid = select_for_physics(first, self.horizon, budget)
-        held = self.selector.select(near, touched[contact])
+        screened = _Screened.of(self, start, controls, scene, budget)
+        contact, first, held = screened.contact, screened.first, screened.held
         self._sync(held)
         a['controls'][:n] = controls
-        a['states'][:n] = states
-        a['world'][:n] = world
+        a['states'][:n] = screened.states
+        a['world'][:n] = screened.world
         a['forces'][:n] = 0.0
         a['first'][:n] = first
         a['start'][:3] = start.pose
         a['start'][3:] = start.velocity
         if len(contact):
-            a['placed'][contact, :len(held)] = placement(held, near, touched, contact)
+            a['placed'][contact, :len(held)] = screened.placement()
         # Deal the physics rollouts out round-robin, latest-starting first, to balance.
         order = contact[np.argsort(first[contact], kind='stable')]
         jobs = [order[w::len(self._conns)].tolist() for w in range(len(self._conns))]
@@ -566,14 +604,9 @@ class ParallelRollouts:
                 busy.append(conn)
         for conn in busy:
             conn.recv()
-        states = a['states'][:n].copy()
-        world = a['world'][:n].copy()
-        velocities = _world_to_body(states[:, :-1], world)
-        steps = np.where(np.isin(np.arange(n), contact), self.horizon - first, 0)
-        ends = a['ends'][contact, :len(held)].copy()
-        return RolloutBatch(controls.copy(), states, velocities, a['forces'][:n].copy(),
-                            steps.astype(float), valid,
-                            body_outcome(near, held, contact, ends, n))
+        return screened.batch(controls.copy(), a['states'][:n].copy(), a['world'][:n].copy(),
+                              a['forces'][:n].copy(), a['ends'][contact, :len(held)].copy(),
+                              self.horizon)
 
     def raw_rollout(self, start: RobotState, controls: FloatArray,
                     scene: Sequence[SceneBody]) -> None:
