@@ -18,7 +18,7 @@ from __future__ import annotations
 from collections import deque
 from dataclasses import dataclass
 import math
-from typing import Sequence
+from typing import Callable, Sequence, TypeVar
 
 import numpy as np
 from shapely.geometry import Polygon
@@ -27,7 +27,9 @@ from svg_mppi_ros.geometry import box_corners, FloatArray, obstacle_corners
 from svg_mppi_ros.world import BoxObstacle, MASS_THRESHOLD, World
 
 __all__ = ['beliefs_to_try', 'marks_of', 'MonitorEvent', 'MonitorSettings', 'MovabilityMonitor',
-           'obstacle_in_contact']
+           'obstacle_in_contact', 'replan_after_mark']
+
+T = TypeVar('T')
 
 STALLED = 'stalled'
 DEVIATING = 'deviating'
@@ -315,3 +317,39 @@ def marks_of(belief: World, original: World, order: Sequence[str]) -> list[str]:
     """
     return [n for n in dict.fromkeys(order)
             if belief.obstacle(n).mass != original.obstacle(n).mass]
+
+
+def replan_after_mark(marked: World, before: World, original: World, name: str | None,
+                      marks: Sequence[str],
+                      attempt: Callable[[World, str, bool], T | None],
+                      tell: Callable[[str], None] | None = None,
+                      stop: Callable[[], bool] | None = None
+                      ) -> tuple[World, T | None, list[str]]:
+    """
+    Plan again after the monitor named ``name``: try each belief until one gives a plan.
+
+    The one replanning step of the closed-loop runner and the planner node. The beliefs
+    come from :func:`beliefs_to_try` (the mark; then earlier marks undone one at a time;
+    then the mark undone; then every mark forgotten), and ``attempt(belief, why, last)``
+    plans with one (``last``: no other try follows) and returns its result, or ``None``
+    for no path. ``tell`` hears why each later belief is tried; ``stop`` ends the tries
+    (shutting down).
+
+    :param marked: the beliefs with ``name`` marked immovable (``before`` if no name).
+    :param marks: the obstacles marked before, oldest first.
+    :return: the belief last tried, the result (``None``: no belief gave a path) and the
+        obstacles marked now, oldest first.
+    """
+    earlier = [n for n in marks if n != name]
+    tries = beliefs_to_try(marked, before, original, earlier)
+    belief, result = marked, None
+    for k, (belief, why) in enumerate(tries):
+        if k and tell is not None:
+            tell(why)
+        if stop is not None and stop():
+            break
+        result = attempt(belief, why, k == len(tries) - 1)
+        if result is not None:
+            break
+    named = [name] if name else []
+    return belief, result, marks_of(belief, original, [*marks, *named])

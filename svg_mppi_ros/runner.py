@@ -24,8 +24,8 @@ import numpy as np
 
 from svg_mppi_ros.controller import Controller, ControllerSettings, make_engine
 from svg_mppi_ros.geometry import FloatArray
-from svg_mppi_ros.monitor import beliefs_to_try, marks_of, MonitorEvent, MonitorSettings, \
-    MovabilityMonitor
+from svg_mppi_ros.monitor import MonitorEvent, MonitorSettings, MovabilityMonitor, \
+    replan_after_mark
 from svg_mppi_ros.mppi.batch import RobotState
 from svg_mppi_ros.mppi.optimizer import MPPISettings
 from svg_mppi_ros.mppi.rollout import RolloutEngine
@@ -152,109 +152,154 @@ def run_closed_loop(world: World, settings: RunSettings = RunSettings(),
     retraces the trail to it, :func:`svg_mppi_ros.planning.retreat.plan_with_retreat`).
     If the mark leaves no path, one earlier mark at a time is undone (oldest first), then
     the obstacle stays movable, and if there is still none, every earlier mark is
-    forgotten as well (:func:`svg_mppi_ros.monitor.beliefs_to_try`). Stops at the goal,
-    at the timeout, when no path exists, or when the robot makes no progress for
+    forgotten as well (:func:`svg_mppi_ros.monitor.replan_after_mark`). Stops at the
+    goal, at the timeout, when no path exists, or when the robot makes no progress for
     ``stuck_s``. Simulated time throughout.
     """
-    planner_name, policy = METHODS[settings.method]
-    policy = Movability(settings.clones) if settings.clones else policy
-    sim = Simulator(world, settings.sim)
-    belief = world
-    state = sim.state
-    start_obstacles = state.obstacles.copy()
-    names = [o.name for o in world.obstacles]
-    plan, planner_time = _plan(belief, planner_name, settings.planner, settings.seed,
-                               state.robot[None, :2])
-    if plan is None:
-        sim.close()
-        return RunResult(world.name, settings.method, False, planner_time, False, 0.0, 0.0, 0,
-                         {}, 'no path', state.robot[None].copy(), start_obstacles,
-                         start_obstacles.copy())
-    own_engine = engine is None
-    engine = engine or make_engine(settings.mppi, world.robot, workers=1)
-    controller = Controller(ControllerSettings(mppi=settings.mppi, policy=policy,
-                                               goal_tolerance=settings.goal_tolerance), engine)
-    # The monitor never names what the planner already believes immovable.
-    monitor = MovabilityMonitor(replace(settings.monitor,
-                                        mass_threshold=settings.planner.mass_threshold))
-    trajectory = [state.robot.copy()]
-    obstacle_trajectory = [state.obstacles.copy()]
-    paths = [plan.path]
-    events: list[MonitorEvent] = []
-    marks: list[str] = []      # obstacles believed immovable now, oldest mark first
-    forces: list[float] = []
-    reason = 'timeout'
-    reached = False
-    best_distance = math.inf
-    best_t = 0.0
-    steps = int(round(settings.timeout_s / settings.mppi.dt))
+    loop = _ClosedLoop(world, settings)
+    if not loop.first_plan():
+        return loop.no_path()
+    loop.start(engine)
     try:
-        for _ in range(steps):
-            obstacles = belief.with_obstacle_poses(
-                {n: Pose2D(*state.obstacles[j]) for j, n in enumerate(names)}).obstacles
-            command = controller.update(RobotState(state.robot, state.velocity), obstacles,
-                                        plan.waypoints)
-            if controller.last.reason == 'goal reached':
-                reached, reason = True, 'goal reached'
+        for _ in range(int(round(settings.timeout_s / settings.mppi.dt))):
+            if not loop.step():
                 break
-            state = sim.step(command)
-            trajectory.append(state.robot.copy())
-            obstacle_trajectory.append(state.obstacles.copy())
-            forces.append(state.contact_force_norm)
-            distance = float(np.linalg.norm(state.robot[:2] - np.asarray(world.goal)))
-            if distance < best_distance - 0.1:
-                best_distance, best_t = distance, state.t
-            elif state.t - best_t > settings.stuck_s:
-                reason = 'stuck'
-                break
-            event = monitor.update(state.t, command, state.wheel_velocity, state.robot,
-                                   obstacles, world.robot.size[:2])
-            if event is None or not settings.replan:
-                continue
-            events.append(event)
-            before = belief
-            earlier = [n for n in marks if n != event.obstacle]
-            if event.obstacle is not None:
-                log.info('t=%.1f s: %s for %.1f s, %s is not movable (%.1f -> %.1f kg)',
-                         event.t, event.condition, event.held_s, event.obstacle,
-                         belief.obstacle(event.obstacle).mass or math.nan,
-                         settings.non_movable_mass)
-                belief = belief.with_obstacle_mass(event.obstacle, settings.non_movable_mass)
-            poses = {n: Pose2D(*state.obstacles[j]) for j, n in enumerate(names)}
-            trail = np.array(trajectory)[:, :2]
-            new_plan = None
-            for k, (belief, why) in enumerate(beliefs_to_try(belief, before, world, earlier)):
-                if k:
-                    log.info('t=%.1f s: no path; %s', state.t, why)
-                new_plan, dt_plan = _plan(belief.with_obstacle_poses(poses), planner_name,
-                                          settings.planner, settings.seed, trail)
-                planner_time += dt_plan
-                if new_plan is not None:
-                    break
-            if new_plan is None:
-                reason = 'no path after replanning'
-                break
-            named = [event.obstacle] if event.obstacle else []
-            marks = marks_of(belief, world, marks + named)
-            if new_plan.lead_in:
-                log.info('t=%.1f s: no path from here; back %.1f m along the trail first',
-                         state.t, path_length(new_plan.path[:new_plan.lead_in + 1]))
-            plan = new_plan
-            paths.append(plan.path)
-            controller.mppi.reset()
-            monitor.reset()
-            best_distance, best_t = math.inf, state.t
     finally:
-        if own_engine:
-            controller.close()
-        sim.close()
-    end = state.obstacles.copy()
-    pushes = {n: float(np.linalg.norm(end[j, :2] - start_obstacles[j, :2]))
-              for j, n in enumerate(names) if not world.obstacles[j].static}
-    return RunResult(world.name, settings.method, True, planner_time, reached, state.t,
-                     float(np.sum(forces)) / 1000.0, len(paths) - 1, pushes, reason,
-                     np.array(trajectory), start_obstacles, end, tuple(paths), tuple(events),
-                     np.array(obstacle_trajectory), np.array(forces))
+        loop.close()
+    return loop.result()
+
+
+class _ClosedLoop:
+    """The steps of :func:`run_closed_loop`: plan, start, step (and replan), result."""
+
+    def __init__(self, world: World, settings: RunSettings) -> None:
+        self.world, self.settings = world, settings
+        self.planner_name, policy = METHODS[settings.method]
+        self.policy = Movability(settings.clones) if settings.clones else policy
+        self.sim = Simulator(world, settings.sim)
+        self.belief = world
+        self.state = self.sim.state
+        self.start_obstacles = self.state.obstacles.copy()
+        self.names = [o.name for o in world.obstacles]
+        self.planner_time = 0.0
+        self.plan: Plan | None = None
+        self.trajectory = [self.state.robot.copy()]
+        self.obstacle_trajectory = [self.state.obstacles.copy()]
+        self.paths: list[FloatArray] = []
+        self.events: list[MonitorEvent] = []
+        self.marks: list[str] = []      # obstacles believed immovable now, oldest first
+        self.forces: list[float] = []
+        self.reason, self.reached = 'timeout', False
+        self.best_distance, self.best_t = math.inf, 0.0
+        self.controller: Controller | None = None
+        self.own_engine = False
+
+    def _plan(self, belief: World, trail: FloatArray) -> Plan | None:
+        plan, elapsed = _plan(belief, self.planner_name, self.settings.planner,
+                              self.settings.seed, trail)
+        self.planner_time += elapsed
+        return plan
+
+    def first_plan(self) -> bool:
+        """Plan from the start; tell whether there is a path."""
+        self.plan = self._plan(self.belief, self.state.robot[None, :2])
+        if self.plan is not None:
+            self.paths.append(self.plan.path)
+        return self.plan is not None
+
+    def no_path(self) -> RunResult:
+        """Return the result of a run that found no path to start with."""
+        self.sim.close()
+        return RunResult(self.world.name, self.settings.method, False, self.planner_time,
+                         False, 0.0, 0.0, 0, {}, 'no path', self.state.robot[None].copy(),
+                         self.start_obstacles, self.start_obstacles.copy())
+
+    def start(self, engine: RolloutEngine | None) -> None:
+        """Build the controller (on ``engine``, or clones of its own) and the monitor."""
+        s = self.settings
+        self.own_engine = engine is None
+        engine = engine or make_engine(s.mppi, self.world.robot, workers=1)
+        self.controller = Controller(ControllerSettings(mppi=s.mppi, policy=self.policy,
+                                                        goal_tolerance=s.goal_tolerance),
+                                     engine)
+        # The monitor never names what the planner already believes immovable.
+        self.monitor = MovabilityMonitor(replace(s.monitor,
+                                                 mass_threshold=s.planner.mass_threshold))
+
+    def _poses(self) -> dict[str, Pose2D]:
+        return {n: Pose2D(*self.state.obstacles[j]) for j, n in enumerate(self.names)}
+
+    def step(self) -> bool:
+        """Take one control step: command, simulate, judge, replan; tell whether to go on."""
+        obstacles = self.belief.with_obstacle_poses(self._poses()).obstacles
+        state = self.state
+        command = self.controller.update(RobotState(state.robot, state.velocity), obstacles,
+                                         self.plan.waypoints)
+        if self.controller.last.reason == 'goal reached':
+            self.reached, self.reason = True, 'goal reached'
+            return False
+        self.state = state = self.sim.step(command)
+        self.trajectory.append(state.robot.copy())
+        self.obstacle_trajectory.append(state.obstacles.copy())
+        self.forces.append(state.contact_force_norm)
+        distance = float(np.linalg.norm(state.robot[:2] - np.asarray(self.world.goal)))
+        if distance < self.best_distance - 0.1:
+            self.best_distance, self.best_t = distance, state.t
+        elif state.t - self.best_t > self.settings.stuck_s:
+            self.reason = 'stuck'
+            return False
+        event = self.monitor.update(state.t, command, state.wheel_velocity, state.robot,
+                                    obstacles, self.world.robot.size[:2])
+        if event is None or not self.settings.replan:
+            return True
+        return self.replan(event)
+
+    def replan(self, event: MonitorEvent) -> bool:
+        """Mark the obstacle the monitor named and plan again; False if no path is left."""
+        s, t = self.settings, self.state.t
+        self.events.append(event)
+        before = marked = self.belief
+        if event.obstacle is not None:
+            log.info('t=%.1f s: %s for %.1f s, %s is not movable (%.1f -> %.1f kg)',
+                     event.t, event.condition, event.held_s, event.obstacle,
+                     before.obstacle(event.obstacle).mass or math.nan, s.non_movable_mass)
+            marked = before.with_obstacle_mass(event.obstacle, s.non_movable_mass)
+        poses = self._poses()
+        trail = np.array(self.trajectory)[:, :2]
+        self.belief, plan, marks = replan_after_mark(
+            marked, before, self.world, event.obstacle, self.marks,
+            lambda belief, why, last: self._plan(belief.with_obstacle_poses(poses), trail),
+            tell=lambda why: log.info('t=%.1f s: no path; %s', t, why))
+        if plan is None:
+            self.reason = 'no path after replanning'
+            return False
+        self.marks = marks
+        if plan.lead_in:
+            log.info('t=%.1f s: no path from here; back %.1f m along the trail first', t,
+                     path_length(plan.path[:plan.lead_in + 1]))
+        self.plan = plan
+        self.paths.append(plan.path)
+        self.controller.mppi.reset()
+        self.monitor.reset()
+        self.best_distance, self.best_t = math.inf, t
+        return True
+
+    def close(self) -> None:
+        """Stop the clones this run made, and the simulator."""
+        if self.own_engine and self.controller is not None:
+            self.controller.close()
+        self.sim.close()
+
+    def result(self) -> RunResult:
+        """Return what the run did."""
+        end = self.state.obstacles.copy()
+        pushes = {n: float(np.linalg.norm(end[j, :2] - self.start_obstacles[j, :2]))
+                  for j, n in enumerate(self.names) if not self.world.obstacles[j].static}
+        return RunResult(self.world.name, self.settings.method, True, self.planner_time,
+                         self.reached, self.state.t, float(np.sum(self.forces)) / 1000.0,
+                         len(self.paths) - 1, pushes, self.reason, np.array(self.trajectory),
+                         self.start_obstacles, end, tuple(self.paths), tuple(self.events),
+                         np.array(self.obstacle_trajectory), np.array(self.forces))
 
 
 def with_tau(settings: RunSettings, tau_replan: float) -> RunSettings:

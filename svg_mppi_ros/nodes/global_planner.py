@@ -26,7 +26,7 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
-from svg_mppi_ros.monitor import beliefs_to_try, marks_of
+from svg_mppi_ros.monitor import replan_after_mark
 from svg_mppi_ros.nodes import params, qos, topics
 from svg_mppi_ros.nodes.common import load_world_parameter, mark_non_movable, now_seconds, \
     PoseInput, Repeats, run_node
@@ -181,21 +181,20 @@ class GlobalPlanner(Node):
         previous = self.beliefs
         self.beliefs, before = marked
         self.get_logger().info(f'{name} is not movable: believed mass {before} -> {mass} kg')
-        # As the closed-loop runner does: a mark that leaves no way first undoes one
-        # earlier mark at a time, oldest first, then itself, then every earlier one
-        # (monitor.beliefs_to_try); only the last try publishes a failure.
-        earlier = [n for n in self.marks if n != name]
-        tries = beliefs_to_try(self.beliefs, previous, self.world, earlier)
-        for k, (beliefs, why) in enumerate(tries):
-            if k:
-                self.get_logger().warning(f'no path with {name} non-movable: {why}')
-            if not self.context.ok():
-                break                          # shutting down: no more tries
+        # As the closed-loop runner does (monitor.replan_after_mark): a mark that leaves no
+        # way first undoes one earlier mark at a time, oldest first, then itself, then
+        # every earlier one; only the last try publishes a failure.
+
+        def attempt(beliefs: World, why: str, last: bool) -> bool | None:
             self.beliefs = beliefs
-            ok, _ = self.plan(f'{name}: {why}', publish_failure=k == len(tries) - 1)
-            if ok or self.waiting:
-                break
-        self.marks = marks_of(self.beliefs, self.world, self.marks + [name])
+            ok, _ = self.plan(f'{name}: {why}', publish_failure=last)
+            return True if ok or self.waiting else None
+
+        self.beliefs, _, self.marks = replan_after_mark(
+            self.beliefs, previous, self.world, name, self.marks, attempt,
+            tell=lambda why: self.get_logger().warning(f'no path with {name} non-movable: '
+                                                       f'{why}'),
+            stop=lambda: not self.context.ok())
 
     def _on_replan(self, request: Trigger.Request, response: Trigger.Response
                    ) -> Trigger.Response:
