@@ -15,7 +15,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, make_dataclass
 from typing import Sequence
 
 import numpy as np
@@ -23,9 +23,8 @@ from numpy.typing import NDArray
 
 from svg_mppi_ros.geometry import FloatArray
 from svg_mppi_ros.mppi.batch import integrate_kinematic, PhysicsBudget, RobotState, RolloutBatch
-from svg_mppi_ros.mppi.critics import (ContactForceCritic, ControlCritic, Critic, CriticData,
-                                       PathClearanceCritic, ProgressCritic, RotationCritic,
-                                       WaypointDistanceCritic)
+from svg_mppi_ros.mppi.critics import Critic, CriticData, CRITICS
+from svg_mppi_ros.mppi.critics.base import default_of, key_of
 from svg_mppi_ros.mppi.rollout import RolloutEngine, SceneBody
 from svg_mppi_ros.mppi.sampling import make_sampler
 from svg_mppi_ros.physics.planar import SOLVER_ITERATIONS
@@ -35,46 +34,60 @@ __all__ = ['CLEARANCE_MEASURES', 'CostWeights', 'MPPI', 'MPPIResult', 'MPPISetti
 CLEARANCE_MEASURES = ('footprint', 'circle')
 
 
-@dataclass(frozen=True, slots=True)
-class CostWeights:
+def _cost_weights() -> type:
     """
-    Weights of the five cost terms (the reference ships them all as zero).
+    Build :class:`CostWeights` from the registered critics (critics.base.register).
 
-    Chosen so that, at the batch scale, following the path (distance ~1 per waypoint
-    behind, progress in [0, 1]) outweighs facing the waypoint (in [0, 1], half weight)
-    and a full-batch push costs about as much as one waypoint of lag: the robot detours
-    around a box when the detour is short and pushes the lightest one when it must.
-    ``contact_force_eps`` is not a weight but Eq. 8's epsilon [N over the horizon]; its
-    1e-6 keeps the force term relative to the batch (see :class:`ContactForceCritic`).
+    One field per critic, ``<name>`` (its weight), then one per option,
+    ``<name>_<option>``; the defaults are the critics' own.
     """
+    spec, names = [], {}
+    for critic in CRITICS:
+        key = key_of(critic)
+        spec.append((key, float, field(default=float(default_of(critic, 'weight')))))
+        names[key] = f'{key}.weight'
+    for critic in CRITICS:
+        key = key_of(critic)
+        for option in critic.OPTIONS:
+            spec.append((f'{key}_{option}', float,
+                         field(default=float(default_of(critic, option)))))
+            names[f'{key}_{option}'] = f'{key}.{option}'
 
-    control: float = 0.05
-    waypoint_distance: float = 1.0
-    progress: float = 3.0
-    rotation: float = 0.3
-    contact_force: float = 1.0
-    path_clearance: float = 1.0
-    contact_force_eps: float = 1e-6
-
-    @staticmethod
     def parameter(field_name: str) -> str:
         """
         Return the one name of a weight outside Python: node parameter and ``--weights``.
 
-        ``<term>.weight`` for a weight, ``contact_force.eps`` for Eq. 8's epsilon (ROS
-        parameters group by the dot: ``contact_force: {weight: 1.0, eps: 1.0e-06}``).
+        ``<critic>.weight`` for a weight, ``<critic>.<option>`` for an option such as
+        Eq. 8's epsilon (ROS parameters group by the dot: ``contact_force: {weight: 1.0,
+        eps: 1.0e-06}``).
 
         >>> CostWeights.parameter('path_clearance'), CostWeights.parameter('contact_force_eps')
         ('path_clearance.weight', 'contact_force.eps')
         """
-        return 'contact_force.eps' if field_name == 'contact_force_eps' \
-            else f'{field_name}.weight'
+        return names[field_name]
 
-    @classmethod
-    def parameters(cls) -> dict[str, str]:
+    def parameters() -> dict[str, str]:
         """Return every parameter name with its field, in the fields' order."""
-        from dataclasses import fields
-        return {cls.parameter(f.name): f.name for f in fields(cls)}
+        return {name: f for f, name in names.items()}
+
+    cls = make_dataclass('CostWeights', spec, frozen=True, slots=True, namespace={
+        'parameter': staticmethod(parameter), 'parameters': staticmethod(parameters)})
+    cls.__module__ = __name__
+    cls.__doc__ = """
+    Weights of the cost terms, and their options: one field per registered critic.
+
+    The defaults are the critics' (the reference ships them all as zero), chosen so that,
+    at the batch scale, following the path (distance ~1 per waypoint behind, progress in
+    [0, 1]) outweighs facing the waypoint (in [0, 1], half weight) and a full-batch push
+    costs about as much as one waypoint of lag: the robot detours around a box when the
+    detour is short and pushes the lightest one when it must. ``contact_force_eps`` is
+    not a weight but Eq. 8's epsilon [N over the horizon]; its 1e-6 keeps the force term
+    relative to the batch (see :class:`ContactForceCritic`).
+    """
+    return cls
+
+
+CostWeights = _cost_weights()
 
 
 @dataclass(frozen=True, slots=True)
@@ -185,12 +198,9 @@ class MPPIResult:
         return sum(self.costs.values())
 
 
-def make_critics(weights: CostWeights, clearance_measure: str) -> list[Critic]:
-    """Return the paper's five cost terms and the path-clearance term, with their weights."""
-    return [ControlCritic(weights.control), WaypointDistanceCritic(weights.waypoint_distance),
-            ProgressCritic(weights.progress), RotationCritic(weights.rotation),
-            ContactForceCritic(weights.contact_force, eps=weights.contact_force_eps),
-            PathClearanceCritic(weights.path_clearance, circle=clearance_measure == 'circle')]
+def make_critics(weights: CostWeights, settings: MPPISettings) -> list[Critic]:
+    """Return every registered cost term, in its equation's order, with its weight."""
+    return [critic.create(weights, settings) for critic in CRITICS]
 
 
 class MPPI:
@@ -210,7 +220,7 @@ class MPPI:
         self.engine = engine
         self.settings = settings
         self.critics = (list(critics) if critics is not None
-                        else make_critics(settings.weights, settings.clearance_measure))
+                        else make_critics(settings.weights, settings))
         self.rng = np.random.default_rng(settings.seed)
         self.sampler = make_sampler(settings.sampler, settings.horizon, settings.noise_sigma)
         self.u_min = np.asarray(settings.u_min, float)
@@ -227,7 +237,7 @@ class MPPI:
             raise ValueError('MPPI.configure: a new horizon, or more samples than the engine '
                              'has, need a new engine')
         self.settings = settings
-        self.critics = make_critics(settings.weights, settings.clearance_measure)
+        self.critics = make_critics(settings.weights, settings)
         self.sampler = make_sampler(settings.sampler, settings.horizon, settings.noise_sigma)
         self.u_min = np.asarray(settings.u_min, float)
         self.u_max = np.asarray(settings.u_max, float)

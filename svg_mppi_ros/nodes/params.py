@@ -23,6 +23,8 @@ from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescr
 from rclpy.node import Node
 
 from svg_mppi_ros.monitor import MonitorSettings
+from svg_mppi_ros.mppi.critics import CRITICS
+from svg_mppi_ros.mppi.critics.base import key_of
 from svg_mppi_ros.mppi.optimizer import CLEARANCE_MEASURES, CostWeights, MPPISettings
 from svg_mppi_ros.planning import FALLBACK_MARGIN, PLANNER_NAMES, PlannerSettings
 from svg_mppi_ros.poses import STAMP_SOURCES
@@ -174,18 +176,11 @@ CONTROLLER: tuple[Param, ...] = (
     Param('physics_iterations', _M.physics_iterations, 'Solver iterations of the clones '
           '(20: box chains right to a few mm; 10: 16 % faster, centimetres off).', 1, 200,
           read_only=True),
-    Param('control.weight', _W.control, 'Weight of the control cost (Eq. 4).', 0.0, 1e6),
-    Param('waypoint_distance.weight', _W.waypoint_distance, 'Weight of the distance to the '
-          'next waypoint (Eq. 5).', 0.0, 1e6),
-    Param('progress.weight', _W.progress, 'Weight of the progress cost (Eq. 6).', 0.0, 1e6),
-    Param('rotation.weight', _W.rotation, 'Weight of the rotation cost (Eq. 7).', 0.0, 1e6),
-    Param('contact_force.weight', _W.contact_force, 'Weight of the contact force cost '
-          '(Eq. 8).', 0.0, 1e6),
-    Param('contact_force.eps', _W.contact_force_eps, 'Epsilon of the contact force cost '
-          '(Eq. 8) [N over the horizon]: 1e-6 is relative to the batch; ~1000 makes light '
-          'pushes cheaper than heavy ones.', 1e-9, 1e6),
-    Param('path_clearance.weight', _W.path_clearance, 'Weight of the path-clearance cost '
-          '(beyond the paper: pushed boxes should end beside the path).', 0.0, 1e6),
+    *(Param(CostWeights.parameter(key_of(critic)), getattr(_W, key_of(critic)),
+            f'Weight of {critic.SUMMARY}.', 0.0, 1e6) for critic in CRITICS),
+    *(Param(CostWeights.parameter(f'{key_of(critic)}_{name}'),
+            getattr(_W, f'{key_of(critic)}_{name}'), option.description, option.low,
+            option.high) for critic in CRITICS for name, option in critic.OPTIONS.items()),
     Param('path_clearance.measure', _M.clearance_measure, 'How the path-clearance cost '
           "measures a box's reach towards the path: footprint (its extent towards the "
           'path) or circle (its circumscribed radius).', choices=CLEARANCE_MEASURES),

@@ -195,3 +195,44 @@ def test_path_clearance_cost():
     assert circle[1] == 0.0 and circle[2] > 0.0    # the circle prefers the box beside
     # No physics (kinematic engine) or no boxes: nothing to judge.
     assert PathClearanceCritic()(CriticData.build(batch(), WAYPOINTS, U_MAX)).tolist() == [0, 0, 0]
+
+
+def test_a_registered_critic_becomes_a_weight_a_parameter_and_a_cost_term():
+    # Adding a critic touches its own file only: registering it is what puts it in the
+    # cost weights (with its options), the parameter names and the scored terms.
+    from dataclasses import dataclass, fields
+    from typing import ClassVar
+
+    from svg_mppi_ros.mppi import optimizer
+    from svg_mppi_ros.mppi.critics import base, CRITICS
+    from svg_mppi_ros.mppi.optimizer import make_critics, MPPISettings
+
+    @dataclass(frozen=True, slots=True)
+    class SpeedCritic(base.Registered):
+        EQUATION: ClassVar[float] = 10
+        SUMMARY: ClassVar[str] = 'the speed cost'
+        OPTIONS: ClassVar[dict] = {'limit': base.Option('Speed limit [m/s].', 0.0, 2.0)}
+        weight: float = 0.7
+        limit: float = 0.3
+        name: str = 'speed'
+
+        def __call__(self, data):
+            return self.weight * np.ones(data.batch.samples)
+
+    before = list(CRITICS)
+    try:
+        base.register(SpeedCritic)
+        weights_type = optimizer._cost_weights()
+        names = [f.name for f in fields(weights_type)]
+        assert names[:len(before) + 1][-1] == 'speed' and names[-1] == 'speed_limit'
+        assert weights_type.parameter('speed_limit') == 'speed.limit'
+        weights = weights_type(speed=2.0)
+        critics = make_critics(weights, MPPISettings())
+        assert [c.name for c in critics][-1] == 'speed'
+        assert (critics[-1].weight, critics[-1].limit) == (2.0, 0.3)
+        with pytest.raises(ValueError, match='registered already'):
+            base.register(SpeedCritic)
+    finally:
+        CRITICS[:] = before
+    assert [base.key_of(c) for c in CRITICS] == ['control', 'waypoint_distance', 'progress',
+                                                 'rotation', 'contact_force', 'path_clearance']

@@ -13,7 +13,10 @@
 # limitations under the License.
 """MPPI cost terms of the paper (Eq. 4-8) and one beyond it, one small class each."""
 
-from svg_mppi_ros.mppi.critics.base import Critic, CriticData
+import importlib
+import pkgutil
+
+from svg_mppi_ros.mppi.critics.base import Critic, CriticData, CRITICS
 from svg_mppi_ros.mppi.critics.clearance import PathClearanceCritic
 from svg_mppi_ros.mppi.critics.control import ControlCritic
 from svg_mppi_ros.mppi.critics.distance import WaypointDistanceCritic
@@ -21,5 +24,10 @@ from svg_mppi_ros.mppi.critics.force import ContactForceCritic
 from svg_mppi_ros.mppi.critics.progress import ProgressCritic
 from svg_mppi_ros.mppi.critics.rotation import RotationCritic
 
-__all__ = ['ContactForceCritic', 'ControlCritic', 'Critic', 'CriticData',
+__all__ = ['CRITICS', 'ContactForceCritic', 'ControlCritic', 'Critic', 'CriticData',
            'PathClearanceCritic', 'ProgressCritic', 'RotationCritic', 'WaypointDistanceCritic']
+
+# Every module here registers its critic on import (critics.base.register): a new
+# critic's file is found without being named anywhere else.
+for _module in pkgutil.iter_modules(__path__):
+    importlib.import_module(f'{__name__}.{_module.name}')

@@ -15,8 +15,8 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Protocol
+from dataclasses import dataclass, fields, MISSING
+from typing import Any, ClassVar, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -24,7 +24,8 @@ from numpy.typing import NDArray
 from svg_mppi_ros.geometry import FloatArray
 from svg_mppi_ros.mppi.batch import RolloutBatch
 
-__all__ = ['Critic', 'CriticData']
+__all__ = ['CRITICS', 'Critic', 'CriticData', 'Option', 'Registered', 'default_of', 'key_of',
+           'register']
 
 
 @dataclass(frozen=True, slots=True)
@@ -75,3 +76,67 @@ class Critic(Protocol):
     weight: float
 
     def __call__(self, data: CriticData) -> FloatArray: ...
+
+
+@dataclass(frozen=True, slots=True)
+class Option:
+    """A setting of a critic besides its weight: a field of the critic, tuned like one."""
+
+    description: str
+    low: float
+    high: float
+
+
+# Every critic of the cost, in the order of its equation (the sum's order).
+CRITICS: list[type] = []
+
+
+def register(cls: type) -> type:
+    """
+    Class decorator: the critic joins MPPI's cost, and its weight becomes a setting.
+
+    The critic class (a dataclass with fields ``weight`` and ``name``, their defaults the
+    method's) declares ``EQUATION`` (its order in the sum), ``SUMMARY`` (what it costs,
+    for the parameter description) and, if any, ``OPTIONS``: further fields tuned like
+    weights (``{'eps': Option(...)}``). From these come the fields of
+    :class:`~svg_mppi_ros.mppi.optimizer.CostWeights` (``<name>`` and
+    ``<name>_<option>``), the controller's parameters (``<name>.weight``,
+    ``<name>.<option>``), ``--weights`` and the critics MPPI scores with: adding a
+    critic touches its own file (and its test) only.
+    """
+    if any(key_of(c) == key_of(cls) for c in CRITICS):
+        raise ValueError(f'a critic named {key_of(cls)!r} is registered already')
+    CRITICS.append(cls)
+    CRITICS.sort(key=lambda c: c.EQUATION)
+    return cls
+
+
+def default_of(cls: type, field_name: str) -> Any:
+    """Return a dataclass field's default."""
+    for f in fields(cls):
+        if f.name == field_name:
+            if f.default is MISSING:
+                raise ValueError(f'{cls.__name__}.{field_name} has no default')
+            return f.default
+    raise ValueError(f'{cls.__name__} has no field {field_name!r}')
+
+
+def key_of(cls: type) -> str:
+    """Return a critic's name (its ``name`` field's default): its settings' prefix."""
+    return default_of(cls, 'name')
+
+
+class Registered:
+    """What :func:`register` reads; critics may override :meth:`create`."""
+
+    __slots__ = ()
+    EQUATION: ClassVar[float]
+    SUMMARY: ClassVar[str]
+    OPTIONS: ClassVar[dict[str, Option]] = {}
+
+    @classmethod
+    def create(cls, weights: Any, settings: Any) -> Critic:
+        """Build the critic from the cost weights (and the MPPI settings, if it needs)."""
+        key = key_of(cls)
+        return cls(weight=getattr(weights, key),
+                   **{o: getattr(weights, f'{key}_{o}') for o in cls.OPTIONS})

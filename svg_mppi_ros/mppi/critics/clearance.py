@@ -16,11 +16,12 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
 from svg_mppi_ros.geometry import FloatArray
-from svg_mppi_ros.mppi.critics.base import CriticData
+from svg_mppi_ros.mppi.critics.base import CriticData, register, Registered
 
 __all__ = ['PathClearanceCritic', 'distance_to_polyline', 'nearest_on_polyline']
 
@@ -79,8 +80,9 @@ def _nearest(points: FloatArray, line: FloatArray
     return d, g, ab[best[..., 0]]
 
 
+@register
 @dataclass(frozen=True, slots=True)
-class PathClearanceCritic:
+class PathClearanceCritic(Registered):
     """
     c_clear = how far the movable boxes end up inside the robot's corridor along the path.
 
@@ -106,11 +108,20 @@ class PathClearanceCritic:
     :param half_width: half the robot's width [m].
     """
 
+    EQUATION: ClassVar[float] = 9
+    SUMMARY: ClassVar[str] = ('the path-clearance cost (beyond the paper: pushed boxes '
+                              'should end beside the path)')
+
     weight: float = 1.0
     half_width: float = 0.2585
     eps: float = 1e-9
     circle: bool = False
     name: str = 'path_clearance'
+
+    @classmethod
+    def create(cls, weights, settings) -> PathClearanceCritic:
+        """Build it from the weights and the MPPI settings' ``clearance_measure``."""
+        return cls(weight=weights.path_clearance, circle=settings.clearance_measure == 'circle')
 
     def __call__(self, data: CriticData) -> FloatArray:
         bodies = data.batch.bodies

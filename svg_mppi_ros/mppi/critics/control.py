@@ -16,17 +16,19 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
 from svg_mppi_ros.geometry import FloatArray
-from svg_mppi_ros.mppi.critics.base import CriticData
+from svg_mppi_ros.mppi.critics.base import CriticData, register, Registered
 
 __all__ = ['ControlCritic']
 
 
+@register
 @dataclass(frozen=True, slots=True)
-class ControlCritic:
+class ControlCritic(Registered):
     """
     c_ctrl = (|x_dot_t - v_t| / u_max)^T W_ctrl (|x_dot_t - v_t| / u_max), every step.
 
@@ -37,7 +39,10 @@ class ControlCritic:
     :param axis_weights: the diagonal of W_ctrl for (vx, vy, wz).
     """
 
-    weight: float = 1.0
+    EQUATION: ClassVar[float] = 4
+    SUMMARY: ClassVar[str] = 'the control cost (Eq. 4)'
+
+    weight: float = 0.05
     axis_weights: tuple[float, float, float] = (1.0, 1.0, 0.5)
     name: str = 'control'
 

@@ -16,17 +16,19 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
 from svg_mppi_ros.geometry import FloatArray
-from svg_mppi_ros.mppi.critics.base import CriticData
+from svg_mppi_ros.mppi.critics.base import CriticData, register, Registered
 
 __all__ = ['WaypointDistanceCritic']
 
 
+@register
 @dataclass(frozen=True, slots=True)
-class WaypointDistanceCritic:
+class WaypointDistanceCritic(Registered):
     """
     c_dist = d_{i+1,T} / alpha: terminal distance to the waypoint after the nearest one.
 
@@ -34,7 +36,10 @@ class WaypointDistanceCritic:
         waypoint behind its target costs about 1.
     """
 
-    weight: float = 2.0
+    EQUATION: ClassVar[float] = 5
+    SUMMARY: ClassVar[str] = 'the distance to the next waypoint (Eq. 5)'
+
+    weight: float = 1.0
     alpha: float = 0.5
     name: str = 'waypoint_distance'
 

@@ -16,15 +16,17 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 from svg_mppi_ros.geometry import FloatArray
-from svg_mppi_ros.mppi.critics.base import CriticData
+from svg_mppi_ros.mppi.critics.base import CriticData, Option, register, Registered
 
 __all__ = ['ContactForceCritic']
 
 
+@register
 @dataclass(frozen=True, slots=True)
-class ContactForceCritic:
+class ContactForceCritic(Registered):
     """
     c_force = f_robot / (max f_robot + eps), f_robot = sum over the horizon of |F_t|.
 
@@ -41,6 +43,12 @@ class ContactForceCritic:
 
     :param eps: epsilon of Eq. 8 [N, summed over the horizon], > 0.
     """
+
+    EQUATION: ClassVar[float] = 8
+    SUMMARY: ClassVar[str] = 'the contact force cost (Eq. 8)'
+    OPTIONS: ClassVar[dict[str, Option]] = {'eps': Option(
+        'Epsilon of the contact force cost (Eq. 8) [N over the horizon]: 1e-6 is relative '
+        'to the batch; ~1000 makes light pushes cheaper than heavy ones.', 1e-9, 1e6)}
 
     weight: float = 1.0
     eps: float = 1e-6

@@ -16,17 +16,19 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
 from svg_mppi_ros.geometry import FloatArray
-from svg_mppi_ros.mppi.critics.base import CriticData
+from svg_mppi_ros.mppi.critics.base import CriticData, register, Registered
 
 __all__ = ['ProgressCritic']
 
 
+@register
 @dataclass(frozen=True, slots=True)
-class ProgressCritic:
+class ProgressCritic(Registered):
     """
     c_prog,k = 1 - (i_T,k - min I_T) / (max I_T - min I_T).
 
@@ -34,7 +36,10 @@ class ProgressCritic:
     waypoint index the term is 0 for all (no NaN).
     """
 
-    weight: float = 1.0
+    EQUATION: ClassVar[float] = 6
+    SUMMARY: ClassVar[str] = 'the progress cost (Eq. 6)'
+
+    weight: float = 3.0
     name: str = 'progress'
 
     def __call__(self, data: CriticData) -> FloatArray:

@@ -16,17 +16,19 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
 from svg_mppi_ros.geometry import FloatArray
-from svg_mppi_ros.mppi.critics.base import CriticData
+from svg_mppi_ros.mppi.critics.base import CriticData, register, Registered
 
 __all__ = ['RotationCritic']
 
 
+@register
 @dataclass(frozen=True, slots=True)
-class RotationCritic:
+class RotationCritic(Registered):
     """
     c_rot = |theta_target - theta_T| / pi, theta_target = atan2 towards p_{i+1}.
 
@@ -34,7 +36,10 @@ class RotationCritic:
     standing on its target waypoint has no direction to face and costs 0.
     """
 
-    weight: float = 0.5
+    EQUATION: ClassVar[float] = 7
+    SUMMARY: ClassVar[str] = 'the rotation cost (Eq. 7)'
+
+    weight: float = 0.3
     name: str = 'rotation'
 
     def __call__(self, data: CriticData) -> FloatArray:
