@@ -282,7 +282,8 @@ def save_run_figure(path: str | Path, world: World, result, settings: PlannerSet
     force = ('' if not np.isfinite(result.cumulative_force_kN)
              else f'{result.cumulative_force_kN:.1f} kN, ')
     ax.set_title(f'{world.name}: {result.method}, {state} in {result.exec_time_s:.1f} s, '
-                 f'{force}{result.replans} replans', fontsize=9)
+                 f'{force}{result.replans} replan{"" if result.replans == 1 else "s"}',
+                 fontsize=9)
     fig.tight_layout()
     _save(fig, path)
 
