@@ -74,6 +74,10 @@ class Movability(enum.Enum):
     NONE = 'none'
 
 
+# Where every field of a world file is described, for the validator's messages.
+FORMAT_DOC = 'docs/world_format.md'
+
+
 class WorldFileError(ValueError):
     """A world file (or dict) breaks the schema; names file, field and what was expected."""
 
@@ -249,7 +253,8 @@ class _Reader:
         self.source = source
 
     def fail(self, path: str, message: str) -> WorldFileError:
-        return WorldFileError(self.source, path, message)
+        # A field that breaks the schema: the reference of every field is one page away.
+        return WorldFileError(self.source, path, f'{message} (fields: {FORMAT_DOC})')
 
     def mapping(self, value: Any, path: str, allowed: Sequence[str],
                 required: Sequence[str]) -> Mapping[str, Any]:
