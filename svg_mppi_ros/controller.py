@@ -24,10 +24,10 @@ import numpy as np
 from svg_mppi_ros.geometry import FloatArray
 from svg_mppi_ros.mppi.batch import RobotState
 from svg_mppi_ros.mppi.optimizer import MPPI, MPPIResult, MPPISettings
-from svg_mppi_ros.mppi.policy import scene_bodies
+from svg_mppi_ros.mppi.policy import NOMINAL_MASS, scene_bodies
 from svg_mppi_ros.mppi.rollout import ParallelRollouts, PhysicsRollouts, RolloutEngine
 from svg_mppi_ros.physics.planar import RobotModel
-from svg_mppi_ros.world import BoxObstacle, MASS_THRESHOLD, Movability, Robot
+from svg_mppi_ros.world import BoxObstacle, GOAL_TOLERANCE, MASS_THRESHOLD, Movability, Robot
 
 __all__ = ['Controller', 'ControllerOutput', 'ControllerSettings', 'make_engine']
 
@@ -46,10 +46,10 @@ class ControllerSettings:
     """
 
     mppi: MPPISettings = field(default_factory=MPPISettings)
-    goal_tolerance: float = 0.30
+    goal_tolerance: float = GOAL_TOLERANCE
     policy: Movability = Movability.CONTINUOUS
     mass_threshold: float = MASS_THRESHOLD
-    nominal_mass: float = 20.0
+    nominal_mass: float = NOMINAL_MASS
 
 
 @dataclass(frozen=True, slots=True)

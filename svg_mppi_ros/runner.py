@@ -33,7 +33,7 @@ from svg_mppi_ros.planning import FALLBACK_MARGIN, make_planner, Plan, PlannerSe
 from svg_mppi_ros.planning.retreat import plan_with_retreat
 from svg_mppi_ros.planning.waypoints import path_length
 from svg_mppi_ros.sim import SimSettings, Simulator
-from svg_mppi_ros.world import Movability, Pose2D, World
+from svg_mppi_ros.world import GOAL_TOLERANCE, Movability, Pose2D, World
 
 __all__ = ['METHODS', 'RunResult', 'RunSettings', 'run_closed_loop']
 
@@ -74,7 +74,7 @@ class RunSettings:
     mppi: MPPISettings = field(default_factory=MPPISettings)
     sim: SimSettings = field(default_factory=SimSettings)
     non_movable_mass: float = 1000.0
-    goal_tolerance: float = 0.30
+    goal_tolerance: float = GOAL_TOLERANCE
     planner: PlannerSettings = field(
         default_factory=lambda: PlannerSettings(fallback_margin=FALLBACK_MARGIN))
     clones: str = ''

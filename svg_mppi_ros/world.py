@@ -27,7 +27,8 @@ from svg_mppi_ros.text import short as _short
 import yaml
 
 __all__ = [
-    'Bounds', 'BoxObstacle', 'DEFAULT_FRICTION', 'MASS_THRESHOLD', 'Movability', 'Pose2D',
+    'Bounds', 'BoxObstacle', 'DEFAULT_FRICTION', 'GOAL_TOLERANCE', 'MASS_THRESHOLD', 'Movability',
+    'Pose2D',
     'Robot', 'World', 'WorldFileError',
     'load_world', 'parse_world', 'save_world', 'world_to_dict',
 ]
@@ -38,6 +39,8 @@ DINGO_MASS = 17.5
 # The paper's maximum pushable mass [kg]: an obstacle believed at or above it is never
 # pushed, by any planner, clone policy or the monitor (each settings object's default).
 MASS_THRESHOLD = 30.0
+# The robot counts as arrived within this distance of the goal [m].
+GOAL_TOLERANCE = 0.30
 
 # What a world file may hold. A room is a lab or a building floor, not a continent: the
 # limits keep a typo (1e300, a name pasted a million times, a YAML bomb) from reaching the

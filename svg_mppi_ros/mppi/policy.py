@@ -21,12 +21,15 @@ from svg_mppi_ros.mppi.rollout import SceneBody
 from svg_mppi_ros.physics.planar import BodySpec
 from svg_mppi_ros.world import BoxObstacle, MASS_THRESHOLD, Movability
 
-__all__ = ['scene_bodies']
+__all__ = ['NOMINAL_MASS', 'scene_bodies']
+
+# The binary policy's mass for every movable box [kg]: the mean of the benchmark's 4-36 kg.
+NOMINAL_MASS = 20.0
 
 
 def scene_bodies(obstacles: Iterable[BoxObstacle], policy: Movability,
                  mass_threshold: float = MASS_THRESHOLD,
-                 nominal_mass: float = 20.0) -> list[SceneBody]:
+                 nominal_mass: float = NOMINAL_MASS) -> list[SceneBody]:
     """
     Turn obstacles (current poses, believed masses) into the bodies the clones simulate.
 

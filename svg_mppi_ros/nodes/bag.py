@@ -30,6 +30,8 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 
+from svg_mppi_ros.world import GOAL_TOLERANCE
+
 __all__ = ['BagError', 'play', 'record', 'run_from_bag', 'world_topics']
 
 # Graph plumbing that ros2 bag record -a leaves out as well.
@@ -337,7 +339,7 @@ def play(bag: str | Path, rate: float = 1.0, loop: bool = False, clock: bool = F
     return published
 
 
-def run_from_bag(bag: str | Path, world, goal_tolerance: float = 0.30):
+def run_from_bag(bag: str | Path, world, goal_tolerance: float = GOAL_TOLERANCE):
     """
     Return what a recorded run did, as a :class:`RunResult` (for the run picture).
 

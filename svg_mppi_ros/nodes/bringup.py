@@ -29,6 +29,7 @@ from typing import Sequence
 
 from svg_mppi_ros.nodes.common import package_share, resolve_world_file
 from svg_mppi_ros.text import json_text
+from svg_mppi_ros.world import GOAL_TOLERANCE
 
 __all__ = ['Bringup', 'BringupResult', 'find_executable', 'ROBOT_NODES', 'SIM_NODES']
 
@@ -267,7 +268,7 @@ def run_bringup(sim: bool, world_file: str | None, params_file: str | None,
     bringup.start()
     try:
         if until_goal:
-            result = watch_goal(world, timeout, 0.30, stop_flag, bringup)
+            result = watch_goal(world, timeout, GOAL_TOLERANCE, stop_flag, bringup)
         else:
             result = BringupResult(reason='interrupted')
             start = time.monotonic()

@@ -22,6 +22,7 @@ from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescr
                                 SetParametersResult)
 from rclpy.node import Node
 
+from svg_mppi_ros.controller import ControllerSettings
 from svg_mppi_ros.monitor import MonitorSettings
 from svg_mppi_ros.mppi.critics import CRITICS
 from svg_mppi_ros.mppi.critics.base import key_of
@@ -107,8 +108,8 @@ NON_MOVABLE_MASS = Param('non_movable_mass', 1000.0, 'Believed mass given to an 
 MASS_THRESHOLD = Param('mass_threshold', PlannerSettings().mass_threshold, 'Max pushable '
                        'mass: at or above it an '
                        'obstacle is immovable [kg].', 0.1, 1000.0)
-GOAL_TOLERANCE = Param('goal_tolerance', 0.30, 'Distance to the goal that counts as '
-                       'arrived [m].', 0.01, 2.0)
+GOAL_TOLERANCE = Param('goal_tolerance', ControllerSettings().goal_tolerance, 'Distance to '
+                       'the goal that counts as arrived [m].', 0.01, 2.0)
 
 _P = PlannerSettings()
 PLANNER: tuple[Param, ...] = (
@@ -186,8 +187,8 @@ CONTROLLER: tuple[Param, ...] = (
           'path) or circle (its circumscribed radius).', choices=CLEARANCE_MEASURES),
     Param('movability', 'continuous', 'Masses in the clones: continuous (SVG-MPPI), binary '
           '(BVG/B-RRT-MPPI), none (NVG-MPPI).', choices=('continuous', 'binary', 'none')),
-    Param('nominal_mass', 20.0, 'Mass of every movable box under the binary policy [kg].',
-          0.1, 1000.0),
+    Param('nominal_mass', ControllerSettings().nominal_mass, 'Mass of every movable box '
+          'under the binary policy [kg].', 0.1, 1000.0),
     Param('workers', 2, 'Processes stepping the pybullet clones (1: in the node).', 1, 64,
           read_only=True),
     Param('rollouts_period', 0.5, '/svg_mppi/rollouts is published at most this often [s].',
