@@ -25,9 +25,15 @@ from svg_mppi_ros.world import BoxObstacle
 
 __all__ = [
     'ConvexSet', 'FloatArray', 'box_corners', 'inflate_box', 'obstacle_corners', 'separation',
+    'yaw_of_quaternion',
 ]
 
 FloatArray = NDArray[np.float64]
+
+
+def yaw_of_quaternion(x: float, y: float, z: float, w: float) -> float:
+    """Return the yaw (rotation about z, REP 103) of a unit quaternion; NaN stays NaN."""
+    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
 
 def box_corners(x: float, y: float, yaw: float, length: float, width: float) -> FloatArray:

@@ -23,7 +23,7 @@ from typing import Sequence
 
 import numpy as np
 
-from svg_mppi_ros.geometry import FloatArray, separation
+from svg_mppi_ros.geometry import FloatArray, separation, yaw_of_quaternion
 from svg_mppi_ros.text import short
 from svg_mppi_ros.world import Bounds, Pose2D, World
 
@@ -109,8 +109,7 @@ def measured_pose(position: Sequence[float], quaternion: Sequence[float], frame_
     if abs(norm - 1.0) > _QUATERNION_TOLERANCE:
         return None, f'orientation is not a unit quaternion (norm {norm:.4g})'
     qx, qy, qz, qw = qx / norm, qy / norm, qz / norm, qw / norm
-    yaw = math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
-    return np.array([px, py, yaw]), None
+    return np.array([px, py, yaw_of_quaternion(qx, qy, qz, qw)]), None
 
 
 @dataclass(frozen=True, slots=True)

@@ -23,7 +23,7 @@ from geometry_msgs.msg import Point, PoseStamped, Quaternion, Twist
 from nav_msgs.msg import Odometry, Path
 import numpy as np
 from std_msgs.msg import ColorRGBA, Header
-from svg_mppi_ros.geometry import FloatArray
+from svg_mppi_ros.geometry import FloatArray, yaw_of_quaternion
 from svg_mppi_ros.planning import NodeKind, RoadMap
 from svg_mppi_ros.world import BoxObstacle, MASS_THRESHOLD
 from visualization_msgs.msg import Marker, MarkerArray
@@ -48,7 +48,7 @@ def time_message(seconds: float) -> Time:
 
 def yaw_from_quaternion(q: Quaternion) -> float:
     """Return the yaw (rotation about z, REP 103) of a quaternion; NaN stays NaN."""
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+    return yaw_of_quaternion(q.x, q.y, q.z, q.w)
 
 
 def quaternion_from_yaw(yaw: float) -> Quaternion:
