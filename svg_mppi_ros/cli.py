@@ -96,7 +96,8 @@ def _run_settings(args: argparse.Namespace, seed: int):
                            mppi=MPPISettings(samples=args.samples, seed=seed,
                                              weights=_weights(args.weights),
                                              physics_iterations=args.physics_iterations,
-                                             clearance_measure=args.clearance_measure))
+                                             clearance_measure=args.clearance_measure,
+                                             sampler=args.sampler))
     settings = replace(with_tau(settings, args.tau_replan), clones=args.clones or '')
     return replace(settings, monitor=replace(
         settings.monitor, progress_window=args.progress_window,
@@ -107,6 +108,7 @@ def _run_settings(args: argparse.Namespace, seed: int):
 def _add_run_settings(parser: argparse.ArgumentParser) -> None:
     from svg_mppi_ros.monitor import MonitorSettings
     from svg_mppi_ros.mppi.optimizer import CLEARANCE_MEASURES, MPPISettings
+    from svg_mppi_ros.mppi.sampling import SAMPLERS
     _add_settings(parser)
     parser.add_argument('--fallback-margin', type=float, default=FALLBACK_MARGIN,
                         help='plan at this smaller r when r finds no path; 0 = never '
@@ -117,6 +119,10 @@ def _add_run_settings(parser: argparse.ArgumentParser) -> None:
                         default=MPPISettings().physics_iterations,
                         help='solver iterations of the clones of the controller (default '
                         '%(default)s; the simulator uses 20)')
+    parser.add_argument('--sampler', choices=SAMPLERS, default=MPPISettings().sampler,
+                        help='how control noise is drawn: halton-spline (scrambled, '
+                        'moment-matched), halton-spline-shifted (the sampler before '
+                        '2026-12-17) or gaussian (default %(default)s)')
     parser.add_argument('--clearance-measure', choices=CLEARANCE_MEASURES,
                         default=MPPISettings().clearance_measure,
                         help="how the path-clearance term measures a box's reach towards "

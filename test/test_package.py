@@ -32,7 +32,7 @@ ROSDEP_KEYS = {
     'python3-numpy': 'python.yaml', 'python3-shapely': 'python.yaml',
     'python3-networkx': 'python.yaml', 'python3-yaml': 'python.yaml',
     'python3-matplotlib': 'python.yaml', 'python3-pytest': 'python.yaml',
-    'python3-hypothesis': 'python.yaml',
+    'python3-hypothesis': 'python.yaml', 'python3-scipy': 'python.yaml',
     'python3-pybullet-pip': 'python.yaml (pip: pybullet)',
     # ROS packages released into Jazzy (jazzy/distribution.yaml)
     'rclpy': 'rclpy', 'geometry_msgs': 'common_interfaces', 'nav_msgs': 'common_interfaces',

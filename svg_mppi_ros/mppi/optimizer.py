@@ -100,7 +100,9 @@ class MPPISettings:
     :param dt: step [s]; must equal the control period (12.5 Hz).
     :param temperature: lambda of the softmax weights.
     :param noise_sigma: sampling standard deviation per axis (vx, vy, wz).
-    :param sampler: ``halton-spline`` or ``gaussian``.
+    :param sampler: one of ``mppi.sampling.SAMPLERS``: ``halton-spline`` (scrambled,
+        moment-matched Halton splines), ``halton-spline-shifted`` (the sampler before
+        2026-12-17) or ``gaussian``.
     :param u_min: lower control limits; ``u_max`` the upper ones.
     :param null_action: include a zero-command and an unperturbed warm-start sample.
     :param physics_margin: of the rollouts that reach a body, only those whose
@@ -245,12 +247,14 @@ class MPPI:
     def sample(self) -> FloatArray:
         """Control sequences around the warm start, clamped to the limits: (K, T, 3)."""
         k = self.settings.samples
-        noise = self.sampler.sample(k, self.rng)
-        controls = np.clip(self.mean + noise, self.u_min, self.u_max)
-        if self.settings.null_action:
-            controls[0] = np.clip(0.0, self.u_min, self.u_max)
-            controls[1] = np.clip(self.mean, self.u_min, self.u_max)
-        return controls
+        fixed = 2 if self.settings.null_action and k > 2 else 0
+        controls = np.empty((k, self.settings.horizon, 3))
+        # The noise is drawn for the sampled rows only, so their batch is the balanced one.
+        controls[fixed:] = self.mean + self.sampler.sample(k - fixed, self.rng)
+        if fixed:
+            controls[0] = 0.0                        # the null action
+            controls[1] = self.mean                  # the warm start itself
+        return np.clip(controls, self.u_min, self.u_max)
 
     def score(self, batch: RolloutBatch, waypoints: FloatArray) -> dict[str, FloatArray]:
         """Weighted cost per critic (stage + terminal, no discount)."""

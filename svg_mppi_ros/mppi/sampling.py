@@ -21,8 +21,11 @@ import numpy as np
 
 from svg_mppi_ros.geometry import FloatArray
 
-__all__ = ['GaussianSampler', 'HaltonSplineSampler', 'NoiseSampler', 'halton', 'make_sampler',
-           'normal_ppf']
+__all__ = ['GaussianSampler', 'HaltonSplineSampler', 'NoiseSampler', 'SAMPLERS', 'halton',
+           'make_sampler', 'moment_match', 'normal_ppf', 'scrambled_halton']
+
+# The noise samplers by name; the first is the default.
+SAMPLERS = ('halton-spline', 'halton-spline-shifted', 'gaussian')
 
 _PRIMES = (2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43, 47, 53, 59, 61, 67, 71, 73, 79,
            83, 89, 97, 101, 103, 107, 109, 113, 127, 131, 137, 139, 149, 151, 157, 163)
@@ -67,6 +70,71 @@ def halton(count: int, dims: int, skip: int = 20) -> FloatArray:
             n //= base
         out[:, d] = value
     return out
+
+
+# The index digits per (count, base), computed once: batches keep their size.
+_DIGITS: dict[tuple[int, int], FloatArray] = {}
+
+
+def _digits(count: int, base: int, places: int) -> FloatArray:
+    """Base-``base`` digits of 0 .. count-1, least significant first: shape (places, count)."""
+    n = np.arange(count)
+    out = np.empty((places, count), dtype=np.intp)
+    for j in range(places):
+        out[j] = n % base
+        n //= base
+    return out
+
+
+def scrambled_halton(count: int, dims: int, rng: np.random.Generator) -> FloatArray:
+    """
+    Return ``count`` points of a randomly scrambled ``dims``-dimensional Halton sequence.
+
+    Random-permutation scrambling (Owen, "A randomized Halton algorithm in R", 2017, as
+    ``scipy.stats.qmc.Halton(scramble=True)``): in dimension d of prime base b, digit j of
+    the index n goes through its own random permutation of 0 .. b-1 before the radical
+    inverse, for every digit down to 2^-52, the zero digits above n's leading one
+    included. Each point is uniform on (0, 1)^dims and the set keeps Halton's stratification
+    per dimension; unlike one random shift shared by all points, it breaks the linear
+    dependence of neighbouring high bases (bases 53 and 59 correlate at +1.0 over the first
+    32 unscrambled points).
+
+    :return: shape (count, dims), in [0, 1).
+    """
+    if dims > len(_PRIMES):
+        raise ValueError(f'at most {len(_PRIMES)} Halton dimensions, asked for {dims}')
+    out = np.zeros((count, dims))
+    for d in range(dims):
+        base = _PRIMES[d]
+        places = int(np.ceil(52 / np.log2(base)))
+        key = (count, base)
+        if key not in _DIGITS:
+            _DIGITS[key] = _digits(count, base, places)
+        digits = _DIGITS[key]
+        perms = np.argsort(rng.random((places, base)), axis=1)
+        scale = float(base) ** -np.arange(1, places + 1)
+        out[:, d] = scale @ np.take_along_axis(perms, digits, axis=1)
+    return out
+
+
+def moment_match(z: FloatArray) -> FloatArray:
+    """
+    Return the rows of ``z`` (count, dims) with sample mean 0 and sample covariance I.
+
+    Moment matching: centre, then whiten with the Cholesky factor of the sample
+    covariance, so the batch explores every noise direction with exactly the intended
+    variance and no two dimensions correlate. Needs count > dims (a full-rank
+    covariance); with fewer rows, or a singular covariance, the rows are only centred.
+    """
+    z = z - z.mean(axis=0)
+    if len(z) <= z.shape[1]:
+        return z
+    cov = z.T @ z / (len(z) - 1)
+    try:
+        factor = np.linalg.cholesky(cov)
+    except np.linalg.LinAlgError:
+        return z
+    return np.linalg.solve(factor, z.T).T
 
 
 def normal_ppf(p: FloatArray) -> FloatArray:
@@ -119,37 +187,49 @@ class HaltonSplineSampler:
     """
     Smooth low-discrepancy noise, as the reference's ``halton-spline`` mode.
 
-    Each sample is a cubic B-spline through ``knots`` control values per axis; the
-    control values come from a scrambled (Cranley-Patterson rotated) Halton sequence
-    mapped through the inverse normal CDF, so the batch covers the noise space evenly
-    and each sequence is smooth in time. Rows of the basis are scaled to unit norm, so
-    the per-step standard deviation is ``sigma``.
+    Each sample is a cubic B-spline through ``knots`` control values per axis. The
+    control values come from a scrambled Halton sequence (:func:`scrambled_halton`)
+    mapped through the inverse normal CDF and moment-matched (:func:`moment_match`), so
+    the batch covers the noise space evenly, no two control values correlate, and each
+    sequence is smooth in time. Rows of the basis are scaled to unit norm, so the per-step
+    standard deviation is ``sigma``.
+
+    ``scramble=False`` is the sampler before 2026-12-17 (the unscrambled sequence with one
+    random shift shared by all points, not moment-matched), kept to reproduce the figures
+    stored with it: at K = 32 two of its 18 dimensions correlate at +1.0.
     """
 
-    def __init__(self, horizon: int, sigma: FloatArray, knots: int = 6) -> None:
+    def __init__(self, horizon: int, sigma: FloatArray, knots: int = 6,
+                 scramble: bool = True) -> None:
         if knots < 4:
             raise ValueError(f'a cubic spline needs at least 4 knots, got {knots}')
         self.horizon = horizon
         self.knots = knots
+        self.scramble = scramble
         self.sigma = np.asarray(sigma, float)
         basis = _bspline_basis(horizon, knots)
         self.basis = basis / np.linalg.norm(basis, axis=1, keepdims=True)
         self._cache: dict[int, FloatArray] = {}
 
+    def knot_values(self, count: int, rng: np.random.Generator) -> FloatArray:
+        """Return the standard-normal control values of ``count`` splines: (count, knots * 3)."""
+        dims = 3 * self.knots
+        if self.scramble:
+            return moment_match(normal_ppf(scrambled_halton(count, dims, rng)))
+        if count not in self._cache:
+            self._cache[count] = halton(count, dims)
+        return normal_ppf((self._cache[count] + rng.random(dims)) % 1.0)
+
     def sample(self, count: int, rng: np.random.Generator) -> FloatArray:
         """Return noise of shape (count, T, 3)."""
-        if count not in self._cache:
-            self._cache[count] = halton(count, 3 * self.knots)
-        shift = rng.random(3 * self.knots)
-        u = (self._cache[count] + shift) % 1.0
-        z = normal_ppf(u).reshape(count, self.knots, 3)        # (K, knots, 3)
+        z = self.knot_values(count, rng).reshape(count, self.knots, 3)
         noise = np.einsum('tk,nka->nta', self.basis, z)
         return noise * self.sigma
 
 
 def make_sampler(name: str, horizon: int, sigma: FloatArray) -> NoiseSampler:
     """
-    Return the sampler called ``name``: ``gaussian`` or ``halton-spline``.
+    Return the sampler called ``name``, one of :data:`SAMPLERS`.
 
     :raises ValueError: for an unknown name.
     """
@@ -157,4 +237,6 @@ def make_sampler(name: str, horizon: int, sigma: FloatArray) -> NoiseSampler:
         return GaussianSampler(horizon, sigma)
     if name == 'halton-spline':
         return HaltonSplineSampler(horizon, sigma)
-    raise ValueError(f'unknown sampler {name!r}; expected gaussian or halton-spline')
+    if name == 'halton-spline-shifted':
+        return HaltonSplineSampler(horizon, sigma, scramble=False)
+    raise ValueError(f'unknown sampler {name!r}; expected one of {", ".join(SAMPLERS)}')

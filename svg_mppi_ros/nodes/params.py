@@ -27,6 +27,7 @@ from svg_mppi_ros.monitor import MonitorSettings
 from svg_mppi_ros.mppi.critics import CRITICS
 from svg_mppi_ros.mppi.critics.base import key_of
 from svg_mppi_ros.mppi.optimizer import CLEARANCE_MEASURES, CostWeights, MPPISettings
+from svg_mppi_ros.mppi.sampling import SAMPLERS
 from svg_mppi_ros.planning import FALLBACK_MARGIN, PLANNER_NAMES, PlannerSettings
 from svg_mppi_ros.poses import STAMP_SOURCES
 
@@ -168,8 +169,9 @@ CONTROLLER: tuple[Param, ...] = (
     Param('noise_sigma_vx', _M.noise_sigma[0], 'Sampling std of vx [m/s].', 0.0, 2.0),
     Param('noise_sigma_vy', _M.noise_sigma[1], 'Sampling std of vy [m/s].', 0.0, 2.0),
     Param('noise_sigma_wz', _M.noise_sigma[2], 'Sampling std of wz [rad/s].', 0.0, 4.0),
-    Param('sampler', _M.sampler, 'How control noise is drawn.',
-          choices=('halton-spline', 'gaussian')),
+    Param('sampler', _M.sampler, 'How control noise is drawn: smooth splines through '
+          'scrambled, moment-matched Halton points; the same through one shifted Halton '
+          'sequence (before 2026-12-17); or white Gaussian noise.', choices=SAMPLERS),
     Param('physics_margin', _M.physics_margin, 'Rollouts whose contact-free cost is within '
           'this of the best are simulated in pybullet.', 0.0, 1e9),
     Param('physics_max', _M.physics_max, 'At most this fraction of the batch is simulated.',
