@@ -37,8 +37,11 @@
     command_rate: 12.5  # Hz: cmd_vel (25 for a base with a 0.1 s command timeout)
     command_type: auto  # auto | twist | twist_stamped (Clearpath Jazzy: TwistStamped)
     base_frame: base_link  # frame_id of a TwistStamped
-    samples: 32
-    max_samples: 128
+    samples: 32  # K to start from (adapt_samples) or fixed K
+    adapt_samples: true  # anytime MPPI: K follows the update times
+    update_budget: 0.064  # s: 0.8 x the 80 ms period
+    min_samples: 16
+    max_samples: 128  # clones built at start
     horizon: 25
     temperature: 0.05
     vx_min: -0.2  # m/s: the velocity limits MPPI commands within

@@ -332,8 +332,17 @@ def _cmd_bench_mppi(args: argparse.Namespace) -> int:
     if not samples or min(samples) < 2:
         raise SystemExit('svg-mppi bench mppi: every sample count must be at least 2')
     worlds = load_benchmark_worlds(args.random, args.seed, args.worlds)
+    anytime = None
+    if args.anytime:
+        from svg_mppi_ros.mppi.anytime import AnytimeSettings
+        try:
+            anytime = AnytimeSettings(update_budget=args.update_budget,
+                                      min_samples=min(args.min_samples, min(samples)),
+                                      max_samples=max(samples))
+        except ValueError as error:
+            raise SystemExit(f'svg-mppi bench mppi: {error}') from None
     summary = benchmark_mppi(worlds, samples, args.out, cycles=args.cycles,
-                             workers=args.workers)
+                             workers=args.workers, anytime=anytime, accuracy=args.accuracy)
     print(markdown_table(summary))
     print(f'results in {args.out}/results.csv, summary.json', file=sys.stderr)
     return 0
@@ -399,6 +408,7 @@ def _with_help_formatter(parser: argparse.ArgumentParser) -> None:
 
 def build_parser() -> argparse.ArgumentParser:
     """Return the argument parser of ``svg-mppi``."""
+    from svg_mppi_ros.mppi.anytime import AnytimeSettings
     from svg_mppi_ros.mppi.optimizer import MPPISettings
     parser = argparse.ArgumentParser(prog='svg-mppi', description=__doc__)
     parser.add_argument('-v', '--verbose', action='store_true', help='debug logging')
@@ -462,6 +472,17 @@ def build_parser() -> argparse.ArgumentParser:
                       help='sample counts K, comma separated')
     mppi.add_argument('--cycles', type=int, default=100, help='control cycles per world')
     mppi.add_argument('--workers', type=int, default=2, help='physics worker processes')
+    mppi.add_argument('--anytime', action='store_true',
+                      help='let K follow the update times (each --samples value is the most '
+                      'K may reach), as the controller node does by default')
+    mppi.add_argument('--update-budget', type=float, default=AnytimeSettings().update_budget,
+                      help='with --anytime: wall time an update may take [s] (default '
+                      '%(default)s)')
+    mppi.add_argument('--min-samples', type=int, default=AnytimeSettings().min_samples,
+                      help='with --anytime: the least K (default %(default)s)')
+    mppi.add_argument('--accuracy', action='store_true',
+                      help='also roll every batch out at 100 solver iterations and report '
+                      'the final robot and box pose errors against it (slower)')
     mppi.add_argument('--out', required=True, help='output folder')
     mppi.set_defaults(func=_cmd_bench_mppi)
 

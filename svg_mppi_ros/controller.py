@@ -15,13 +15,15 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 import logging
+import time
 from typing import Sequence
 
 import numpy as np
 
 from svg_mppi_ros.geometry import FloatArray
+from svg_mppi_ros.mppi.anytime import AnytimeSettings, SampleBudget
 from svg_mppi_ros.mppi.batch import RobotState
 from svg_mppi_ros.mppi.optimizer import MPPI, MPPIResult, MPPISettings
 from svg_mppi_ros.mppi.policy import NOMINAL_MASS, scene_bodies
@@ -43,6 +45,9 @@ class ControllerSettings:
     :param policy: movability in the clones (continuous for SVG-MPPI).
     :param mass_threshold: max pushable mass [kg] (binary policy).
     :param nominal_mass: the binary policy's mass of every movable box [kg].
+    :param anytime: let K follow the measured update times (``mppi.samples`` is where it
+        starts); ``None`` keeps K fixed, as offline runs must to give the same result on
+        every machine.
     """
 
     mppi: MPPISettings = field(default_factory=MPPISettings)
@@ -50,6 +55,7 @@ class ControllerSettings:
     policy: Movability = Movability.CONTINUOUS
     mass_threshold: float = MASS_THRESHOLD
     nominal_mass: float = NOMINAL_MASS
+    anytime: AnytimeSettings | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -59,6 +65,8 @@ class ControllerOutput:
     command: FloatArray
     reason: str
     result: MPPIResult | None = None
+    samples: int = 0          # K of this update (0 when MPPI did not run)
+    seconds: float = 0.0      # wall time of the MPPI update
 
     @property
     def best_rollout(self) -> FloatArray | None:
@@ -105,11 +113,26 @@ class Controller:
         self.settings = settings
         self.engine = engine if engine is not None else make_engine(settings.mppi)
         self.mppi = MPPI(settings.mppi, self.engine)
+        self.budget = self._budget(settings)
         self.last = ControllerOutput(np.zeros(3), 'not started')
+
+    def _budget(self, settings: ControllerSettings) -> SampleBudget | None:
+        if settings.anytime is None:
+            return None
+        capped = replace(settings.anytime, max_samples=min(settings.anytime.max_samples,
+                                                           self.engine.samples))
+        capped = replace(capped, min_samples=min(capped.min_samples, capped.max_samples))
+        budget = SampleBudget(capped, settings.mppi.samples)
+        self.mppi.set_samples(budget.samples)
+        return budget
 
     def configure(self, settings: ControllerSettings) -> None:
         """Adopt new weights, sample count (up to the engine's) or policy; keep the warm start."""
         self.mppi.configure(settings.mppi)
+        if settings.anytime != self.settings.anytime:
+            self.budget = self._budget(settings)
+        elif self.budget is not None:
+            self.mppi.set_samples(self.budget.samples)
         self.settings = settings
 
     def update(self, state: RobotState, obstacles: Sequence[BoxObstacle],
@@ -139,12 +162,17 @@ class Controller:
             return zero
         scene = scene_bodies(obstacles, self.settings.policy, self.settings.mass_threshold,
                              self.settings.nominal_mass)
+        samples = self.mppi.settings.samples
+        t0 = time.perf_counter()
         result = self.mppi.step(state, waypoints, scene)
+        seconds = time.perf_counter() - t0
+        if self.budget is not None:
+            self.mppi.set_samples(self.budget.record(samples, seconds))
         command = result.command
         if not np.all(np.isfinite(command)):
             self.mppi.reset()
             return self._stop('MPPI produced a non-finite command')
-        self.last = ControllerOutput(command, 'tracking', result)
+        self.last = ControllerOutput(command, 'tracking', result, samples, seconds)
         return command
 
     def _stop(self, reason: str) -> FloatArray:

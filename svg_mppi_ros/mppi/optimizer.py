@@ -15,7 +15,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, make_dataclass
+from dataclasses import dataclass, field, make_dataclass, replace
 from typing import Sequence
 
 import numpy as np
@@ -243,6 +243,13 @@ class MPPI:
         self.sampler = make_sampler(settings.sampler, settings.horizon, settings.noise_sigma)
         self.u_min = np.asarray(settings.u_min, float)
         self.u_max = np.asarray(settings.u_max, float)
+
+    def set_samples(self, samples: int) -> None:
+        """Use ``samples`` rollouts from the next update on (at most the engine's clones)."""
+        if not 2 <= samples <= self.engine.samples:
+            raise ValueError(f'MPPI.set_samples: {samples} outside 2..{self.engine.samples}')
+        if samples != self.settings.samples:
+            self.settings = replace(self.settings, samples=samples)
 
     def sample(self) -> FloatArray:
         """Control sequences around the warm start, clamped to the limits: (K, T, 3)."""

@@ -289,7 +289,8 @@ class PhysicsRollouts:
         self.reach = reach if reach is not None else (
             max_speed * horizon * dt + self.screen.inflation + 0.2)
         self.selector = BodySelector()
-        self._parking = np.array([*self.world.robot_parking, 0.0])
+        # The last batch's physics: (seconds in stepSimulation, seconds simulating).
+        self.timing = (0.0, 0.0)
         self._dirty: set[int] = set(range(samples))
         self._park(sorted(self._dirty))
 
@@ -297,7 +298,7 @@ class PhysicsRollouts:
         """Move the robots (and, with ``bodies``, the movable boxes) of ``clones`` away."""
         if not clones:
             return
-        poses = np.tile(self._parking, (len(clones), 1))
+        poses = np.tile([*self.world.robot_parking, 0.0], (len(clones), 1))
         self.world.reset_robots(clones, poses, np.zeros((len(clones), 3)))
         self.world.hold(clones)
         # Boxes a finished rollout pushed may still be awake and touching: park them too.
@@ -338,7 +339,20 @@ class PhysicsRollouts:
         ``placed`` (rollouts x bodies) says which bodies each clone holds (default: all);
         ``ends`` (rollouts x bodies x 3), if given, gets each body's final pose.
         """
+        engine0, t0 = self.world.engine_seconds, time.perf_counter()
+        try:
+            self._simulate(start, controls, states, world, forces, rollouts, first, bodies,
+                           placed, ends)
+        finally:
+            self.timing = (self.world.engine_seconds - engine0, time.perf_counter() - t0)
+
+    def _simulate(self, start: RobotState, controls: FloatArray, states: FloatArray,
+                  world: FloatArray, forces: FloatArray, rollouts: NDArray[np.intp],
+                  first: NDArray[np.intp], bodies: Sequence[SceneBody],
+                  placed: NDArray[np.bool_] | None, ends: FloatArray | None) -> None:
         m = len(rollouts)
+        if self.world.set_anchor(float(start.pose[0]), float(start.pose[1])):
+            self._dirty = set(range(self.samples))       # every parked body moves along
         self._park(sorted(self._dirty - set(range(m))))
         if m == 0:
             return
@@ -480,8 +494,8 @@ def _worker(conn, names: dict, samples: int, horizon: int, dt: float, robot: Rob
             if message[0] == 'raw':
                 start = RobotState(a['start'][:3].copy(), a['start'][3:].copy())
                 near = [SceneBody(spec, tuple(a['poses'][j])) for j, spec in enumerate(specs)]
-                lo = message[1]
-                engine.raw_rollout(start, a['controls'][lo:lo + count], near)
+                lo, n = message[1], message[2]
+                engine.raw_rollout(start, a['controls'][lo:lo + n], near)
                 conn.send(('done',))
                 continue
             _, rollouts = message
@@ -501,7 +515,7 @@ def _worker(conn, names: dict, samples: int, horizon: int, dt: float, robot: Rob
             a['world'][idx] = world
             a['forces'][idx] = forces
             a['ends'][idx, :len(specs)] = ends
-            conn.send(('done',))
+            conn.send(('done', *engine.timing))
     finally:
         engine.close()
         shared.close(unlink=False)
@@ -552,6 +566,9 @@ class ParallelRollouts:
                 os.environ['OPENBLAS_NUM_THREADS'] = saved
         self._specs: list[BodySpec] = []
         self._ready = [False] * workers
+        # The last batch's physics, summed over the workers: (seconds in stepSimulation,
+        # seconds simulating); CPU seconds, not wall time.
+        self.timing = (0.0, 0.0)
 
     def _await_workers(self) -> None:
         """Wait, the first time only, until every worker has built its clones."""
@@ -602,8 +619,11 @@ class ParallelRollouts:
             if job:
                 conn.send(('go', job))
                 busy.append(conn)
+        engine, simulating = 0.0, 0.0
         for conn in busy:
-            conn.recv()
+            reply = conn.recv()
+            engine, simulating = engine + reply[1], simulating + reply[2]
+        self.timing = (engine, simulating)
         return screened.batch(controls.copy(), a['states'][:n].copy(), a['world'][:n].copy(),
                               a['forces'][:n].copy(), a['ends'][contact, :len(held)].copy(),
                               self.horizon)
@@ -620,12 +640,18 @@ class ParallelRollouts:
         poses = {b.spec.name: b.pose for b in scene}
         for j, spec in enumerate(self._specs):
             a['poses'][j] = poses[spec.name]
-        a['controls'][:] = controls
+        n = len(controls)
+        a['controls'][:n] = controls
         a['start'][:3] = start.pose
         a['start'][3:] = start.velocity
+        busy = []
         for w, conn in enumerate(self._conns):
-            conn.send(('raw', w * self._per))
-        for conn in self._conns:
+            lo = w * self._per
+            count = min(self._per, n - lo)
+            if count > 0:
+                conn.send(('raw', lo, count))
+                busy.append(conn)
+        for conn in busy:
             conn.recv()
 
     def close(self) -> None:

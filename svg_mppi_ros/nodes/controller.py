@@ -86,6 +86,7 @@ class ControllerNode(Node):
         self.decision: Decision | None = None
         self.pending: ControllerSettings | None = None
         self.loop_times: deque[float] = deque(maxlen=500)
+        self.loop_samples: deque[int] = deque(maxlen=500)
         self.last_reason = ''
         self.last_kind = ''
         self.last_rollouts = 0.0
@@ -123,7 +124,12 @@ class ControllerNode(Node):
         self.mppi_thread.start()
         self.get_logger().info(
             f'world {self.world.name}; MPPI K={self.settings.mppi.samples} '
-            f'(clones for {capacity}), T={self.settings.mppi.horizon}, '
+            f'(clones for {capacity}; '
+            + ('fixed' if self.core.budget is None else
+               f'adapting between {self.core.budget.settings.min_samples} and '
+               f'{self.core.budget.settings.max_samples} to a '
+               f'{1e3 * self.core.budget.settings.update_budget:.0f} ms budget')
+            + f'), T={self.settings.mppi.horizon}, '
             f'{self.values["control_rate"]} Hz; {self.command.topic} at '
             f'{self.values["command_rate"]} Hz; {self.values["workers"]} workers')
 
@@ -134,7 +140,8 @@ class ControllerNode(Node):
         return ControllerSettings(mppi=mppi, goal_tolerance=float(values['goal_tolerance']),
                                   policy=Movability(values['movability']),
                                   mass_threshold=float(values['mass_threshold']),
-                                  nominal_mass=float(values['nominal_mass']))
+                                  nominal_mass=float(values['nominal_mass']),
+                                  anytime=params.anytime_settings(values))
 
     def _check_parameters(self, changes) -> SetParametersResult:
         def build(values):
@@ -264,6 +271,8 @@ class ControllerNode(Node):
         self.core.update(state, observed.world.obstacles, waypoints)
         self.loop_times.append(time.perf_counter() - t0)
         out = self.core.last
+        if out.samples:
+            self.loop_samples.append(out.samples)
         plan = out.result.plan if out.result is not None else np.zeros((1, 3))
         with self.lock:
             self.decision = Decision(now, plan, out.reason)
@@ -294,13 +303,22 @@ class ControllerNode(Node):
         else:
             median, p95 = float(np.median(times)), float(np.percentile(times, 95))
             late = median > 1e3 * self.dt
+            ks = np.array(self.loop_samples or [self.core.mppi.settings.samples])
             status.message = (f'MPPI loop {median:.1f} ms median, {p95:.1f} ms p95 over '
-                              f'{len(times)} updates; {self.command.topic}: {self.last_reason}')
+                              f'{len(times)} updates, K {int(np.median(ks))} median '
+                              f'({int(ks.min())}-{int(ks.max())}); '
+                              f'{self.command.topic}: {self.last_reason}')
+            budget = self.core.budget
             command = [KeyValue(key='loop_ms_median', value=f'{median:.2f}'),
                        KeyValue(key='loop_ms_p95', value=f'{p95:.2f}'),
                        KeyValue(key='loop_ms_max', value=f'{float(times.max()):.2f}'),
                        KeyValue(key='updates', value=str(len(times))),
-                       KeyValue(key='samples', value=str(self.core.settings.mppi.samples))
+                       KeyValue(key='samples', value=str(self.core.mppi.settings.samples)),
+                       KeyValue(key='samples_median', value=str(int(np.median(ks)))),
+                       KeyValue(key='samples_min', value=str(int(ks.min()))),
+                       KeyValue(key='samples_max', value=str(int(ks.max()))),
+                       KeyValue(key='update_budget_ms', value='off' if budget is None else
+                                f'{1e3 * budget.settings.update_budget:.1f}')
                        ] + command
         if self.unknown:
             status.message += '; unknown (no pose): ' + ', '.join(self.unknown)

@@ -24,6 +24,7 @@ from rclpy.node import Node
 
 from svg_mppi_ros.controller import ControllerSettings
 from svg_mppi_ros.monitor import MonitorSettings
+from svg_mppi_ros.mppi.anytime import AnytimeSettings
 from svg_mppi_ros.mppi.critics import CRITICS
 from svg_mppi_ros.mppi.critics.base import key_of
 from svg_mppi_ros.mppi.optimizer import CLEARANCE_MEASURES, CostWeights, MPPISettings
@@ -139,6 +140,7 @@ PLANNER: tuple[Param, ...] = (
 )
 
 _M = MPPISettings()
+_A = AnytimeSettings()
 _W = CostWeights()
 CONTROLLER: tuple[Param, ...] = (
     WORLD_FILE, *POSES, NON_MOVABLE_MASS, MASS_THRESHOLD, GOAL_TOLERANCE,
@@ -152,9 +154,17 @@ CONTROLLER: tuple[Param, ...] = (
           'TwistStamped).', choices=COMMAND_TYPES, read_only=True),
     Param('base_frame', 'base_link', 'header.frame_id of a TwistStamped command.',
           read_only=True),
-    Param('samples', _M.samples, 'MPPI rollouts K per update (up to max_samples).', 2, 4096),
-    Param('max_samples', 128, 'Clones built at start: the most samples can be raised to '
-          'while running.', 2, 4096, read_only=True),
+    Param('samples', _M.samples, 'MPPI rollouts K per update (up to max_samples): fixed K '
+          'with adapt_samples off, the K it starts from with it on.', 2, 4096),
+    Param('adapt_samples', True, 'Anytime MPPI: K follows the measured update times, '
+          'between min_samples and max_samples, so an update fits update_budget whatever '
+          'the scene.'),
+    Param('update_budget', _A.update_budget, 'Wall time an MPPI update may take with '
+          'adapt_samples [s] (0.8 x the 80 ms period; scale it with control_rate).',
+          0.001, 10.0),
+    Param('min_samples', _A.min_samples, 'Least K with adapt_samples.', 2, 4096),
+    Param('max_samples', _A.max_samples, 'Clones built at start: the most K can reach '
+          '(adapt_samples) or be raised to while running.', 2, 4096, read_only=True),
     Param('horizon', _M.horizon, 'MPPI steps T per rollout.', 1, 200, read_only=True),
     Param('temperature', _M.temperature, 'Softmax temperature lambda of the MPPI '
           'weights.', 1e-6, 100.0),
@@ -335,6 +345,16 @@ def mppi_settings(values: Mapping[str, Value], base: MPPISettings = MPPISettings
                    clearance_measure=str(values['path_clearance.measure']),
                    seed=int(values['seed']),
                    weights=cost_weights(values))
+
+
+def anytime_settings(values: Mapping[str, Value]) -> AnytimeSettings | None:
+    """Return the controller's anytime settings, ``None`` with adapt_samples off."""
+    if not bool(values['adapt_samples']):
+        return None
+    return AnytimeSettings(update_budget=float(values['update_budget']),
+                           min_samples=min(int(values['min_samples']),
+                                           int(values['max_samples'])),
+                           max_samples=int(values['max_samples']))
 
 
 def monitor_settings(values: Mapping[str, Value]) -> MonitorSettings:

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 import math
+import time
 from typing import Sequence
 
 import numpy as np
@@ -35,6 +36,12 @@ GRAVITY = 9.81
 SOLVER_ITERATIONS = 20
 # Force limit that makes a box "fixed" (static walls, or policy-fixed boxes) [N].
 FIXED_FORCE = 1e7
+# The parking square of each clone, relative to its scene anchor, as fractions of the clone
+# spacing (8 m to 32 m at 40 m): the scenes near the robot, some 6 m across, sit at the
+# cell corners; slots are PARKING_PITCH apart, the robot's first.
+PARKING_NEAR, PARKING_FAR = 0.2, 0.8
+PARKING_PITCH = 2.0
+ANCHOR_SLACK = 0.05
 
 
 @dataclass(frozen=True, slots=True)
@@ -135,11 +142,17 @@ class CloneWorld:
         self.specs: dict[str, BodySpec] = {}
         self._uids: dict[str, list[int]] = {}
         self._slots: dict[str, int] = {}
-        # Where unused robots and boxes wait: between the clones, far from every scene.
-        self.robot_parking = (spacing / 2, spacing / 2)
-        self.body_parking = (spacing / 2, -spacing / 2)
+        # Where unused robots and boxes wait: a square in the middle of each clone's cell,
+        # PARKING_NEAR..PARKING_FAR from the scene's anchor on both axes, so no parked body
+        # touches its own scene, another clone's scene or another clone's parked bodies.
+        self.spacing = spacing
+        self.anchor = (0.0, 0.0)
+        # Where each static body was last put, per clone: moving it again is skipped.
+        self._static_at: dict[tuple[str, int], tuple[float, float, float]] = {}
         self._prev_velocity = np.zeros((count, 3))
         self._yaw = np.zeros(count)
+        # Wall time spent inside stepSimulation since the world was made [s].
+        self.engine_seconds = 0.0
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -175,9 +188,11 @@ class CloneWorld:
                 shape = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=list(spec.half_extents),
                                                 physicsClientId=c)
                 ox, oy = self.offsets[k]
+                # A static rigid body, not a fixed-base multibody: Bullet then skips it in
+                # every per-multibody pass of a step (0.35 us less per body and clone-step).
                 uid = pb.createMultiBody(baseMass=0, baseCollisionShapeIndex=shape,
                                          basePosition=[ox, oy, spec.half_extents[2]],
-                                         physicsClientId=c)
+                                         useMaximalCoordinates=True, physicsClientId=c)
             else:
                 uid = self._planar(spec.half_extents, spec.mass, self.offsets[k])
                 self._set_friction(uid, spec)
@@ -191,14 +206,41 @@ class CloneWorld:
             uids.append(uid)
         return uids
 
+    @property
+    def robot_parking(self) -> tuple[float, float]:
+        """Where every robot waits when its clone is unused (scene frame)."""
+        return self._slot_position(0)
+
+    def set_anchor(self, x: float, y: float) -> bool:
+        """
+        Keep the parking squares beside scene point (x, y).
+
+        They move when (x, y) is farther than ``ANCHOR_SLACK`` x the spacing from the
+        anchor on either axis. The anchor follows the robot, so its scene never reaches
+        the parked bodies however far it drives; the slack keeps a hovering robot from
+        moving them every cycle.
+
+        :return: whether the anchor moved (the parked bodies must move too).
+        """
+        slack = ANCHOR_SLACK * self.spacing
+        if max(abs(x - self.anchor[0]), abs(y - self.anchor[1])) <= slack:
+            return False
+        self.anchor = (x, y)
+        return True
+
+    def _slot_position(self, slot: int) -> tuple[float, float]:
+        near = PARKING_NEAR * self.spacing
+        per_row = int((PARKING_FAR - PARKING_NEAR) * self.spacing / PARKING_PITCH) + 1
+        return (self.anchor[0] + near + PARKING_PITCH * (slot % per_row),
+                self.anchor[1] + near + PARKING_PITCH * (slot // per_row))
+
     def _parking_spot(self, name: str) -> list[list[float]]:
         """Joint positions of ``name``'s parking slot (slots are reused after removal)."""
         if name not in self._slots:
             used = set(self._slots.values())
-            self._slots[name] = next(s for s in range(len(used) + 1) if s not in used)
-        s = self._slots[name]
-        return [[self.body_parking[0] + 2.0 * (s % 16)],
-                [self.body_parking[1] - 2.0 * (s // 16)], [0.0]]
+            self._slots[name] = next(s for s in range(1, len(used) + 2) if s not in used)
+        x, y = self._slot_position(self._slots[name])
+        return [[x], [y], [0.0]]
 
     def _set_friction(self, uid: int, spec: BodySpec) -> None:
         pb.setJointMotorControlArray(uid, [0, 1, 2], pb.VELOCITY_CONTROL,
@@ -224,6 +266,8 @@ class CloneWorld:
                     pb.removeBody(uid, physicsClientId=self.client)
                 del self.specs[name]
                 self._slots.pop(name, None)
+                for k in range(self.count):
+                    self._static_at.pop((name, k), None)
                 changed = True
             elif new != old:
                 if not new.fixed:
@@ -259,10 +303,13 @@ class CloneWorld:
             for k in (range(self.count) if clones is None else clones):
                 uid = uids[k]
                 if fixed:
+                    if self._static_at.get((name, k)) == (x, y, yaw):
+                        continue                # a static body stays where it was put
                     ox, oy = self.offsets[k]
                     pb.resetBasePositionAndOrientation(
                         uid, [ox + x, oy + y, self.specs[name].half_extents[2]], orientation,
                         physicsClientId=c)
+                    self._static_at[(name, k)] = (x, y, yaw)
                 else:
                     pb.resetJointStatesMultiDof(uid, [0, 1, 2], [[x], [y], [yaw]],
                                                 [[0.0], [0.0], [0.0]], physicsClientId=c)
@@ -360,7 +407,9 @@ class CloneWorld:
         for n, k in enumerate(idx):
             control(ids[k], joints, velocity_mode, targetVelocities=(vx[n], vy[n], wz[n]),
                     forces=limits, physicsClientId=c)
+        t0 = time.perf_counter()
         pb.stepSimulation(physicsClientId=c)
+        self.engine_seconds += time.perf_counter() - t0
         read = pb.getJointStates
         rows = []
         for k in idx:
@@ -411,11 +460,25 @@ class CloneGroups:
         self.count = count
         self.robot = robot
         self.group_size = group_size
-        self.robot_parking = self.worlds[0].robot_parking
+
+    @property
+    def robot_parking(self) -> tuple[float, float]:
+        """See :attr:`CloneWorld.robot_parking`."""
+        return self.worlds[0].robot_parking
+
+    def set_anchor(self, x: float, y: float) -> bool:
+        """See :meth:`CloneWorld.set_anchor`."""
+        moved = [w.set_anchor(x, y) for w in self.worlds]
+        return any(moved)
 
     @property
     def specs(self) -> dict[str, BodySpec]:
         return self.worlds[0].specs
+
+    @property
+    def engine_seconds(self) -> float:
+        """Wall time spent inside stepSimulation, all groups [s]."""
+        return sum(w.engine_seconds for w in self.worlds)
 
     @property
     def names(self) -> tuple[str, ...]:

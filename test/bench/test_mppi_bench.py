@@ -19,6 +19,8 @@ from conftest import WORLDS
 import pytest
 from svg_mppi_ros.bench.mppi import benchmark_mppi, markdown_table, summarise
 from svg_mppi_ros.cli import main
+from svg_mppi_ros.mppi.anytime import AnytimeSettings
+from svg_mppi_ros.scenario import random_room
 from svg_mppi_ros.world import load_world
 
 
@@ -36,7 +38,32 @@ def test_tiny_benchmark_writes_summary(tmp_path):
         assert r['raw_ms_median'] > 0
         assert r['efficiency'] == pytest.approx(r['raw_ms_median'] / r['update_ms_median'])
     assert (tmp_path / 'results.csv').read_text().count('\n') == 1 + 8
-    assert '| 16 | 10 | 4 |' in markdown_table(stored)
+    assert '| 16 | 16 (16-16) | 4 |' in markdown_table(stored)
+
+
+@pytest.mark.parametrize('iterations', [20, 100])
+def test_anytime_and_prediction_error_in_a_room_where_every_rollout_pushes(tmp_path,
+                                                                           iterations):
+    # The robot of paper room 3 starts among boxes: nearly every rollout needs physics.
+    # Against a reference at the controller's own 20 iterations the same rollouts agree to
+    # a millimetre or two (only the clones' histories differ: Bullet's solver order);
+    # rollouts compared with the wrong ones would be centimetres to decimetres apart.
+    summary = benchmark_mppi([random_room(3)], [16], tmp_path, cycles=6, horizon=10,
+                             workers=1, show_progress=False, accuracy=True,
+                             reference_iterations=iterations,
+                             anytime=AnytimeSettings(update_budget=0.01, min_samples=8,
+                                                     max_samples=16))
+    r = summary['results'][0]
+    assert 8 <= r['samples_min'] <= r['samples_median'] <= r['samples_max'] <= 16
+    assert r['physics_rollout_fraction'] > 0.5
+    assert 0 < r['physics_share'] <= 1
+    assert 0 < r['engine_us_per_clone_step'] < r['all_in_us_per_clone_step']
+    if iterations == 20:
+        assert r['robot_error_max_m'] < 0.002 and r['box_error_max_m'] < 0.005
+    else:
+        assert 0 < r['robot_error_mean_m'] <= r['robot_error_max_m'] < 0.05
+    rows = (tmp_path / 'results.csv').read_text().splitlines()
+    assert rows[0].split(',')[3] == 'samples_used'
 
 
 def test_summary_by_hand():

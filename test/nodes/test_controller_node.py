@@ -53,14 +53,19 @@ def test_rate_holds_while_mppi_runs_and_zero_within_timeout_of_silence(graph, pr
           f'max {1e3 * gaps.max():.1f} ms')
     moving = [m for t, m in probe.messages('/cmd_vel') if t0 <= t <= t0 + 12.0]
     assert np.mean([speed(m) > 0.05 for m in moving]) > 0.9
-    # MPPI really ran at the default K and reported its loop time.
+    # MPPI really ran, anytime: K started at 32 and went where the update times let it,
+    # within 16..128 and the 64 ms budget, and the node reported both.
     _, diag = probe.wait_for(lambda: [
         (t, d) for t, d in probe.messages('/diagnostics')
         if d.status and d.status[0].name == 'svg_mppi: controller' and d.status[0].values],
         10, 'controller diagnostics')[-1]
     values = {kv.key: kv.value for kv in diag.status[0].values}
-    assert values['samples'] == '32'
-    print(f'MPPI loop: median {values["loop_ms_median"]} ms, p95 {values["loop_ms_p95"]} ms')
+    assert values['update_budget_ms'] == '64.0'
+    assert 16 <= int(values['samples_min']) <= int(values['samples_median'])
+    assert int(values['samples_median']) <= int(values['samples_max']) <= 128
+    assert int(values['samples_min']) <= int(values['samples']) <= int(values['samples_max'])
+    print(f'MPPI loop: median {values["loop_ms_median"]} ms, p95 {values["loop_ms_p95"]} ms, '
+          f'K {values["samples_median"]} ({values["samples_min"]}-{values["samples_max"]})')
 
     # Motion capture goes silent: zero Twist within pose_timeout (0.5 s) of the last pose.
     vicon.mode = 'silent'
@@ -121,7 +126,9 @@ def test_changing_weights_and_samples_at_run_time_takes_effect(graph, probe, vic
         request = SetParameters.Request()
         for name, value in values.items():
             name = name.replace('__', '.')
-            if isinstance(value, int):
+            if isinstance(value, bool):
+                v = ParameterValue(type=ParameterType.PARAMETER_BOOL, bool_value=value)
+            elif isinstance(value, int):
                 v = ParameterValue(type=ParameterType.PARAMETER_INTEGER, integer_value=value)
             else:
                 v = ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=value)
@@ -129,7 +136,8 @@ def test_changing_weights_and_samples_at_run_time_takes_effect(graph, probe, vic
         future = client.call_async(request)
         return probe.wait_for(lambda: future.done() and future.result(), 10, 'set_parameters')
 
-    result = set_params(samples=32, contact_force__weight=2.0)
+    # Anytime off, K fixed at 32 (the hallway lets anytime MPPI reach 128).
+    result = set_params(samples=32, adapt_samples=False, contact_force__weight=2.0)
     assert all(r.successful for r in result.results)
     changed = time.monotonic()
     probe.wait_for(lambda: any(

@@ -1,0 +1,100 @@
+# Copyright 2026 The svg_mppi_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+"""Anytime MPPI: the number of samples K follows the measured update times."""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+import math
+
+import numpy as np
+
+__all__ = ['AnytimeSettings', 'SampleBudget']
+
+
+@dataclass(frozen=True, slots=True)
+class AnytimeSettings:
+    """
+    How K adapts so that an update fits its time.
+
+    :param update_budget: wall time one update may take [s] (0.8 x the 80 ms period).
+    :param min_samples: K never goes below this, however slow the scene.
+    :param max_samples: K never goes above this (at most the clones the engine holds).
+    :param window: the per-sample costs K is chosen from: the last this many updates.
+    :param quantile: the cost quantile of the window K is sized for (0.9: a slow update in
+        ten may reach the budget, none passes it by much).
+    :param growth: K grows at most by this factor (or one step) per update; it falls at
+        once.
+    :param step: K is a multiple of this (fewer distinct batch sizes).
+    """
+
+    update_budget: float = 0.064
+    min_samples: int = 16
+    max_samples: int = 128
+    window: int = 25
+    quantile: float = 0.9
+    growth: float = 1.25
+    step: int = 8
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.update_budget) and self.update_budget > 0):
+            raise ValueError(f'AnytimeSettings: update_budget {self.update_budget} s, '
+                             'expected > 0')
+        if not 2 <= self.min_samples <= self.max_samples:
+            raise ValueError(f'AnytimeSettings: need 2 <= min_samples ({self.min_samples}) <= '
+                             f'max_samples ({self.max_samples})')
+        if self.window < 1 or not 0 < self.quantile <= 1 or self.growth < 1 or self.step < 1:
+            raise ValueError('AnytimeSettings: window >= 1, 0 < quantile <= 1, growth >= 1 '
+                             'and step >= 1 expected')
+
+
+class SampleBudget:
+    """
+    Chooses K for the next update from the time the last ones took.
+
+    The cost of an update is modelled as proportional to K (the fixed part of an update
+    is counted per sample too, which only errs on the safe side at small K). K is sized
+    so that the ``quantile`` of the recent per-sample costs, and the latest one, fit the
+    budget: an update that overran cuts K at once; an update well within lets K grow by
+    at most ``growth``. So a dense scene never overruns for more than an update or two,
+    and a sparse one gets many samples.
+    """
+
+    def __init__(self, settings: AnytimeSettings, start: int) -> None:
+        self.settings = settings
+        self.samples = self._clamp(start)
+        self._costs: deque[float] = deque(maxlen=settings.window)
+
+    def _clamp(self, k: float) -> int:
+        s = self.settings
+        k = int(k // s.step * s.step) if k >= s.step else int(k)
+        return max(s.min_samples, min(s.max_samples, k))
+
+    def record(self, samples: int, seconds: float) -> int:
+        """
+        Take the time of an update that ran ``samples`` rollouts; return the next K.
+
+        Non-finite or non-positive times are ignored (K stays).
+        """
+        if not (math.isfinite(seconds) and seconds > 0 and samples > 0):
+            return self.samples
+        cost = seconds / samples
+        self._costs.append(cost)
+        sized = max(float(np.quantile(self._costs, self.settings.quantile)), cost)
+        target = self.settings.update_budget / sized
+        # At least one step of growth, or a small K (16 x 1.25 = 20, rounded down) is stuck.
+        grown = max(samples * self.settings.growth, samples + self.settings.step)
+        self.samples = self._clamp(min(target, grown))
+        return self.samples
