@@ -343,8 +343,11 @@ def _cmd_bench_mppi(args: argparse.Namespace) -> int:
             raise SystemExit(f'svg-mppi bench mppi: {error}') from None
     summary = benchmark_mppi(worlds, samples, args.out, cycles=args.cycles,
                              workers=args.workers, anytime=anytime, accuracy=args.accuracy)
+    from svg_mppi_ros.bench.figures import save_mppi_bench_figure
+    save_mppi_bench_figure(Path(args.out) / 'summary.png', {Path(args.out).name: summary},
+                           budget_ms=1e3 * args.update_budget)
     print(markdown_table(summary))
-    print(f'results in {args.out}/results.csv, summary.json', file=sys.stderr)
+    print(f'results in {args.out}/results.csv, summary.json, summary.png', file=sys.stderr)
     return 0
 
 

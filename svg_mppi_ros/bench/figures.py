@@ -391,3 +391,47 @@ def save_run_animation(path: str | Path, world: World, result, settings: Planner
     target.parent.mkdir(parents=True, exist_ok=True)
     animation.save(str(target), writer=PillowWriter(fps=int(round(1.0 / frame_step_s * 4))))
     plt.close(fig)
+
+
+def save_mppi_bench_figure(path: str | Path, summaries: dict[str, dict],
+                           budget_ms: float = 64.0, period_ms: float = 80.0) -> None:
+    """
+    MPPI update time against K: median and p95 per benchmark, budget and period lines.
+
+    :param summaries: label -> ``bench mppi`` summary; a summary run with anytime MPPI
+        is drawn as one point per K limit at the K it reached (median), not as a curve.
+    """
+    fig, ax = plt.subplots(figsize=(6.4, 4.0), dpi=110)
+    colours = plt.rcParams['axes.prop_cycle'].by_key()['color']
+    handles = []
+    for n, (label, summary) in enumerate(summaries.items()):
+        rows = [r for r in summary['results'] if r.get('cycles')]
+        if not rows:
+            continue
+        colour = colours[n % len(colours)]
+        if summary.get('anytime'):
+            k = [r['samples_median'] for r in rows]
+            ax.plot(k, [r['update_ms_p95'] for r in rows], 'D', color=colour, ms=7)
+            ax.plot(k, [r['update_ms_median'] for r in rows], 'd', color=colour, ms=6,
+                    mfc='none')
+            handles.append(Line2D([], [], color=colour, marker='D', ls='none',
+                                  label=f'{label}: anytime, at the K it reached (p95 filled, '
+                                  'median open)'))
+            continue
+        k = [r['K'] for r in rows]
+        ax.plot(k, [r['update_ms_p95'] for r in rows], '-o', color=colour)
+        ax.plot(k, [r['update_ms_median'] for r in rows], '--o', color=colour, mfc='none')
+        handles.append(Line2D([], [], color=colour, marker='o',
+                              label=f'{label}: fixed K (p95 solid, median dashed)'))
+    ax.axhline(budget_ms, color='tab:red', ls=':', lw=1)
+    ax.axhline(period_ms, color='0.3', ls='-', lw=0.8)
+    handles += [Line2D([], [], color='tab:red', ls=':', label=f'update budget {budget_ms:g} ms'),
+                Line2D([], [], color='0.3', ls='-', label=f'MPPI period {period_ms:g} ms')]
+    ax.set_xscale('log', base=2)
+    ax.set_yscale('log')
+    ax.set_xlabel('samples K')
+    ax.set_ylabel('MPPI update time [ms]')
+    ax.set_title('MPPI update time against K (T = 25, 2 physics workers)', fontsize=9)
+    _legend_below(ax, handles, columns=1)
+    fig.tight_layout()
+    _save(fig, path)
