@@ -33,8 +33,11 @@ class AnytimeSettings:
     :param min_samples: K never goes below this, however slow the scene.
     :param max_samples: K never goes above this (at most the clones the engine holds).
     :param window: the per-sample costs K is chosen from: the last this many updates.
-    :param quantile: the cost quantile of the window K is sized for (0.9: a slow update in
-        ten may reach the budget, none passes it by much).
+    :param quantile: the cost quantile of the window K is sized for.
+    :param headroom: the share of the budget that quantile may fill: what is left covers
+        updates slower than the quantile (measured 2026-12-17: sized for the 90 %
+        quantile and the whole budget, 5-20 % of the updates overran in the worlds where
+        the robot meets boxes).
     :param growth: K grows at most by this factor (or one step) per update; it falls at
         once.
     :param step: K is a multiple of this (fewer distinct batch sizes).
@@ -44,7 +47,8 @@ class AnytimeSettings:
     min_samples: int = 16
     max_samples: int = 128
     window: int = 25
-    quantile: float = 0.9
+    quantile: float = 0.95
+    headroom: float = 0.85
     growth: float = 1.25
     step: int = 8
 
@@ -55,9 +59,10 @@ class AnytimeSettings:
         if not 2 <= self.min_samples <= self.max_samples:
             raise ValueError(f'AnytimeSettings: need 2 <= min_samples ({self.min_samples}) <= '
                              f'max_samples ({self.max_samples})')
-        if self.window < 1 or not 0 < self.quantile <= 1 or self.growth < 1 or self.step < 1:
-            raise ValueError('AnytimeSettings: window >= 1, 0 < quantile <= 1, growth >= 1 '
-                             'and step >= 1 expected')
+        if (self.window < 1 or not 0 < self.quantile <= 1 or not 0 < self.headroom <= 1
+                or self.growth < 1 or self.step < 1):
+            raise ValueError('AnytimeSettings: window >= 1, 0 < quantile <= 1, '
+                             '0 < headroom <= 1, growth >= 1 and step >= 1 expected')
 
 
 class SampleBudget:
@@ -66,8 +71,8 @@ class SampleBudget:
 
     The cost of an update is modelled as proportional to K (the fixed part of an update
     is counted per sample too, which only errs on the safe side at small K). K is sized
-    so that the ``quantile`` of the recent per-sample costs, and the latest one, fit the
-    budget: an update that overran cuts K at once; an update well within lets K grow by
+    so that the ``quantile`` of the recent per-sample costs, and the latest one, fill
+    ``headroom`` of the budget: an update that overran cuts K at once; an update well within lets K grow by
     at most ``growth``. So a dense scene never overruns for more than an update or two,
     and a sparse one gets many samples.
     """
@@ -93,7 +98,7 @@ class SampleBudget:
         cost = seconds / samples
         self._costs.append(cost)
         sized = max(float(np.quantile(self._costs, self.settings.quantile)), cost)
-        target = self.settings.update_budget / sized
+        target = self.settings.headroom * self.settings.update_budget / sized
         # At least one step of growth, or a small K (16 x 1.25 = 20, rounded down) is stuck.
         grown = max(samples * self.settings.growth, samples + self.settings.step)
         self.samples = self._clamp(min(target, grown))

@@ -27,8 +27,9 @@ BUDGET = AnytimeSettings(update_budget=0.064, min_samples=16, max_samples=128)
 
 def test_an_overrun_cuts_k_at_once_to_what_fits():
     budget = SampleBudget(BUDGET, 128)
-    # 128 samples took 200 ms: 1.5625 ms a sample, 64 ms fits 40.96, a multiple of 8: 40.
-    assert budget.record(128, 0.200) == 40
+    # 128 samples took 200 ms: 1.5625 ms a sample; 85 % of 64 ms fits 34.8, a multiple of
+    # 8: 32.
+    assert budget.record(128, 0.200) == 32
 
 
 def test_k_grows_by_at_most_a_quarter_per_update():
@@ -51,16 +52,16 @@ def test_k_stays_within_its_limits():
 
 def test_k_is_sized_for_the_slow_updates_of_the_window():
     budget = SampleBudget(BUDGET, 64)
-    # Eight updates at 0.5 ms a sample, two at 1.6 ms: the 90 % quantile of the window
+    # Eight updates at 0.5 ms a sample, two at 1.6 ms: the 95 % quantile of the window
     # (1.6 ms) sizes K, not the median, so the slow scene, when it comes back, fits.
     for _ in range(8):
         budget.record(64, 0.032)
     budget.record(64, 0.1024)
-    assert budget.record(64, 0.1024) == 40            # 64 ms / 1.6 ms
-    assert budget.record(40, 0.020) == 40             # a fast update: still 1.6 ms
-    for _ in range(25):                               # the slow ones leave the window
+    assert budget.record(64, 0.1024) == 32            # 0.85 x 64 ms / 1.6 ms = 34
+    assert budget.record(32, 0.016) == 32             # a fast update: still 1.6 ms
+    for _ in range(40):                   # the slow ones leave the window, K grows back
         k = budget.record(budget.samples, 0.0005 * budget.samples)
-    assert k == 128
+    assert k == 104                       # 0.85 x 64 ms / 0.5 ms = 108.8
 
 
 def test_a_small_k_still_grows():
@@ -74,6 +75,8 @@ def test_settings_refuse_nonsense():
         AnytimeSettings(update_budget=0.0)
     with pytest.raises(ValueError, match='min_samples'):
         AnytimeSettings(min_samples=64, max_samples=32)
+    with pytest.raises(ValueError, match='headroom'):
+        AnytimeSettings(headroom=1.5)
 
 
 class _PricedRollouts(KinematicRollouts):
@@ -101,12 +104,12 @@ def test_the_controller_settles_at_the_k_that_fits_its_budget(monkeypatch):
         ctl.update(RobotState.at(0.0, 0.0), [], path)
         used.append(ctl.last.samples)
         took.append(ctl.last.seconds)
-    # An update takes 4 ms + 1 ms x K: K = 56 takes 60 ms, 64 would take 68 ms, so the
-    # largest multiple of 8 within the 64 ms budget is 56, reached from 32 in a few steps.
+    # An update takes 4 ms + 1 ms x K: K = 48 takes 52 ms, 56 would take 60 ms, so the
+    # largest multiple of 8 within 85 % of the 64 ms budget (54.4 ms) is 48.
     assert used[0] == 32
-    assert used[-1] == 56
-    assert all(t <= 0.064 + 1e-12 for t in took[5:])
-    assert max(used) <= 56
+    assert used[-1] == 48
+    assert all(t <= 0.85 * 0.064 + 1e-12 for t in took[5:])
+    assert max(used) <= 48
 
 
 def test_without_anytime_k_stays_what_the_settings_say(monkeypatch):
