@@ -21,7 +21,7 @@ import matplotlib
 
 matplotlib.use('Agg')
 
-from matplotlib import cm, colorbar, colors  # noqa: E402
+from matplotlib import cm, colorbar, colors, ticker  # noqa: E402
 from matplotlib.collections import LineCollection  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 import matplotlib.patches as mpatches  # noqa: E402
@@ -401,7 +401,7 @@ def save_mppi_bench_figure(path: str | Path, summaries: dict[str, dict],
     :param summaries: label -> ``bench mppi`` summary; a summary run with anytime MPPI
         is drawn as one point per K limit at the K it reached (median), not as a curve.
     """
-    fig, ax = plt.subplots(figsize=(6.4, 4.0), dpi=110)
+    fig, ax = plt.subplots(figsize=(6.4, 4.6), dpi=110)
     colours = plt.rcParams['axes.prop_cycle'].by_key()['color']
     handles = []
     for n, (label, summary) in enumerate(summaries.items()):
@@ -429,9 +429,17 @@ def save_mppi_bench_figure(path: str | Path, summaries: dict[str, dict],
                 Line2D([], [], color='0.3', ls='-', label=f'MPPI period {period_ms:g} ms')]
     ax.set_xscale('log', base=2)
     ax.set_yscale('log')
-    ax.set_xlabel('samples K')
+    ks = sorted({int(r['K']) for sm in summaries.values() for r in sm['results']}
+                | {16, 32, 64, 128})
+    ax.set_xticks(ks, [str(k) for k in ks])
+    ax.xaxis.set_minor_locator(ticker.NullLocator())
+    ax.yaxis.set_major_locator(ticker.FixedLocator([5, 10, 20, 40, 80, 160, 320, 640]))
+    ax.yaxis.set_major_formatter(ticker.ScalarFormatter())
+    ax.yaxis.set_minor_formatter(ticker.NullFormatter())
+    ax.set_xlabel('samples K (anytime: the median K reached)')
     ax.set_ylabel('MPPI update time [ms]')
     ax.set_title('MPPI update time against K (T = 25, 2 physics workers)', fontsize=9)
-    _legend_below(ax, handles, columns=1)
+    ax.legend(handles=handles, loc='upper center', bbox_to_anchor=(0.5, -0.16), ncol=1,
+              fontsize=7, frameon=False)
     fig.tight_layout()
     _save(fig, path)
