@@ -72,9 +72,9 @@ class SampleBudget:
     The cost of an update is modelled as proportional to K (the fixed part of an update
     is counted per sample too, which only errs on the safe side at small K). K is sized
     so that the ``quantile`` of the recent per-sample costs, and the latest one, fill
-    ``headroom`` of the budget: an update that overran cuts K at once; an update well within lets K grow by
-    at most ``growth``. So a dense scene never overruns for more than an update or two,
-    and a sparse one gets many samples.
+    ``headroom`` of the budget: an update that overran cuts K at once; an update well
+    within lets K grow by at most ``growth``. So a dense scene never overruns for more
+    than an update or two, and a sparse one gets many samples.
     """
 
     def __init__(self, settings: AnytimeSettings, start: int) -> None:

@@ -138,16 +138,31 @@ class KinematicRollouts:
         """Nothing to release."""
 
 
+def _footprint_distance(body: SceneBody, position: FloatArray) -> float:
+    """Distance from ``position`` to the body's footprint (0 inside it) [m]."""
+    hx, hy, _ = body.spec.half_extents
+    x, y, yaw = body.pose
+    dx, dy = position[0] - x, position[1] - y
+    c, s = math.cos(yaw), math.sin(yaw)
+    u, v = abs(c * dx + s * dy) - hx, abs(-s * dx + c * dy) - hy
+    return math.hypot(max(u, 0.0), max(v, 0.0))
+
+
 def near_bodies(scene: Sequence[SceneBody], position: FloatArray, reach: float
                 ) -> list[SceneBody]:
-    """Return the bodies whose footprint may lie within ``reach`` of ``position``."""
-    out = []
-    for body in scene:
-        hx, hy, _ = body.spec.half_extents
-        d = math.hypot(body.pose[0] - position[0], body.pose[1] - position[1])
-        if d - math.hypot(hx, hy) <= reach:
-            out.append(body)
-    return out
+    """
+    Return the bodies within ``reach`` of ``position``, and those a box could be pushed into.
+
+    The distance is to the footprint itself (an 8 m wall is near only where the robot is
+    near it, not wherever its 4 m circumscribed circle reaches). A box within reach may
+    be pushed up to ``reach`` and meet what lies a box-length beyond: bodies within
+    ``reach`` plus the largest diagonal of the movable bodies within reach come too.
+    """
+    distance = [_footprint_distance(body, position) for body in scene]
+    diagonal = max((2.0 * math.hypot(*body.spec.half_extents[:2])
+                    for body, d in zip(scene, distance) if d <= reach and not body.spec.fixed),
+                   default=0.0)
+    return [body for body, d in zip(scene, distance) if d <= reach + diagonal]
 
 
 class ContactScreen:

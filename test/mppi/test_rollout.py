@@ -207,3 +207,29 @@ def test_default_clones_predict_a_stalled_box_chain_as_the_simulator_does():
     assert MPPISettings().physics_iterations == 20
     assert error[20] < 1e-3
     assert error[10] > 0.01
+
+
+def test_near_bodies_measure_to_the_footprint_and_keep_what_a_push_can_reach():
+    from svg_mppi_ros.mppi.rollout import near_bodies, SceneBody
+    from svg_mppi_ros.physics.planar import BodySpec
+
+    def body(name, size, pose, fixed):
+        return SceneBody(BodySpec(name, (size[0] / 2, size[1] / 2, 0.25), 10.0, 0.5, fixed),
+                         pose)
+    # An 8 m wall 3.5 m to the side, though its circumscribed circle (radius 4 m about a
+    # centre 3.8 m away) once made it near from anywhere in the room.
+    wall = body('wall', (8.0, 0.1), (1.5, 3.55, 0.0), True)
+    pillar = body('pillar', (0.4, 0.4), (2.6, 0.0, 0.0), True)
+    box = body('box', (1.0, 1.0), (1.0, 0.0, 0.0), False)
+    origin = np.zeros(3)
+    assert near_bodies([wall], origin, 1.8) == []
+    assert near_bodies([wall], np.array([0.0, 2.0, 0.0]), 1.8) == [wall]
+    # The pillar is 2.4 m away, beyond reach; with a 1 m box within reach that the robot
+    # may push into it (a diagonal of 1.41 m), it is kept; the wall, 3.5 m away, is not.
+    assert near_bodies([pillar], origin, 1.8) == []
+    assert near_bodies([wall, pillar, box], origin, 1.8) == [pillar, box]
+    # A rotated footprint: the same 8 m wall turned 90 degrees, its face 1.8 m ahead.
+    turned = body('turned', (8.0, 0.1), (1.85, 0.0, math.pi / 2), True)
+    assert near_bodies([turned], origin, 1.8) == [turned]
+    assert near_bodies([turned], origin, 1.9) == [turned]
+    assert near_bodies([turned], np.array([-0.2, 0.0, 0.0]), 1.8) == []
