@@ -15,7 +15,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 import logging
 import time
 from typing import Sequence
@@ -119,10 +119,8 @@ class Controller:
     def _budget(self, settings: ControllerSettings) -> SampleBudget | None:
         if settings.anytime is None:
             return None
-        capped = replace(settings.anytime, max_samples=min(settings.anytime.max_samples,
-                                                           self.engine.samples))
-        capped = replace(capped, min_samples=min(capped.min_samples, capped.max_samples))
-        budget = SampleBudget(capped, settings.mppi.samples)
+        budget = SampleBudget(settings.anytime.capped(self.engine.samples),
+                              settings.mppi.samples)
         self.mppi.set_samples(budget.samples)
         return budget
 

@@ -80,8 +80,7 @@ def benchmark_mppi(worlds: Sequence[World], samples: Sequence[int], out_dir: str
         writer = csv.DictWriter(stream, fieldnames=CSV_FIELDS)
         writer.writeheader()
         for k in samples:
-            limits = None if anytime is None else replace(
-                anytime, max_samples=k, min_samples=min(anytime.min_samples, k))
+            limits = None if anytime is None else anytime.capped(k)
             start = k if limits is None else min(MPPISettings().samples, k)
             settings = ControllerSettings(mppi=MPPISettings(samples=start, horizon=horizon),
                                           anytime=limits)
@@ -230,13 +229,10 @@ def summarise(rows: Sequence[dict], samples: Sequence[int], horizon: int) -> dic
                          all_in_us_per_clone_step=1e3 * wall / steps,
                          physics_share=engine / wall)
         for key in ('robot_error', 'box_error'):
-            means = [r[f'{key}_mean_m'] for r in mine if r.get(f'{key}_mean_m') is not None
-                     and r[f'{key}_mean_m'] == r[f'{key}_mean_m']]
-            if means:
-                entry[f'{key}_mean_m'] = float(np.mean(means))
-                entry[f'{key}_max_m'] = float(max(r[f'{key}_max_m'] for r in mine
-                                                  if r.get(f'{key}_max_m') is not None
-                                                  and r[f'{key}_max_m'] == r[f'{key}_max_m']))
+            measured = [r for r in mine if f'{key}_mean_m' in r]
+            if measured:
+                entry[f'{key}_mean_m'] = float(np.mean([r[f'{key}_mean_m'] for r in measured]))
+                entry[f'{key}_max_m'] = float(max(r[f'{key}_max_m'] for r in measured))
         results.append(entry)
     return {'results': results}
 

@@ -16,7 +16,7 @@
 from __future__ import annotations
 
 from collections import deque
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 import math
 
 import numpy as np
@@ -63,6 +63,11 @@ class AnytimeSettings:
                 or self.growth < 1 or self.step < 1):
             raise ValueError('AnytimeSettings: window >= 1, 0 < quantile <= 1, '
                              '0 < headroom <= 1, growth >= 1 and step >= 1 expected')
+
+    def capped(self, samples: int) -> AnytimeSettings:
+        """Return these settings with K at most ``samples`` (min_samples lowered to fit)."""
+        top = min(self.max_samples, samples)
+        return replace(self, max_samples=top, min_samples=min(self.min_samples, top))
 
 
 class SampleBudget:
