@@ -48,7 +48,9 @@ def _settings(args: argparse.Namespace) -> PlannerSettings:
                            fallback_margin=getattr(args, 'fallback_margin', None) or None,
                            count_backing=args.backing, node_cost_scale=args.node_cost_scale,
                            midpoint_fallback=args.midpoint_fallback,
-                           edge_cost=args.edge_cost, eq1_shift=args.eq1_shift)
+                           edge_cost=args.edge_cost, eq1_shift=args.eq1_shift,
+                           keep_off=args.keep_off, rrt_connect=args.rrt_connect,
+                           rrt_time_budget=args.rrt_time_budget)
 
 
 # What --weights once took, for a hint: NAME=V now uses the parameter names.
@@ -190,13 +192,20 @@ def _add_settings(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--backing', action='store_true',
                         help='SVG, beyond the paper: weigh a pushed box with what lies in '
                         'the way it must move (default: its own mass, Eq. 2 as published)')
+    parser.add_argument('--rrt-time-budget', type=float, default=defaults.rrt_time_budget,
+                        help='B-RRT (connect) wall-time budget [s] (default %(default)s; '
+                        'the paper: 1.12 s)')
     for name, text in (
             ('midpoint_fallback', 'SVG, beyond the paper: with no path through Eq. 1 nodes, '
              'plan again with passage nodes at the gap midpoints'),
             ('eq1_shift', 'SVG: place passage nodes by Eq. 1; --no-eq1-shift, an ablation: '
              'at the gap midpoints, weighed by Eq. 2'),
             ('edge_cost', 'SVG, beyond the paper: an edge pays Eq. 2 for every box it passes '
-             'deeper into the margin of than its ends')):
+             'deeper into the margin of than its ends'),
+            ('keep_off', "SVG and BVG, beyond the paper: passage nodes keep the robot's "
+             'half-width + 1 cm from immovable obstacles (--no-keep-off: as earlier versions)'),
+            ('rrt_connect', 'B-RRT: two trees joined by CONNECT, then shortcut '
+             '(--no-rrt-connect: one tree with goal bias, as earlier versions)')):
         parser.add_argument('--' + name.replace('_', '-'), action=argparse.BooleanOptionalAction,
                             default=getattr(defaults, name),
                             help=text + ' (default %(default)s)')

@@ -275,7 +275,9 @@ def point_polygons_distance(points: FloatArray, corners: FloatArray) -> FloatArr
 
 def passage_nodes(pairs: list[tuple[int, int]], corners_i: FloatArray, corners_j: FloatArray,
                   shift_masses: FloatArray, cost_masses: FloatArray, margin: float,
-                  behind: FloatArray | None = None) -> list[PassageNode]:
+                  behind: FloatArray | None = None,
+                  keep_off: FloatArray | None = None,
+                  fixed_corners: FloatArray | None = None) -> list[PassageNode]:
     """
     Place the passage nodes of obstacle pairs (Stage III, paper Eq. 1-2).
 
@@ -291,6 +293,15 @@ def passage_nodes(pairs: list[tuple[int, int]], corners_i: FloatArray, corners_j
     :param margin: the safety margin r [m].
     :param behind: shape (M, 2): the part of the masses that is what lies behind each
         side (:func:`backing_masses`), recorded on the nodes; ``None``: nothing.
+    :param keep_off: shape (M, 2): the least distance of the node from each side along
+        its boundary [m], 0 for none. Beyond the paper: an immovable side gets the room
+        the robot's footprint needs (half its width + 1 cm), so where the gap is narrower
+        the node moves on into the movable box, which the robot pushes out of its way
+        (Eq. 1 alone would put it on the box's face, where the robot does not fit).
+    :param fixed_corners: with ``keep_off``, every immovable footprint, shape (F, V, 2):
+        a node with an immovable side slides along its boundary line, from Eq. 1's place
+        towards the immovable side or on into the movable box, to the nearest place that
+        keeps that room from all of them (a wall beside the gap too), if there is one.
     """
     boundaries, gap = passage_boundaries(corners_i, corners_j, 2.0 * margin)
     rows, segs, gammas = [], [], []
@@ -308,18 +319,69 @@ def passage_nodes(pairs: list[tuple[int, int]], corners_i: FloatArray, corners_j
     seg = np.array(segs)                                          # (Z, 2, 2)
     gamma_arr = np.array(gammas)
     positions = seg[:, 1] + gamma_arr[:, None] * (seg[:, 0] - seg[:, 1])
+    pushes = np.zeros_like(positions)
+    fits = np.ones(len(positions), dtype=bool)
+    if keep_off is not None:
+        for side in (0, 1):
+            need = keep_off[idx, side]
+            if not np.any(need > 0.0):
+                continue
+            origin, towards = seg[:, side], seg[:, 1 - side]
+            span = np.maximum(np.linalg.norm(towards - origin, axis=1), 1e-12)
+            unit = (towards - origin) / span[:, None]
+            along = np.maximum(np.linalg.norm(positions - origin, axis=1), need)
+            if fixed_corners is not None and len(fixed_corners):
+                along = _roomiest(origin, unit, along, need, span, fixed_corners)
+            fix = need > 0.0
+            positions[fix] = origin[fix] + along[fix, None] * unit[fix]
+            # Past the other side's face, that box must give way by the difference.
+            deep = fix & (along > span)
+            pushes[deep] = ((along - span)[deep, None] + 1e-6) * unit[deep]
+            fits &= ~np.isnan(along)
     d_i = point_polygons_distance(positions, corners_i[idx])
     d_j = point_polygons_distance(positions, corners_j[idx])
     nodes = []
     for z, k in enumerate(rows):
+        if not fits[z]:
+            continue
         cost = node_cost(float(d_i[z]), float(d_j[z]), float(cost_masses[k, 0]),
                          float(cost_masses[k, 1]), margin)
         extra = (0.0, 0.0) if behind is None else (float(behind[k, 0]), float(behind[k, 1]))
         nodes.append(PassageNode(position=positions[z], pair=pairs[k], boundary=seg[z],
                                  gamma=float(gamma_arr[z]),
                                  distances=(float(d_i[z]), float(d_j[z])), cost=cost,
-                                 behind=extra))
+                                 behind=extra, push=(float(pushes[z, 0]), float(pushes[z, 1]))))
     return nodes
+
+
+def _roomiest(origin: FloatArray, unit: FloatArray, along: FloatArray, need: FloatArray,
+              span: FloatArray, fixed_corners: FloatArray, step: float = 0.01) -> FloatArray:
+    """
+    Move each node along its boundary line to the nearest place with ``need`` of room.
+
+    Candidates lie ``need`` to ``span + need`` from the immovable side; the one nearest
+    ``along`` whose distance from every immovable footprint is at least ``need`` (less a
+    millimetre) wins. Where there is none, NaN: the node is left out.
+    """
+    out = along.copy()
+    for z in np.nonzero(need > 0.0)[0]:
+        t = np.arange(need[z], span[z] + need[z] + 0.5 * step, step)
+        points = origin[z] + t[:, None] * unit[z]
+        # Only footprints whose bounding boxes come within ``need`` of the candidates.
+        lo, hi = points.min(axis=0) - need[z], points.max(axis=0) + need[z]
+        near = np.all((fixed_corners.max(axis=1) >= lo) & (fixed_corners.min(axis=1) <= hi),
+                      axis=1)
+        if not np.any(near):
+            continue
+        corners = fixed_corners[near]
+        k, f = len(t), len(corners)
+        d = point_polygons_distance(np.repeat(points, f, axis=0), np.tile(corners, (k, 1, 1)))
+        ok = d.reshape(k, f).min(axis=1) >= need[z] - 1e-3
+        if not ok.any():
+            out[z] = np.nan                 # the robot fits nowhere on this line
+        elif not ok[np.argmin(np.abs(t - along[z]))]:
+            out[z] = t[ok][np.argmin(np.abs(t[ok] - along[z]))]
+    return out
 
 
 def backing_masses(nodes: list[PassageNode], corners: FloatArray, masses: FloatArray,

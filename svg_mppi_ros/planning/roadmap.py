@@ -55,6 +55,16 @@ class PlannerSettings:
     :param rrt_step: B-RRT extension step [m].
     :param rrt_goal_bias: probability of sampling the goal in B-RRT.
     :param rrt_max_iterations: B-RRT sample budget before giving up.
+    :param rrt_connect: B-RRT grows two trees, from start and goal, joined by the
+        CONNECT heuristic (Kuffner and LaValle 2000), then shortcuts the path; false: the
+        single tree with goal bias of earlier versions.
+    :param rrt_time_budget: B-RRT (connect) wall-time budget [s]; the paper's B-RRT
+        took 1.12 +- 0.48 s. ``rrt_max_iterations`` still caps the samples, so a seeded
+        plan that ends within both is reproducible.
+    :param keep_off: SVG and BVG, beyond the paper: a passage node beside an immovable
+        obstacle keeps the robot's half-width + 1 cm from it and from every other
+        immovable obstacle, moving on into the movable box where the gap is narrower
+        (see :func:`svg_mppi_ros.planning.passage.passage_nodes`).
     :param fallback_margin: if set, a smaller r to plan with when r finds no path
         (see :class:`svg_mppi_ros.planning.MarginFallback`) [m].
     :param count_backing: SVG only, beyond the paper: a pushed box weighs in Eq. 1-2 with
@@ -79,12 +89,15 @@ class PlannerSettings:
     rrt_step: float = 0.5
     rrt_goal_bias: float = 0.05
     rrt_max_iterations: int = 5000
+    rrt_connect: bool = True
+    rrt_time_budget: float = 1.0
     fallback_margin: float | None = None
     count_backing: bool = False
     node_cost_scale: float = 1.0
     midpoint_fallback: bool = True
     edge_cost: bool = False
     eq1_shift: bool = True
+    keep_off: bool = True
 
     def __post_init__(self) -> None:
         for name in ('safety_margin', 'mass_threshold', 'waypoint_spacing', 'rrt_step'):
@@ -123,6 +136,10 @@ class PassageNode:
     :param cost: node cost C_z of Eq. 2.
     :param behind: mass [kg] counted with ``i`` and with ``j`` for what lies in the way
         each must be pushed (``PlannerSettings.count_backing``; 0 in the paper's Eq. 2).
+    :param push: beyond the paper, where a gap beside an immovable obstacle is narrower
+        than the robot: how far the pair's movable box must move (a vector [m]) for the
+        robot to stand at the node (``PlannerSettings.keep_off``); the node's edges avoid
+        the box where it then lies.
     """
 
     position: FloatArray
@@ -132,6 +149,7 @@ class PassageNode:
     distances: tuple[float, float]
     cost: float
     behind: tuple[float, float] = (0.0, 0.0)
+    push: tuple[float, float] = (0.0, 0.0)
 
 
 @dataclass(frozen=True, slots=True)

@@ -15,12 +15,16 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+import time
+
 import numpy as np
 from numpy.typing import NDArray
 
 from svg_mppi_ros.geometry import ConvexSet, FloatArray, inflate_box
 from svg_mppi_ros.planning.roadmap import NodeKind, Plan, PlannerSettings, RoadMap
 from svg_mppi_ros.planning.visibility import plan_on_roadmap, Scene
+from svg_mppi_ros.planning.waypoints import interpolate_waypoints, path_length
 from svg_mppi_ros.world import World
 
 __all__ = ['BinaryRRTPlanner']
@@ -33,8 +37,15 @@ class BinaryRRTPlanner:
     Obstacles believed movable (below the mass threshold) are inflated by a small
     ``rrt_margin`` only, so the tree may grow through their safety margin; the others are
     inflated by the full safety margin r. There are no node costs: the plan's cost is its
-    length. After each extension the goal is tried directly. Samples come from the
-    generator given (seeded), so a plan is reproducible.
+    length. Samples come from the generator given (seeded).
+
+    With ``settings.rrt_connect`` (the default) it is RRT-Connect (Kuffner and LaValle
+    2000): a tree from the start and one from the goal take turns to EXTEND one step
+    towards a uniform sample and to CONNECT the other tree to the new node, step by step,
+    until it is reached or blocked; the joined path is then shortcut greedily (each
+    vertex to the farthest later one it sees). It stops at ``rrt_time_budget`` seconds
+    or ``rrt_max_iterations`` samples. Otherwise one tree grows with goal bias and the
+    goal is tried after each extension, as earlier versions did.
     """
 
     def __init__(self, settings: PlannerSettings = PlannerSettings(), seed: int = 0,
@@ -51,13 +62,25 @@ class BinaryRRTPlanner:
 
         :return: the plan, or ``None`` if the goal was not reached within the budget.
         """
-        return plan_on_roadmap(self.build_roadmap(world, start, goal, rng),
-                               self.settings.waypoint_spacing)
+        roadmap = self.build_roadmap(world, start, goal, rng)
+        plan = plan_on_roadmap(roadmap, self.settings.waypoint_spacing)
+        if plan is None or not self.settings.rrt_connect:
+            return plan
+        space = self._spaces(world, goal)
+        if space is None:
+            return plan
+        cspace, footprints, relaxed = space
+        path = self._shortcut(plan.path, cspace, footprints, relaxed)
+        if len(path) == len(plan.path):
+            return plan
+        return replace(plan, path=path, node_ids=(plan.node_ids[0], plan.node_ids[-1]),
+                       length_m=path_length(path), cost=path_length(path),
+                       waypoints=interpolate_waypoints(path, self.settings.waypoint_spacing))
 
     def build_roadmap(self, world: World, start: tuple[float, float] | None = None,
                       goal: tuple[float, float] | None = None,
                       rng: np.random.Generator | None = None) -> RoadMap:
-        """Grow the tree; its goal index is -1 if the goal was never connected."""
+        """Grow the tree(s); the goal index is -1 if the goal was never connected."""
         s = self.settings
         rng = rng if rng is not None else np.random.default_rng(self.seed)
         start_xy = np.asarray(start if start is not None else world.robot.start.xy, float)
@@ -83,6 +106,8 @@ class BinaryRRTPlanner:
                 return RoadMap(self.name, start_xy[None], kinds_start, np.zeros(1), empty_edges,
                                0, -1, (), f'{label} {special[k].tolist()} is {where}')
         relaxed = cspace.contains(special)         # margins start/goal already lie in
+        if s.rrt_connect:
+            return self._connect(scene, cspace, footprints, relaxed, start_xy, goal_xy, rng)
 
         cap = s.rrt_max_iterations + 2
         tree = np.empty((cap, 2))
@@ -133,6 +158,108 @@ class BinaryRRTPlanner:
             f'the tree did not reach the goal in {s.rrt_max_iterations} samples')
         return RoadMap(self.name, tree[:size].copy(), kinds, np.zeros(size), edges, 0,
                        goal_index, (), reason)
+
+    def _spaces(self, world: World, goal: tuple[float, float] | None
+                ) -> tuple[ConvexSet, ConvexSet, NDArray[np.bool_]] | None:
+        """Return the configuration space the tree grows in, or ``None`` for an empty room."""
+        s = self.settings
+        goal_xy = np.asarray(goal if goal is not None else world.goal, float)
+        scene = Scene.from_world(world, s.mass_threshold).clear_of(goal_xy)
+        if len(scene.corners) == 0:
+            return None
+        light = inflate_box(scene.corners, max(s.rrt_margin, 1e-6)).reshape(-1, 8, 2)
+        heavy = inflate_box(scene.corners, s.safety_margin).reshape(-1, 8, 2)
+        cspace = ConvexSet(np.where(scene.movable[:, None, None], light, heavy))
+        return cspace, ConvexSet(scene.corners), np.zeros(len(cspace), dtype=bool)
+
+    def _connect(self, scene: Scene, cspace: ConvexSet, footprints: ConvexSet,
+                 relaxed: NDArray[np.bool_], start_xy: FloatArray, goal_xy: FloatArray,
+                 rng: np.random.Generator) -> RoadMap:
+        """RRT-Connect from start and goal; the roadmap holds both trees and the join."""
+        s = self.settings
+        cap = min(8 * s.rrt_max_iterations, 400_000) + 2     # CONNECT adds several per sample
+        nodes = np.empty((cap, 2))
+        parent = np.full(cap, -1, dtype=np.intp)
+        tree_of = np.zeros(cap, dtype=np.int8)         # 0: the start's tree, 1: the goal's
+        nodes[0], nodes[1], tree_of[1] = start_xy, goal_xy, 1
+        size = 2
+        x_min, x_max, y_min, y_max = scene.bounds
+        samples = rng.uniform((x_min, y_min), (x_max, y_max), size=(s.rrt_max_iterations, 2))
+        deadline = time.perf_counter() + s.rrt_time_budget
+        # Segments from start or goal may leave the margins those lie in (see ``_free``).
+        ends_relaxed = {0: relaxed[0], 1: relaxed[1]}
+
+        def free(a_index: int, b: FloatArray) -> bool:
+            rel = ends_relaxed.get(a_index) if a_index < 2 else None
+            return self._free(cspace, footprints, nodes[a_index], b, rel)
+
+        def extend(tree: int, target: FloatArray) -> tuple[int, bool]:
+            """One step of ``tree`` towards ``target``: (new node or -1, reached)."""
+            nonlocal size
+            mine = np.nonzero(tree_of[:size] == tree)[0]
+            dists = np.linalg.norm(nodes[mine] - target, axis=1)
+            k = int(np.argmin(dists))
+            near, dist = int(mine[k]), float(dists[k])
+            if dist <= 1e-9:
+                return near, True
+            new = target if dist <= s.rrt_step else nodes[near] + (target - nodes[near]) * (
+                s.rrt_step / dist)
+            if not scene.in_bounds(new[None])[0] or not free(near, new):
+                return -1, False
+            nodes[size], parent[size], tree_of[size] = new, near, tree
+            size += 1
+            return size - 1, dist <= s.rrt_step
+
+        join: tuple[int, int] | None = None
+        if free(0, goal_xy):
+            join = (0, 1)
+        grow = 0
+        for it in range(s.rrt_max_iterations if join is None else 0):
+            if size + 64 >= cap or time.perf_counter() > deadline:
+                break
+            new, _ = extend(grow, samples[it])
+            if new >= 0:
+                # CONNECT: the other tree steps towards the new node until blocked.
+                while size + 1 < cap:
+                    other, reached = extend(1 - grow, nodes[new])
+                    if other < 0:
+                        break
+                    if reached:
+                        join = (new, other) if grow == 0 else (other, new)
+                        break
+                if join is not None:
+                    break
+            grow = 1 - grow
+
+        kinds = np.full(size, NodeKind.FREE, dtype=np.int8)
+        kinds[0], kinds[1] = NodeKind.START, NodeKind.GOAL
+        links = [(int(parent[k]), k) for k in range(2, size)]
+        if join is not None and join[0] != join[1]:
+            links.append(join)
+        edges = np.array(links, dtype=np.intp).reshape(-1, 2)
+        reason = '' if join is not None else (
+            f'the trees did not meet in {s.rrt_max_iterations} samples or '
+            f'{s.rrt_time_budget:g} s')
+        return RoadMap(self.name, nodes[:size].copy(), kinds, np.zeros(size), edges, 0,
+                       1 if join is not None else -1, (), reason)
+
+    def _shortcut(self, path: FloatArray, cspace: ConvexSet, footprints: ConvexSet,
+                  relaxed: NDArray[np.bool_]) -> FloatArray:
+        """Join each vertex to the farthest later one it sees (greedy, from the start)."""
+        if len(path) < 3:
+            return path
+        iu, ju = np.triu_indices(len(path), k=2)
+        a, b = path[iu], path[ju]
+        ei, pi = cspace.candidate_pairs(a, b)
+        blocked = np.zeros(len(iu), dtype=bool)
+        blocked[ei[cspace.clip(a, b, ei, pi)]] = True
+        sees = np.zeros((len(path), len(path)), dtype=bool)
+        sees[iu[~blocked], ju[~blocked]] = True
+        keep = [0]
+        while keep[-1] != len(path) - 1:
+            later = np.nonzero(sees[keep[-1]])[0]
+            keep.append(int(later.max()) if len(later) else keep[-1] + 1)
+        return path[keep]
 
     @staticmethod
     def _free(cspace: ConvexSet, footprints: ConvexSet, a: FloatArray, b: FloatArray,

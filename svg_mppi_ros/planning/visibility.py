@@ -235,15 +235,32 @@ class VisibilityGraphPlanner:
         clearance = np.full((len(nodes), len(scene.corners)), r)
         if len(scene.corners):
             clearance[:2] = np.clip(r + margins.excess(special), 0.0, r)
-            if passages:
-                pushing = min(r, scene.robot_half_width + 0.01)
-                clearance[2 + n_free:] = np.clip(r + margins.excess(nodes[2 + n_free:]),
-                                                 0.0, pushing)
         pair_of = np.full((len(nodes), 2), -1, dtype=np.intp)
         if passages:
             pair_of[2 + n_free:] = [p.pair for p in passages]
+            if len(scene.corners):
+                # Every immovable obstacle but the node's own gap's is kept half the width
+                # + 1 cm away, or the robot would run into it (a node that lies closer leads
+                # nowhere but across its gap); its own, placed that far (``keep_off``),
+                # is kept the node's distance if that is less (the boundary may be oblique).
+                pushing = min(r, scene.robot_half_width + 0.01)
+                own = np.clip(r + margins.excess(nodes[2 + n_free:]), 0.0, pushing)
+                rows = np.arange(len(passages))[:, None]
+                in_pair = np.zeros_like(own, dtype=bool)
+                in_pair[rows, pair_of[2 + n_free:]] = True
+                clearance[2 + n_free:] = np.where(in_pair | (not self.settings.keep_off), own,
+                                                  pushing)
+        # Where a node stands only once its movable box has given way (``keep_off``), that
+        # box blocks the node's edges where it then lies.
+        pushed = np.full(len(nodes), -1, dtype=np.intp)
+        push = np.zeros((len(nodes), 2))
+        for k, p in enumerate(passages):
+            if p.push != (0.0, 0.0):
+                pushed[2 + n_free + k] = p.pair[0] if scene.movable[p.pair[0]] else p.pair[1]
+                push[2 + n_free + k] = p.push
         edges = self._visible_edges(nodes, n_free, prev_v, next_v, owner, within, relaxed,
-                                    clearance, pair_of, scene.movable, margins, footprints)
+                                    clearance, pair_of, scene.movable, margins, footprints,
+                                    pushed, push, scene.corners)
         edge_costs = None
         if self.movability == Movability.CONTINUOUS and self.settings.edge_cost:
             edge_costs = self.settings.node_cost_scale * self._edge_costs(
@@ -300,7 +317,12 @@ class VisibilityGraphPlanner:
             if self.midpoints:
                 shift = np.ones_like(shift)
         pairs = list(zip(iu.tolist(), ju.tolist()))
-        out = passage_nodes(pairs, scene.corners[iu], scene.corners[ju], shift, cost, r)
+        fixed = ~np.stack([scene.movable[iu], scene.movable[ju]], axis=1)
+        keep_off = (np.where(fixed, min(r, scene.robot_half_width + 0.01), 0.0)
+                    if self.settings.keep_off else None)
+        walls = scene.corners[~scene.movable]
+        out = passage_nodes(pairs, scene.corners[iu], scene.corners[ju], shift, cost, r,
+                            keep_off=keep_off, fixed_corners=walls)
         if out and self.movability == Movability.CONTINUOUS and self.settings.count_backing:
             # Place again with each pushed side weighing what it must push along.
             extra = backing_masses(out, scene.corners, scene.masses, scene.movable, r,
@@ -310,11 +332,16 @@ class VisibilityGraphPlanner:
                 behind = np.array([extra.get(p, (0.0, 0.0)) for p in pairs])
                 out = passage_nodes(pairs, scene.corners[iu], scene.corners[ju],
                                     shift if self.midpoints else shift + behind,
-                                    cost + behind, r, behind)
+                                    cost + behind, r, behind, keep_off, walls)
         if not out:
             return out
         positions = np.array([p.position for p in out])
-        valid = scene.in_bounds(positions) & ~footprints.contains(positions).any(axis=1)
+        # A node may lie in its own movable box (pushed out of the way), in no other.
+        inside = footprints.contains(positions)
+        rows = np.arange(len(out))[:, None]
+        pair = np.array([p.pair for p in out])
+        inside[rows, pair] &= ~scene.movable[pair]
+        valid = scene.in_bounds(positions) & ~inside.any(axis=1)
         return [p for p, ok in zip(out, valid) if ok]
 
     def _edge_costs(self, nodes: FloatArray, edges: NDArray[np.intp],
@@ -334,7 +361,8 @@ class VisibilityGraphPlanner:
                        next_v: FloatArray, owner: NDArray[np.intp], within: NDArray[np.bool_],
                        relaxed: NDArray[np.bool_], clearance: FloatArray,
                        pair_of: NDArray[np.intp], movable: NDArray[np.bool_],
-                       margins: ConvexSet, footprints: ConvexSet) -> NDArray[np.intp]:
+                       margins: ConvexSet, footprints: ConvexSet, pushed: NDArray[np.intp],
+                       push: FloatArray, corners: FloatArray) -> NDArray[np.intp]:
         n = len(nodes)
         iu, ju = np.triu_indices(n, k=1)
         a, b = nodes[iu], nodes[ju]
@@ -365,9 +393,12 @@ class VisibilityGraphPlanner:
         # Immovable obstacle: the box inflated by the ends' clearance blocks.
         ei, pi = margins.candidate_pairs(a, b)
         # The edge between the entry and exit nodes of one gap is the passage itself: the
-        # pair's own obstacles do not block it (the robot pushes through between them).
+        # pair's movable obstacles do not block it (the robot pushes through between them);
+        # an immovable one still keeps the nodes' distance from it.
         same_gap = (pair_of[iu[ei], 0] >= 0) & np.all(pair_of[iu[ei]] == pair_of[ju[ei]], axis=1)
         own = same_gap & np.any(pair_of[iu[ei]] == pi[:, None], axis=1)
+        if self.settings.keep_off:
+            own &= movable[pi]
         ei, pi = ei[~own], pi[~own]
         blocked = np.zeros(len(iu), dtype=bool)
         is_movable = movable[pi]
@@ -380,9 +411,19 @@ class VisibilityGraphPlanner:
         # Below r, allow 1 cm of slack: the octagon measure differs slightly along an edge.
         shrink = r - allowed + np.where(allowed < r, 0.01, 1e-7)
         blocked[ei[fixed][margins.clip(a, b, ei[fixed], pi[fixed], shrink)]] = True
-        loose = free_pass & ~blocked[ei]
+        moved_u = pushed[iu[ei]] == pi
+        moved_v = pushed[ju[ei]] == pi
+        loose = free_pass & ~blocked[ei] & ~moved_u & ~moved_v
         if np.any(loose):
             blocked[ei[loose][footprints.clip(a, b, ei[loose], pi[loose])]] = True
+        for moved, end in ((moved_u, iu), (moved_v, ju)):
+            take = np.nonzero(free_pass & moved)[0]
+            if len(take) == 0:
+                continue
+            shifted = ConvexSet(corners[pi[take]] + push[end[ei[take]]][:, None, :])
+            rows = np.arange(len(take))
+            hit = shifted.clip(a[ei[take]], b[ei[take]], rows, rows)
+            blocked[ei[take][hit]] = True
         ok = ~blocked
         return np.stack([iu[ok], ju[ok]], axis=1).astype(np.intp)
 

@@ -18,8 +18,10 @@ from dataclasses import replace
 from conftest import corridor, WORLDS
 import numpy as np
 import pytest
-from svg_mppi_ros.planning import make_planner, NodeKind, PLANNER_NAMES, PlannerSettings
+from svg_mppi_ros.planning import (make_planner, MidpointFallback, Movability, NodeKind,
+                                   PLANNER_NAMES, PlannerSettings, VisibilityGraphPlanner)
 from svg_mppi_ros.planning.passage import node_cost
+from svg_mppi_ros.planning.visibility import Scene
 from svg_mppi_ros.scenario import random_room
 from svg_mppi_ros.world import load_world, parse_world
 
@@ -85,25 +87,33 @@ def test_node_cost_scale_weighs_eq2_against_path_length():
 
 
 def test_svg_falls_back_to_midpoint_nodes_only_where_eq1_nodes_connect_nothing():
-    # random_37: a pillar 0.55 m from the corner of a 27 kg box. Eq. 1 puts the single
-    # node of that corner-to-corner gap on the box's face, where it leads nowhere; at the
-    # gap's middle (as BVG places it) it connects.
+    # Before passage nodes kept the robot's width from immovable sides (keep_off), random
+    # room 37 was such a room; that path ran past a pillar closer than the robot fits, and
+    # no room of 0-119 needs the fallback since. Its two parts are checked on their own.
     settings = PlannerSettings(fallback_margin=0.26)
-    room = random_room(37)
-    paper = make_planner('svg', replace(settings, midpoint_fallback=False))
-    assert paper.plan(room) is None
-    assert make_planner('bvg', settings).plan(room) is not None
-    plan = make_planner('svg', settings).plan(room)
+
+    class Nothing:
+        name = 'svg'
+
+        def plan(self, world, start=None, goal=None):
+            return None
+
+    room = random_room(0)
+    mid = VisibilityGraphPlanner('svg-mid', Movability.CONTINUOUS, settings, midpoints=True)
+    plan = MidpointFallback(Nothing(), mid, settings).plan(room)
     assert plan is not None and plan.planner == 'svg-mid'
-    first = len(plan.roadmap.nodes) - len(plan.roadmap.passages)
-    on_path = [plan.roadmap.passages[k - first] for k in plan.passage_ids]
-    assert on_path
-    for node in on_path:
-        # At the midpoint of its boundary, and still weighed by Eq. 2 there.
-        assert node.gamma == 0.5
-        middle = node.boundary.mean(axis=0)
-        assert np.allclose(node.position, middle)
-    assert plan.cost > plan.length_m
+    scene = Scene.from_world(room, settings.mass_threshold)
+    nodes = mid.build_roadmap(room).passages
+    assert nodes
+    for node in nodes:
+        i, j = node.pair
+        if scene.movable[i] and scene.movable[j]:
+            # At the midpoint of its boundary, and still weighed by Eq. 2 there.
+            assert node.gamma == 0.5
+            assert np.allclose(node.position, node.boundary.mean(axis=0))
+            d_i, d_j = node.distances
+            assert node.cost == pytest.approx(node_cost(d_i, d_j, scene.masses[i],
+                                                        scene.masses[j], 0.3))
     # Where Eq. 1's nodes find a path, the fallback changes nothing.
     for world in (lp2(), random_room(0)):
         a = make_planner('svg', settings).plan(world)
@@ -129,17 +139,19 @@ def backed_lanes():
 
 def test_svg_counts_the_box_behind_the_one_it_pushes():
     world = backed_lanes()
-    # The paper's Eq. 2: the 4 kg box beside the pillar is the cheapest push (4 per node;
-    # B costs 10, L beside the wall 5).
+    # The paper's Eq. 2: the 4 kg box A is the cheapest push (4 per node, through either
+    # of its gaps; B costs 10, L beside the wall 5).
     paper = make_planner('svg').plan(world)
-    assert pushed(paper, world) == [{'pillar', 'a'}] * 2
+    gaps = pushed(paper, world)
+    assert len(gaps) == 2 and all('a' in g for g in gaps)
     assert paper.cost - paper.length_m == pytest.approx(2 * 4.0)
     # But A cannot give way: pushed the r = 0.3 m the robot needs, it meets H (too heavy
     # to push) 0.1 m down, or the pillar 0.1 m up: 4 + 30 kg either way. B pushed up
     # meets L 0.2 m away: 10 + 5; L pushed down meets B: 5 + 10; between B and L each
     # meets a wall or the pillar: both sides + 30. The north lane wins.
     plan = make_planner('svg', PlannerSettings(count_backing=True)).plan(world)
-    assert pushed(plan, world) == [{'pillar', 'b'}] * 2
+    gaps = pushed(plan, world)
+    assert gaps in ([{'pillar', 'b'}] * 2, [{'wall_north', 'l'}] * 2)      # 15 each
     assert plan.cost - plan.length_m == pytest.approx(2 * 15.0)
     names = [o.name for o in world.obstacles]
     cost = {frozenset(names[k] for k in n.pair): n.cost for n in plan.roadmap.passages}
@@ -319,33 +331,6 @@ def test_a_start_inside_an_immovable_margin_leaves_it(start):
     assert plan.path[1][0] <= -2.6 and plan.path[:, 1].min() < -0.5   # west, then under
 
 
-def test_a_passage_node_inside_a_margin_reaches_that_margins_vertices():
-    # A 0.15 m gap between a static pillar and a 5 kg box; Eq. 1 puts both passage nodes
-    # on the box, 0.15 m from the pillar, inside its 0.3 m margin. The goal lies south-east,
-    # round the pillar's corner: from the exit node (3.2, 1.35) the way on is over the
-    # pillar margin's vertex east of that corner, and no line from inside a convex margin
-    # is tangent to its own vertex. With the tangency test applied there, this had no path.
-    from shapely.geometry import Point, Polygon
-    from svg_mppi_ros.geometry import obstacle_corners
-    world = parse_world(corridor([
-        {'name': 'pillar', 'size': [0.4, 1.2, 0.5], 'pose': [3.0, 0.6, 0.0], 'static': True},
-        {'name': 'box', 'size': [0.4, 0.65, 0.5], 'pose': [3.0, 1.675, 0.0], 'mass': 5.0},
-    ], goal=[4.2, 0.45]))
-    planner = make_planner('svg')
-    plan = planner.plan(world)
-    assert plan is not None
-    assert pushed(plan, world) == [{'pillar', 'box'}] * 2
-    kinds = [plan.roadmap.kinds[k] for k in plan.node_ids]
-    assert kinds == [NodeKind.START, NodeKind.PASSAGE, NodeKind.PASSAGE, NodeKind.FREE,
-                     NodeKind.GOAL]
-    pillar = Polygon(obstacle_corners(world.obstacle('pillar')))
-    exit_node, vertex = plan.path[2], plan.path[3]
-    assert pillar.distance(Point(exit_node)) == pytest.approx(0.15, abs=1e-6)
-    r = planner.settings.safety_margin
-    assert pillar.distance(Point(vertex)) == pytest.approx(r, abs=0.03)   # on the margin
-    assert vertex[0] > 3.2 and vertex[1] > 1.2                           # past the corner
-
-
 @pytest.mark.parametrize('seed', [16, 20])
 def test_shortcuts_skip_doubling_back_through_free_space(seed):
     from shapely.geometry import LineString, Polygon
@@ -401,14 +386,18 @@ def test_svg_edge_cost_charges_eq2_for_a_box_an_edge_passes_and_steers_round_it(
     assert pushed(paper, world) == [{'pillar', 'door'}]
     gap = LineString(paper.path).distance(box)
     assert gap < 0.25                                   # it brushes the 25 kg box
-    assert paper.cost == pytest.approx(paper.length_m + 5.0)
+    # The door lies against the wall: the node keeps the robot's room from the pillar
+    # and the wall both, 2 cm off the door's face, so Eq. 2 charges a little under 5 kg.
+    door_cost = sum(paper.roadmap.costs[k] for k in paper.node_ids)
+    assert 4.5 < door_cost < 5.0
+    assert paper.cost == pytest.approx(paper.length_m + door_cost)
     charged = make_planner('svg', PlannerSettings(edge_cost=True))
     plan = charged.plan(world)
     assert pushed(plan, world) == [{'pillar', 'door'}]
     # Now it goes round below the box's margin (a few mm longer) and pays nothing more.
     assert LineString(plan.path).distance(box) >= 0.3 - 1e-6
     assert plan.length_m == pytest.approx(paper.length_m, abs=0.05)
-    assert plan.cost == pytest.approx(plan.length_m + 5.0)
+    assert plan.cost == pytest.approx(plan.length_m + door_cost)
     # The paper's path on the charged graph pays Eq. 2 for the depth it reached.
     roadmap = charged.build_roadmap(world)
     assert roadmap.path_cost(paper.node_ids, paper.path) == pytest.approx(
@@ -429,3 +418,39 @@ def test_svg_without_eq1_shift_puts_nodes_midway_and_still_weighs_them():
                   for k in p.pair]
         assert p.cost == pytest.approx(node_cost(*p.distances, *masses, 0.3))
     assert max(p.cost for p in mid.passages) > 0.0
+
+
+def test_rrt_connect_joins_two_trees_and_shortcuts_the_path():
+    # A wall across the corridor with one opening near the north wall: the start's tree
+    # and the goal's tree meet through it, and the shortcut leaves straight runs only.
+    world = parse_world(corridor([
+        {'name': 'wall', 'size': [0.2, 1.3, 0.5], 'pose': [3.0, 0.65, 0.0], 'static': True},
+    ]))
+    settings = PlannerSettings()
+    plan = make_planner('rrt', settings, seed=3).plan(world)
+    assert plan is not None
+    roadmap = plan.roadmap
+    assert roadmap.kinds[1] == NodeKind.GOAL and roadmap.goal == 1
+    # Both trees grew: nodes hang below the start and below the goal.
+    children_of = {int(b) for a, b in roadmap.edges if a in (0, 1)}
+    assert any(int(a) == 1 for a, _ in roadmap.edges)
+    assert children_of
+    # Shortcut: start, a turn or two by the opening, goal; each run is collision-free.
+    assert 3 <= len(plan.path) <= 5
+    assert plan.path[:, 1].max() > 1.3                       # through the opening
+    single = make_planner('rrt', replace(settings, rrt_connect=False), seed=3).plan(world)
+    assert single is not None and plan.length_m < single.length_m
+    # An empty room needs no tree at all: start and goal see each other.
+    empty = parse_world(corridor([]))
+    straight = make_planner('rrt', settings).plan(empty)
+    assert len(straight.path) == 2
+
+
+def test_rrt_connect_stops_at_its_time_budget():
+    import time
+    world = lp2(light=31.0, heavy=32.0)                     # no way through: never joins
+    settings = PlannerSettings(rrt_time_budget=0.05, rrt_max_iterations=10 ** 5)
+    t0 = time.perf_counter()
+    roadmap = make_planner('rrt', settings).build_roadmap(world)
+    assert time.perf_counter() - t0 < 2.0                   # 1e5 samples would take a minute
+    assert roadmap.goal == -1 and '0.05 s' in roadmap.reason
