@@ -359,28 +359,41 @@ def _roomiest(origin: FloatArray, unit: FloatArray, along: FloatArray, need: Flo
     """
     Move each node along its boundary line to the nearest place with ``need`` of room.
 
-    Candidates lie ``need`` to ``span + need`` from the immovable side; the one nearest
-    ``along`` whose distance from every immovable footprint is at least ``need`` (less a
-    millimetre) wins. Where there is none, NaN: the node is left out.
+    Candidates lie ``need`` to ``span + need`` from the immovable side, ``step`` apart;
+    the one nearest ``along`` whose distance from every immovable footprint is at least
+    ``need`` (less a millimetre) wins. Where there is none, NaN: the node is left out.
     """
     out = along.copy()
-    for z in np.nonzero(need > 0.0)[0]:
-        t = np.arange(need[z], span[z] + need[z] + 0.5 * step, step)
-        points = origin[z] + t[:, None] * unit[z]
-        # Only footprints whose bounding boxes come within ``need`` of the candidates.
-        lo, hi = points.min(axis=0) - need[z], points.max(axis=0) + need[z]
-        near = np.all((fixed_corners.max(axis=1) >= lo) & (fixed_corners.min(axis=1) <= hi),
-                      axis=1)
-        if not np.any(near):
-            continue
-        corners = fixed_corners[near]
-        k, f = len(t), len(corners)
-        d = point_polygons_distance(np.repeat(points, f, axis=0), np.tile(corners, (k, 1, 1)))
-        ok = d.reshape(k, f).min(axis=1) >= need[z] - 1e-3
-        if not ok.any():
-            out[z] = np.nan                 # the robot fits nowhere on this line
-        elif not ok[np.argmin(np.abs(t - along[z]))]:
-            out[z] = t[ok][np.argmin(np.abs(t[ok] - along[z]))]
+    lo_f, hi_f = fixed_corners.min(axis=1), fixed_corners.max(axis=1)
+
+    def room(points: FloatArray, reach: float) -> FloatArray:
+        """Least distance of each point to the immovable footprints (up to ``reach``)."""
+        near = np.all((points[:, None] >= lo_f[None] - reach)
+                      & (points[:, None] <= hi_f[None] + reach), axis=2)     # (N, F)
+        pi, fi = np.nonzero(near)
+        best = np.full(len(points), np.inf)
+        if len(pi):
+            np.minimum.at(best, pi, point_polygons_distance(points[pi], fixed_corners[fi]))
+        return best
+
+    todo = np.nonzero(need > 0.0)[0]
+    if len(todo) == 0:
+        return out
+    reach = float(need.max())
+    here = origin[todo] + along[todo, None] * unit[todo]
+    todo = todo[room(here, reach) < need[todo] - 1e-3]    # Eq. 1's place has no room
+    if len(todo) == 0:
+        return out
+    count = int(np.ceil(span[todo].max() / step)) + 1
+    t = need[todo, None] + step * np.arange(count)[None]  # (Z, K)
+    valid = t <= (span[todo] + need[todo])[:, None] + 1e-12
+    points = origin[todo, None] + t[..., None] * unit[todo, None]
+    ok = valid & (room(points.reshape(-1, 2), reach).reshape(t.shape)
+                  >= need[todo, None] - 1e-3)
+    gap = np.where(ok, np.abs(t - along[todo, None]), np.inf)
+    best = np.argmin(gap, axis=1)
+    rows = np.arange(len(todo))
+    out[todo] = np.where(ok.any(axis=1), t[rows, best], np.nan)
     return out
 
 
