@@ -38,6 +38,8 @@ from svg_mppi_ros.world import load_world, save_world, WorldFileError  # noqa: E
 
 # runner.METHODS in Table I's order (the runner loads pybullet: not for plan or check).
 METHODS = ('nvg-mppi', 'bvg-mppi', 'rrt-mppi', 'svg-mppi')
+# runner.PROTOCOLS, the default first (a test keeps them equal).
+PROTOCOLS = ('physical', 'paper')
 
 __all__ = ['main']
 
@@ -100,7 +102,8 @@ def _run_settings(args: argparse.Namespace, seed: int):
                                              physics_iterations=args.physics_iterations,
                                              clearance_measure=args.clearance_measure,
                                              sampler=args.sampler))
-    settings = replace(with_tau(settings, args.tau_replan), clones=args.clones or '')
+    settings = replace(with_tau(settings, args.tau_replan), clones=args.clones or '',
+                       protocol=args.protocol)
     return replace(settings, monitor=replace(
         settings.monitor, progress_window=args.progress_window,
         progress_radius=args.progress_radius,
@@ -132,6 +135,12 @@ def _add_run_settings(parser: argparse.ArgumentParser) -> None:
                         'circle (its circumscribed radius) (default %(default)s)')
     parser.add_argument('--timeout', type=float, default=300.0,
                         help='simulated seconds per run (default %(default)s)')
+    parser.add_argument('--protocol', choices=PROTOCOLS, default=PROTOCOLS[0],
+                        help='physical: every method replans, force on the robot, never '
+                        "reset; paper: the authors' released benchmark (BVG by fewest "
+                        'hops on the SVG graph with the true masses, B-RRT clones at 1 kg, '
+                        'only SVG-MPPI replans, force over all bodies reset at each '
+                        'replan) (default %(default)s)')
     parser.add_argument('--clones', choices=('continuous', 'binary', 'none'), default=None,
                         help="ablation: the controller's clones see masses so (continuous: "
                         "SVG-MPPI's, binary: BVG/B-RRT-MPPI's, none: NVG-MPPI's) whatever the "
@@ -203,7 +212,7 @@ def _add_settings(parser: argparse.ArgumentParser) -> None:
             ('edge_cost', 'SVG, beyond the paper: an edge pays Eq. 2 for every box it passes '
              'deeper into the margin of than its ends'),
             ('keep_off', "SVG and BVG, beyond the paper: passage nodes keep the robot's "
-             'half-width + 1 cm from immovable obstacles (--no-keep-off: as earlier versions)'),
+             'half-width + 1 cm from immovable obstacles; not yet measured in Table I'),
             ('rrt_connect', 'B-RRT: two trees joined by CONNECT, then shortcut '
              '(--no-rrt-connect: one tree with goal bias, as earlier versions)')):
         parser.add_argument('--' + name.replace('_', '-'), action=argparse.BooleanOptionalAction,

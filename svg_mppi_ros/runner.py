@@ -28,6 +28,7 @@ from svg_mppi_ros.monitor import MonitorEvent, MonitorSettings, MovabilityMonito
     replan_after_mark
 from svg_mppi_ros.mppi.batch import RobotState
 from svg_mppi_ros.mppi.optimizer import MPPISettings
+from svg_mppi_ros.mppi.policy import NOMINAL_MASS
 from svg_mppi_ros.mppi.rollout import RolloutEngine
 from svg_mppi_ros.planning import FALLBACK_MARGIN, make_planner, Plan, PlannerSettings
 from svg_mppi_ros.planning.retreat import plan_with_retreat
@@ -35,7 +36,18 @@ from svg_mppi_ros.planning.waypoints import path_length
 from svg_mppi_ros.sim import SimSettings, Simulator
 from svg_mppi_ros.world import GOAL_TOLERANCE, Movability, Pose2D, World
 
-__all__ = ['METHODS', 'RunResult', 'RunSettings', 'run_closed_loop']
+__all__ = ['METHODS', 'PROTOCOLS', 'RunResult', 'RunSettings', 'run_closed_loop']
+
+PROTOCOLS = ('physical', 'paper')
+
+# --protocol paper: each method's planner and clone movability as the authors ran them.
+PAPER_METHODS = {
+    'svg-mppi': ('svg', Movability.CONTINUOUS),
+    'nvg-mppi': ('nvg', Movability.NONE),
+    'bvg-mppi': ('svg-hops', Movability.CONTINUOUS),
+    'rrt-mppi': ('rrt', Movability.BINARY),
+}
+PAPER_BINARY_MASS = 1.0     # B-RRT-MPPI's clones: every movable box at 1 kg (setup_1)
 
 log = logging.getLogger(__name__)
 
@@ -63,6 +75,12 @@ class RunSettings:
     :param clones: how the controller's clones see masses, a :class:`Movability` value,
         for ablations (a method's planner with another method's controller); ``''``: the
         method's own.
+    :param protocol: ``physical`` (the default): every method replans, and the force is
+        the contact force on the robot, never reset. ``paper``: the released benchmark's
+        rules (tests/setup_1 of tud-amr/SVG-MPPI): BVG-MPPI plans with the fewest hops on
+        SVG's graph (:class:`svg_mppi_ros.planning.FewestHops`) and its clones see every
+        box's mass; B-RRT-MPPI's clones see movable boxes at 1 kg; only SVG-MPPI
+        replans; the force is ``force_paper_kN``. Both forces are recorded either way.
     """
 
     method: str = 'svg-mppi'
@@ -78,8 +96,12 @@ class RunSettings:
     planner: PlannerSettings = field(
         default_factory=lambda: PlannerSettings(fallback_margin=FALLBACK_MARGIN))
     clones: str = ''
+    protocol: str = 'physical'
 
     def __post_init__(self) -> None:
+        if self.protocol not in PROTOCOLS:
+            raise ValueError(f'unknown protocol {self.protocol!r}; expected one of '
+                             f'{", ".join(PROTOCOLS)}')
         if self.method not in METHODS:
             raise ValueError(f'unknown method {self.method!r}; expected one of '
                              f'{", ".join(METHODS)}')
@@ -100,6 +122,11 @@ class RunResult:
     :param forces: contact force magnitude on the robot after each control step [N],
         shape (N - 1,); their sum / 1000 is ``cumulative_force_kN``.
     :param paths: every path planned (the first, then one per replan).
+    :param force_all_kN: the sum over steps of |Fx| + |Fy| of the net contact force of
+        every body (:attr:`svg_mppi_ros.sim.SimState.all_bodies_force`), never reset.
+    :param force_paper_kN: the same, reset to zero at every replan, as the released
+        benchmark counts it (what ``--protocol paper`` reports).
+    :param box_displacement_m: how far the movable boxes moved, summed (start to end).
     """
 
     world: str
@@ -119,6 +146,9 @@ class RunResult:
     events: tuple[MonitorEvent, ...] = ()
     obstacle_trajectory: FloatArray | None = None
     forces: FloatArray | None = None
+    force_all_kN: float = 0.0
+    force_paper_kN: float = 0.0
+    box_displacement_m: float = 0.0
 
     def summary(self) -> dict[str, object]:
         """Return the result without its arrays (for JSON)."""
@@ -126,6 +156,8 @@ class RunResult:
                 'planner_time_s': self.planner_time_s, 'reached': self.reached,
                 'exec_time_s': self.exec_time_s,
                 'cumulative_force_kN': self.cumulative_force_kN, 'replans': self.replans,
+                'force_all_kN': self.force_all_kN, 'force_paper_kN': self.force_paper_kN,
+                'box_displacement_m': self.box_displacement_m,
                 'pushes': self.pushes, 'reason': self.reason,
                 'events': [{'t': e.t, 'condition': e.condition, 'held_s': e.held_s,
                             'obstacle': e.obstacle} for e in self.events]}
@@ -174,8 +206,12 @@ class _ClosedLoop:
 
     def __init__(self, world: World, settings: RunSettings) -> None:
         self.world, self.settings = world, settings
-        self.planner_name, policy = METHODS[settings.method]
+        paper = settings.protocol == 'paper'
+        self.planner_name, policy = (PAPER_METHODS if paper else METHODS)[settings.method]
         self.policy = Movability(settings.clones) if settings.clones else policy
+        # The released benchmark replans SVG-MPPI only; its B-RRT clones push 1 kg boxes.
+        self.replans = settings.replan and (not paper or settings.method == 'svg-mppi')
+        self.nominal_mass = PAPER_BINARY_MASS if paper else NOMINAL_MASS
         self.sim = Simulator(world, settings.sim)
         self.belief = world
         self.state = self.sim.state
@@ -189,6 +225,8 @@ class _ClosedLoop:
         self.events: list[MonitorEvent] = []
         self.marks: list[str] = []      # obstacles believed immovable now, oldest first
         self.forces: list[float] = []
+        self.force_all = 0.0          # every body's |Fx| + |Fy|, summed over steps [N]
+        self.force_paper = 0.0        # the same since the last replan
         self.reason, self.reached = 'timeout', False
         self.best_distance, self.best_t = math.inf, 0.0
         self.controller: Controller | None = None
@@ -220,7 +258,8 @@ class _ClosedLoop:
         self.own_engine = engine is None
         engine = engine or make_engine(s.mppi, self.world.robot, workers=1)
         self.controller = Controller(ControllerSettings(mppi=s.mppi, policy=self.policy,
-                                                        goal_tolerance=s.goal_tolerance),
+                                                        goal_tolerance=s.goal_tolerance,
+                                                        nominal_mass=self.nominal_mass),
                                      engine)
         # The monitor never names what the planner already believes immovable.
         self.monitor = MovabilityMonitor(replace(s.monitor,
@@ -242,6 +281,8 @@ class _ClosedLoop:
         self.trajectory.append(state.robot.copy())
         self.obstacle_trajectory.append(state.obstacles.copy())
         self.forces.append(state.contact_force_norm)
+        self.force_all += state.all_bodies_force
+        self.force_paper += state.all_bodies_force
         distance = float(np.linalg.norm(state.robot[:2] - np.asarray(self.world.goal)))
         if distance < self.best_distance - 0.1:
             self.best_distance, self.best_t = distance, state.t
@@ -250,7 +291,7 @@ class _ClosedLoop:
             return False
         event = self.monitor.update(state.t, command, state.wheel_velocity, state.robot,
                                     obstacles, self.world.robot.size[:2])
-        if event is None or not self.settings.replan:
+        if event is None or not self.replans:
             return True
         return self.replan(event)
 
@@ -279,6 +320,7 @@ class _ClosedLoop:
                      path_length(plan.path[:plan.lead_in + 1]))
         self.plan = plan
         self.paths.append(plan.path)
+        self.force_paper = 0.0            # the released benchmark's exec_net_forces = 0.0
         self.controller.mppi.reset()
         self.monitor.reset()
         self.best_distance, self.best_t = math.inf, t
@@ -299,7 +341,9 @@ class _ClosedLoop:
                          self.reached, self.state.t, float(np.sum(self.forces)) / 1000.0,
                          len(self.paths) - 1, pushes, self.reason, np.array(self.trajectory),
                          self.start_obstacles, end, tuple(self.paths), tuple(self.events),
-                         np.array(self.obstacle_trajectory), np.array(self.forces))
+                         np.array(self.obstacle_trajectory), np.array(self.forces),
+                         self.force_all / 1000.0, self.force_paper / 1000.0,
+                         float(sum(pushes.values())))
 
 
 def with_tau(settings: RunSettings, tau_replan: float) -> RunSettings:

@@ -15,7 +15,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 import math
 
 import numpy as np
@@ -59,6 +59,10 @@ class SimState:
         its force limit, where the wheels slip and report the commanded speed.
     :param obstacles: pose of every obstacle in world order, shape (N, 3).
     :param contact_force: force (Fx, Fy) [N] and torque [N m] obstacles exert on the robot.
+    :param all_bodies_force: the released benchmark's force of this step (the authors'
+        ``get_net_forces``): over every rigid body, robot, boxes and fixed obstacles,
+        |Fx| + |Fy| of its net contact force [N]. A box's floor friction is a contact
+        there, so its net contact force is m a; a fixed obstacle's is what presses on it.
     """
 
     t: float
@@ -68,6 +72,7 @@ class SimState:
     wheel_velocity: FloatArray
     obstacles: FloatArray
     contact_force: FloatArray
+    all_bodies_force: float = 0.0
 
     @property
     def contact_force_norm(self) -> float:
@@ -109,6 +114,8 @@ class Simulator:
         start = world.robot.start
         self._world.reset_robots([0], np.array([[start.x, start.y, start.yaw]]), np.zeros((1, 3)))
         self.t = 0.0
+        self._masses = {sp.name: sp.mass for sp in specs if not sp.fixed}
+        self._box_velocity = self._world.body_velocities(0)
         self._state = self._observe(np.array([start.x, start.y, start.yaw]), np.zeros(3),
                                     np.zeros(3), np.zeros(3), np.zeros(3))
 
@@ -129,7 +136,20 @@ class Simulator:
         poses, vel, force, motor = self._world.step(cmd[None])
         self.t += self.settings.dt
         self._state = self._observe(poses[0], vel[0], force[0], motor[0], cmd)
+        self._state = replace(self._state, all_bodies_force=self._all_bodies_force(force[0]))
         return self._state
+
+    def _all_bodies_force(self, robot_force: FloatArray) -> float:
+        """|Fx| + |Fy| of the net contact force on every body, summed (SimState)."""
+        total = abs(float(robot_force[0])) + abs(float(robot_force[1]))
+        velocity = self._world.body_velocities(0)
+        for name, (vx, vy) in velocity.items():
+            ox, oy = self._box_velocity.get(name, (vx, vy))
+            total += self._masses[name] * (abs(vx - ox) + abs(vy - oy)) / self.settings.dt
+        self._box_velocity = velocity
+        for fx, fy in self._world.fixed_contact_forces(0).values():
+            total += abs(fx) + abs(fy)
+        return total
 
     def _observe(self, pose: FloatArray, velocity: FloatArray, force: FloatArray,
                  motor: FloatArray, command: FloatArray) -> SimState:

@@ -116,7 +116,7 @@ def test_readme_table_command_resumes_the_stored_table(tmp_path):
     stored = REPO / 'docs' / 'bench' / 'table1_50' / 'settings.json'
     shutil.copy(stored, tmp_path / 'settings.json')
     args = build_parser().parse_args(['bench', 'closed-loop', '--random', '50', '--seed', '0',
-                                      '--workers', '2', '--no-keep-off', '--no-rrt-connect',
+                                      '--workers', '2', '--no-rrt-connect',
                                       '--out', str(tmp_path)])
     _check_settings(tmp_path / 'settings.json', _run_settings(args, 0))
     changed = build_parser().parse_args(['bench', 'closed-loop', '--random', '50',

@@ -127,3 +127,19 @@ def test_the_readme_is_a_manual():
     for section in ('Quick start', 'real Dingo', 'parameters', 'World files', 'Python API',
                     'Results', 'Layout', 'Development'):
         assert section in readme, section
+
+
+def test_the_readme_table_is_generated_from_its_folder():
+    # The README's Table I is comparison_table() of the stored folder, recomputed from
+    # its rows, and the folder records the commit and versions it came from.
+    import json
+    from svg_mppi_ros.bench.closed_loop import comparison_table, read_results, summarise
+    folder = REPO / 'docs' / 'bench' / 'table1_50'
+    rows = read_results(folder / 'results.csv')
+    methods = list(json.loads((folder / 'summary.json').read_text())['methods'])
+    table = comparison_table(summarise(rows, methods))
+    assert table in (REPO / 'README.md').read_text(encoding='utf-8')
+    provenance = json.loads((folder / 'provenance.json').read_text())
+    # This folder predates the record; a run since writes one entry per resume.
+    assert all(r['commit'] and r['versions'].get('pybullet') for r in provenance['runs'])
+    assert provenance['runs'] or 'before svg-mppi recorded provenance' in provenance['note']

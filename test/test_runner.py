@@ -141,3 +141,26 @@ def test_no_path_with_the_box_immovable_keeps_it_movable():
     assert result.reason in ('stuck', 'timeout')
     assert [e.obstacle for e in result.events[:2]] == ['upper_box', 'lower_box']
     assert result.replans >= 2
+
+
+@pytest.mark.slow
+def test_paper_protocol_replans_svg_only_and_resets_its_force():
+    # The released benchmark (tests/setup_1): only SVG-MPPI replans, and its force
+    # counter over all bodies starts again at every replan.
+    world = load_world(WORLDS / 'replan.yaml')
+    settings = with_tau(replace(QUICK, stuck_s=40.0, protocol='paper'), 3.0)
+    svg = run_closed_loop(world, settings)
+    assert svg.reached and svg.replans >= 1
+    assert 0.0 < svg.force_paper_kN < svg.force_all_kN     # reset at the replan
+    assert svg.force_all_kN > svg.cumulative_force_kN      # the robot's and the boxes'
+    assert svg.box_displacement_m == pytest.approx(sum(svg.pushes.values()))
+    bvg = run_closed_loop(world, replace(settings, method='bvg-mppi', timeout_s=20.0))
+    assert bvg.replans == 0 and bvg.force_paper_kN == pytest.approx(bvg.force_all_kN)
+    with pytest.raises(ValueError, match='unknown protocol'):
+        RunSettings(protocol='gpu')
+
+
+def test_cli_protocols_are_the_runners():
+    from svg_mppi_ros import cli
+    from svg_mppi_ros.runner import PROTOCOLS
+    assert cli.PROTOCOLS == PROTOCOLS and RunSettings().protocol == PROTOCOLS[0]

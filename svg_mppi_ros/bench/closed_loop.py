@@ -38,7 +38,10 @@ __all__ = ['CSV_FIELDS', 'FolderLock', 'Job', 'PAPER_TABLE_I', 'benchmark_closed
 # A worker's row also carries how long its run took (for the time left), not stored.
 WALL = '_wall_s'
 CSV_FIELDS = ('world', 'method', 'path_found', 'planner_time_s', 'reached', 'exec_time_s',
-              'cumulative_force_kN', 'replans', 'reason', 'pushes')
+              'cumulative_force_kN', 'replans', 'reason', 'pushes', 'force_all_kN',
+              'force_paper_kN', 'box_displacement_m')
+# Rows written before the all-bodies forces were recorded (2026-12-17) end at 'pushes'.
+OLD_FIELDS = CSV_FIELDS[:10]
 
 
 @dataclass(frozen=True, slots=True)
@@ -86,11 +89,15 @@ def _run(args: tuple[Job, RunSettings]) -> dict[str, object]:
             'exec_time_s': row['exec_time_s'],
             'cumulative_force_kN': row['cumulative_force_kN'], 'replans': row['replans'],
             'reason': row['reason'], 'pushes': json.dumps(row['pushes']),
+            'force_all_kN': row['force_all_kN'], 'force_paper_kN': row['force_paper_kN'],
+            'box_displacement_m': row['box_displacement_m'],
             WALL: time.monotonic() - start}
 
 
 def _typed(raw: Sequence[str]) -> dict[str, object]:
     """Return one CSV record as a typed row; ``ValueError`` if it is not a whole row."""
+    if len(raw) == len(OLD_FIELDS):
+        raw = list(raw) + ['nan'] * (len(CSV_FIELDS) - len(OLD_FIELDS))
     if len(raw) != len(CSV_FIELDS):
         raise ValueError(f'{len(raw)} fields, {len(CSV_FIELDS)} expected')
     r = dict(zip(CSV_FIELDS, raw))
@@ -106,7 +113,10 @@ def _typed(raw: Sequence[str]) -> dict[str, object]:
             'planner_time_s': float(r['planner_time_s']), 'reached': r['reached'] == 'True',
             'exec_time_s': float(r['exec_time_s']),
             'cumulative_force_kN': float(r['cumulative_force_kN']),
-            'replans': int(r['replans']), 'reason': r['reason'], 'pushes': r['pushes']}
+            'replans': int(r['replans']), 'reason': r['reason'], 'pushes': r['pushes'],
+            'force_all_kN': float(r['force_all_kN']),
+            'force_paper_kN': float(r['force_paper_kN']),
+            'box_displacement_m': float(r['box_displacement_m'])}
 
 
 def read_results(path: str | Path, problems: list[str] | None = None
@@ -137,7 +147,7 @@ def read_results(path: str | Path, problems: list[str] | None = None
                 problems.append(f'line {reader.line_num}: {error}; dropped')
                 continue
             line = reader.line_num
-            if tuple(raw) == CSV_FIELDS or not any(raw):
+            if tuple(raw) in (CSV_FIELDS, OLD_FIELDS) or not any(raw):
                 continue
             try:
                 row = _typed(raw)
@@ -250,7 +260,8 @@ def _benchmark(jobs: Sequence[Job], settings: RunSettings, out: Path, workers: i
             progress.close()
     methods = list(dict.fromkeys(j.method for j in jobs))
     wanted = {(j.world, j.method) for j in jobs}
-    summary = summarise([r for r in done if (r['world'], r['method']) in wanted], methods)
+    summary = summarise([r for r in done if (r['world'], r['method']) in wanted], methods,
+                        settings.protocol)
     (out / 'summary.json').write_text(json_text(summary, indent=2) + '\n',
                                       encoding='utf-8')
     return summary
@@ -294,11 +305,17 @@ def _execute(jobs: Sequence[Job], settings: RunSettings, workers: int
             os.environ['OPENBLAS_NUM_THREADS'] = saved
 
 
-def summarise(rows: Sequence[dict[str, object]], methods: Sequence[str]) -> dict[str, object]:
+def summarise(rows: Sequence[dict[str, object]], methods: Sequence[str],
+              protocol: str = 'physical') -> dict[str, object]:
     """
     Table I per method: success rates over all runs, times and force over successful ones.
 
     ``exec_*`` and ``force_*`` average the runs that reached the goal, as the paper does.
+    ``force_kN`` is the protocol's force: the contact force on the robot (``physical``),
+    or every body's, reset at each replan (``paper``); both others are there too
+    (``force_robot_kN``, ``force_all_kN``, ``force_paper_kN``; rows from before they
+    were recorded count as missing), and ``force_per_box_metre_kN``: the robot's force
+    over how far the boxes moved, both summed over the successful runs.
     """
     table = {}
     for method in methods:
@@ -307,7 +324,20 @@ def summarise(rows: Sequence[dict[str, object]], methods: Sequence[str]) -> dict
         reached = [r for r in mine if r['reached']]
         plan_mean, plan_se = mean_se([float(r['planner_time_s']) for r in mine])
         exec_mean, exec_se = mean_se([float(r['exec_time_s']) for r in reached])
-        force_mean, force_se = mean_se([float(r['cumulative_force_kN']) for r in reached])
+        key = 'force_paper_kN' if protocol == 'paper' else 'cumulative_force_kN'
+        force_mean, force_se = mean_se(_finite(r[key] for r in reached))
+        extra = {}
+        for name, field in (('force_robot_kN', 'cumulative_force_kN'),
+                            ('force_all_kN', 'force_all_kN'),
+                            ('force_paper_kN', 'force_paper_kN')):
+            extra[name + '_mean'], extra[name + '_se'] = mean_se(
+                _finite(r.get(field, math.nan) for r in reached))
+        moved = [(float(r['cumulative_force_kN']), float(r.get('box_displacement_m', math.nan)))
+                 for r in reached]
+        moved = [(f, d) for f, d in moved if math.isfinite(d)]
+        metres = sum(d for _, d in moved)
+        extra['force_per_box_metre_kN'] = (sum(f for f, _ in moved) / metres if metres > 0
+                                           else math.nan)
         n = len(mine)
         table[method] = {
             'n': n,
@@ -316,9 +346,14 @@ def summarise(rows: Sequence[dict[str, object]], methods: Sequence[str]) -> dict
             'exec_success_rate': len(reached) / n if n else math.nan,
             'exec_time_mean_s': exec_mean, 'exec_time_se_s': exec_se,
             'force_kN_mean': force_mean, 'force_kN_se': force_se,
+            **extra,
             'failures': _count(r['reason'] for r in mine if not r['reached']),
         }
-    return {'methods': table}
+    return {'methods': table, 'protocol': protocol}
+
+
+def _finite(values: Iterable[object]) -> list[float]:
+    return [float(v) for v in values if math.isfinite(float(v))]
 
 
 def _count(reasons: Iterable[object]) -> dict[str, int]:

@@ -378,6 +378,35 @@ class CloneWorld:
                 out[name] = (js[0][0], js[1][0], js[2][0])
         return out
 
+    def body_velocities(self, clone: int) -> dict[str, tuple[float, float]]:
+        """Return the planar velocity (vx, vy) of every movable obstacle in one clone."""
+        out = {}
+        for name, uids in self._uids.items():
+            if not self.specs[name].fixed:
+                jx, jy = pb.getJointStates(uids[clone], [0, 1], physicsClientId=self.client)
+                out[name] = (jx[1], jy[1])
+        return out
+
+    def fixed_contact_forces(self, clone: int) -> dict[str, tuple[float, float]]:
+        """
+        Return the planar contact force (Fx, Fy) [N] on every fixed obstacle in one clone.
+
+        The sum over its contact points of the normal force along the normal (pointing
+        from the other body to it) and both friction forces, from the last step.
+        """
+        out = {}
+        for name, uids in self._uids.items():
+            if not self.specs[name].fixed:
+                continue
+            fx = fy = 0.0
+            for p in pb.getContactPoints(bodyA=uids[clone], physicsClientId=self.client):
+                # p[7]: normal on B (from B to A); p[9]: normal force; p[10..13]: friction.
+                sign = 1.0 if p[1] == uids[clone] else -1.0
+                fx += sign * (p[9] * p[7][0] + p[10] * p[11][0] + p[12] * p[13][0])
+                fy += sign * (p[9] * p[7][1] + p[10] * p[11][1] + p[12] * p[13][1])
+            out[name] = (fx, fy)
+        return out
+
     def step(self, commands: FloatArray, clones: Sequence[int] | None = None
              ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
         """

@@ -26,7 +26,8 @@ from svg_mppi_ros.world import Movability, World
 
 __all__ = [
     'FALLBACK_MARGIN',
-    'PLANNER_NAMES', 'BinaryRRTPlanner', 'MarginFallback', 'MidpointFallback', 'Movability',
+    'PLANNER_NAMES', 'BinaryRRTPlanner', 'FewestHops', 'MarginFallback', 'MidpointFallback',
+    'Movability',
     'NodeKind', 'PassageNode', 'Plan', 'Planner', 'PlannerSettings', 'RoadMap',
     'VisibilityGraphPlanner', 'make_planner',
 ]
@@ -101,10 +102,49 @@ class MidpointFallback(MarginFallback):
         return plan     # named by its own planner: svg-mid, svg-mid@0.26
 
 
+class FewestHops:
+    """
+    SVG's graph searched by the number of edges, as the authors' released BVG-MPPI is.
+
+    Their benchmark (``tests/setup_1``) builds BVG's path on SVG's own graph, true masses
+    in it, with ``nx.shortest_path`` unweighted: fewest hops, lengths and node costs
+    ignored. Used by ``--protocol paper``; the plan is named ``svg-hops``.
+    """
+
+    def __init__(self, settings: PlannerSettings = PlannerSettings()) -> None:
+        self.name = 'svg-hops'
+        self.settings = settings
+        self.graph = VisibilityGraphPlanner('svg-hops', Movability.CONTINUOUS, settings)
+
+    def build_roadmap(self, world: World, start: tuple[float, float] | None = None,
+                      goal: tuple[float, float] | None = None) -> RoadMap:
+        return self.graph.build_roadmap(world, start, goal)
+
+    def plan(self, world: World, start: tuple[float, float] | None = None,
+             goal: tuple[float, float] | None = None) -> Plan | None:
+        """Plan with the fewest edges (ties: networkx's breadth-first order)."""
+        import networkx as nx
+        from svg_mppi_ros.planning.waypoints import interpolate_waypoints, path_length
+        roadmap = self.build_roadmap(world, start, goal)
+        if roadmap.reason or roadmap.goal < 0:
+            return None
+        try:
+            ids = nx.shortest_path(roadmap.to_networkx(), roadmap.start, roadmap.goal)
+        except nx.NetworkXNoPath:
+            return None
+        path = roadmap.nodes[ids]
+        return Plan(planner=self.name, path=path,
+                    waypoints=interpolate_waypoints(path, self.settings.waypoint_spacing),
+                    node_ids=tuple(int(k) for k in ids), length_m=path_length(path),
+                    cost=roadmap.path_cost(ids, path), roadmap=roadmap)
+
+
 def make_planner(name: str, settings: PlannerSettings = PlannerSettings(),
                  seed: int = 0) -> Planner:
     """
-    Return the planner called ``name``: one of ``svg``, ``nvg``, ``bvg``, ``rrt``.
+    Return the planner called ``name``: ``svg``, ``nvg``, ``bvg``, ``rrt`` or ``svg-hops``.
+
+    ``svg-hops`` is :class:`FewestHops`, the paper protocol's BVG.
 
     With ``settings.fallback_margin`` set, the planner is wrapped in
     :class:`MarginFallback`; SVG with ``settings.midpoint_fallback`` (the default) in
@@ -113,6 +153,8 @@ def make_planner(name: str, settings: PlannerSettings = PlannerSettings(),
     :param seed: seed of B-RRT's sampler (ignored by the graph planners).
     :raises ValueError: for an unknown name.
     """
+    if name == 'svg-hops':
+        return _with_margin_fallback(FewestHops, settings)
     planner = _with_margin_fallback(lambda s: _make_one(name, s, seed), settings)
     if name == 'svg' and settings.midpoint_fallback:
         mid = _with_margin_fallback(

@@ -64,7 +64,10 @@ class PlannerSettings:
     :param keep_off: SVG and BVG, beyond the paper: a passage node beside an immovable
         obstacle keeps the robot's half-width + 1 cm from it and from every other
         immovable obstacle, moving on into the movable box where the gap is narrower
-        (see :func:`svg_mppi_ros.planning.passage.passage_nodes`).
+        (see :func:`svg_mppi_ros.planning.passage.passage_nodes`). Off by default until
+        Table I is measured with it: it finds no path through gaps the robot does not
+        fit, but also none where a push path must round an immovable corner closer
+        than r (docs/benchmarks.md, planner completeness).
     :param fallback_margin: if set, a smaller r to plan with when r finds no path
         (see :class:`svg_mppi_ros.planning.MarginFallback`) [m].
     :param count_backing: SVG only, beyond the paper: a pushed box weighs in Eq. 1-2 with
@@ -97,7 +100,7 @@ class PlannerSettings:
     midpoint_fallback: bool = True
     edge_cost: bool = False
     eq1_shift: bool = True
-    keep_off: bool = True
+    keep_off: bool = False
 
     def __post_init__(self) -> None:
         for name in ('safety_margin', 'mass_threshold', 'waypoint_spacing', 'rrt_step'):

@@ -109,3 +109,27 @@ def test_non_finite_command_is_ignored():
     state = sim.step([float('nan'), 0.0, 0.0])
     assert np.all(np.isfinite(state.robot)) and state.body_velocity == pytest.approx([0, 0, 0])
     sim.close()
+
+
+def test_all_bodies_force_counts_what_the_released_benchmark_counts():
+    # Pushing a 5 kg box at constant speed: floor friction is a contact in the authors'
+    # engine, so the box's net contact force is m a = 0 and only the robot's mu m g
+    # (|Fx| + |Fy|) is left.
+    states = push(5.0, 0.5)
+    steady = [s.all_bodies_force for s in states[-10:]]
+    robot = [abs(s.contact_force[0]) + abs(s.contact_force[1]) for s in states[-10:]]
+    assert np.mean(steady) == pytest.approx(np.mean(robot), rel=0.05)
+    assert np.mean(robot) == pytest.approx(0.5 * 5.0 * 9.81, rel=0.05)
+    # Pressing on a box that does not move (200 kg at mu 1): the box's own net force is
+    # the robot's push less its friction, 0, as it stays; the robot's 150 N remains.
+    stalled = push(200.0, 1.0)[-1]
+    assert stalled.all_bodies_force == pytest.approx(RobotModel().max_force, rel=0.05)
+    # Pressing on a static pillar: the pillar's contact force counts as well, so twice
+    # (read from its contact points, the robot's from its motor: they agree to 6 %).
+    doc = corridor([{'name': 'pillar', 'size': [0.6, 0.6, 0.5], 'pose': [1.5, 1.0, 0.0],
+                     'static': True}])
+    sim = Simulator(parse_world(doc))
+    last = [sim.step((0.3, 0.0, 0.0)) for _ in range(60)][-1]
+    sim.close()
+    assert last.contact_force_norm == pytest.approx(RobotModel().max_force, rel=0.02)
+    assert last.all_bodies_force == pytest.approx(2 * RobotModel().max_force, rel=0.1)

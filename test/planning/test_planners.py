@@ -331,6 +331,33 @@ def test_a_start_inside_an_immovable_margin_leaves_it(start):
     assert plan.path[1][0] <= -2.6 and plan.path[:, 1].min() < -0.5   # west, then under
 
 
+def test_a_passage_node_inside_a_margin_reaches_that_margins_vertices():
+    # A 0.15 m gap between a static pillar and a 5 kg box; Eq. 1 puts both passage nodes
+    # on the box, 0.15 m from the pillar, inside its 0.3 m margin. The goal lies south-east,
+    # round the pillar's corner: from the exit node (3.2, 1.35) the way on is over the
+    # pillar margin's vertex east of that corner, and no line from inside a convex margin
+    # is tangent to its own vertex. With the tangency test applied there, this had no path.
+    from shapely.geometry import Point, Polygon
+    from svg_mppi_ros.geometry import obstacle_corners
+    world = parse_world(corridor([
+        {'name': 'pillar', 'size': [0.4, 1.2, 0.5], 'pose': [3.0, 0.6, 0.0], 'static': True},
+        {'name': 'box', 'size': [0.4, 0.65, 0.5], 'pose': [3.0, 1.675, 0.0], 'mass': 5.0},
+    ], goal=[4.2, 0.45]))
+    planner = make_planner('svg')
+    plan = planner.plan(world)
+    assert plan is not None
+    assert pushed(plan, world) == [{'pillar', 'box'}] * 2
+    kinds = [plan.roadmap.kinds[k] for k in plan.node_ids]
+    assert kinds == [NodeKind.START, NodeKind.PASSAGE, NodeKind.PASSAGE, NodeKind.FREE,
+                     NodeKind.GOAL]
+    pillar = Polygon(obstacle_corners(world.obstacle('pillar')))
+    exit_node, vertex = plan.path[2], plan.path[3]
+    assert pillar.distance(Point(exit_node)) == pytest.approx(0.15, abs=1e-6)
+    r = planner.settings.safety_margin
+    assert pillar.distance(Point(vertex)) == pytest.approx(r, abs=0.03)   # on the margin
+    assert vertex[0] > 3.2 and vertex[1] > 1.2                           # past the corner
+
+
 @pytest.mark.parametrize('seed', [16, 20])
 def test_shortcuts_skip_doubling_back_through_free_space(seed):
     from shapely.geometry import LineString, Polygon
@@ -386,11 +413,13 @@ def test_svg_edge_cost_charges_eq2_for_a_box_an_edge_passes_and_steers_round_it(
     assert pushed(paper, world) == [{'pillar', 'door'}]
     gap = LineString(paper.path).distance(box)
     assert gap < 0.25                                   # it brushes the 25 kg box
-    # The door lies against the wall: the node keeps the robot's room from the pillar
-    # and the wall both, 2 cm off the door's face, so Eq. 2 charges a little under 5 kg.
-    door_cost = sum(paper.roadmap.costs[k] for k in paper.node_ids)
-    assert 4.5 < door_cost < 5.0
+    door_cost = 5.0
     assert paper.cost == pytest.approx(paper.length_m + door_cost)
+    # With keep_off the node keeps the robot's room from the pillar and the wall both,
+    # 2 cm off the door's face (it lies against the wall), so Eq. 2 charges a little less.
+    fits = make_planner('svg', PlannerSettings(keep_off=True)).plan(world)
+    assert pushed(fits, world) == [{'pillar', 'door'}]
+    assert 4.5 < sum(fits.roadmap.costs[k] for k in fits.node_ids) < 5.0
     charged = make_planner('svg', PlannerSettings(edge_cost=True))
     plan = charged.plan(world)
     assert pushed(plan, world) == [{'pillar', 'door'}]
@@ -454,3 +483,17 @@ def test_rrt_connect_stops_at_its_time_budget():
     roadmap = make_planner('rrt', settings).build_roadmap(world)
     assert time.perf_counter() - t0 < 2.0                   # 1e5 samples would take a minute
     assert roadmap.goal == -1 and '0.05 s' in roadmap.reason
+
+
+def test_fewest_hops_searches_svgs_graph_by_edge_count():
+    # The paper protocol's BVG: SVG's graph (true masses in it), fewest edges.
+    import networkx as nx
+    world = random_room(0)
+    from svg_mppi_ros.planning.visibility import plan_on_roadmap
+    hops = make_planner('svg-hops').plan(world)
+    cheapest = plan_on_roadmap(hops.roadmap, 0.5)              # A* on the same graph
+    graph = hops.roadmap.to_networkx()
+    assert hops.planner == 'svg-hops'
+    assert len(hops.node_ids) - 1 == nx.shortest_path_length(graph, 0, 1)
+    assert len(hops.node_ids) < len(cheapest.node_ids)         # here: 10 against 12
+    assert hops.cost > cheapest.cost                           # it pushes more mass

@@ -50,9 +50,11 @@ def main() -> None:
     parser.add_argument('--seed', type=int, default=0)
     parser.add_argument('--out', type=Path, default=None)
     args = parser.parse_args()
-    planners = {'svg': make_planner('svg', PlannerSettings()),
+    # With keep_off (``--keep-off``): the planner these oracles were built to check.
+    planners = {'svg': make_planner('svg', PlannerSettings(keep_off=True)),
                 f'svg+fallback@{FALLBACK_MARGIN:g}':
-                    make_planner('svg', PlannerSettings(fallback_margin=FALLBACK_MARGIN))}
+                    make_planner('svg', PlannerSettings(fallback_margin=FALLBACK_MARGIN,
+                                                        keep_off=True))}
     for planner in planners.values():
         planner.plan(random_room(args.seed))          # warm-up
     rows = []
