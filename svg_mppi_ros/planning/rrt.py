@@ -23,7 +23,7 @@ from numpy.typing import NDArray
 
 from svg_mppi_ros.geometry import ConvexSet, FloatArray, inflate_box
 from svg_mppi_ros.planning.roadmap import NodeKind, Plan, PlannerSettings, RoadMap
-from svg_mppi_ros.planning.visibility import plan_on_roadmap, Scene
+from svg_mppi_ros.planning.visibility import plan_on_roadmap, Scene, shortcut_indices
 from svg_mppi_ros.planning.waypoints import interpolate_waypoints, path_length
 from svg_mppi_ros.world import World
 
@@ -66,11 +66,11 @@ class BinaryRRTPlanner:
         plan = plan_on_roadmap(roadmap, self.settings.waypoint_spacing)
         if plan is None or not self.settings.rrt_connect:
             return plan
-        space = self._spaces(world, goal)
-        if space is None:
+        goal_xy = np.asarray(goal if goal is not None else world.goal, float)
+        scene = Scene.from_world(world, self.settings.mass_threshold).clear_of(goal_xy)
+        if len(scene.corners) == 0 or len(plan.path) < 3:
             return plan
-        cspace, footprints, relaxed = space
-        path = self._shortcut(plan.path, cspace, footprints, relaxed)
+        path = plan.path[shortcut_indices(plan.path, self._cspace(scene))]
         if len(path) == len(plan.path):
             return plan
         return replace(plan, path=path, node_ids=(plan.node_ids[0], plan.node_ids[-1]),
@@ -87,9 +87,7 @@ class BinaryRRTPlanner:
         goal_xy = np.asarray(goal if goal is not None else world.goal, float)
         scene = Scene.from_world(world, s.mass_threshold).clear_of(goal_xy)
         footprints = ConvexSet(scene.corners)
-        light = inflate_box(scene.corners, max(s.rrt_margin, 1e-6)).reshape(-1, 8, 2)
-        heavy = inflate_box(scene.corners, s.safety_margin).reshape(-1, 8, 2)
-        cspace = ConvexSet(np.where(scene.movable[:, None, None], light, heavy))
+        cspace = self._cspace(scene)
 
         special = np.array([start_xy, goal_xy])
         empty_edges = np.zeros((0, 2), np.intp)
@@ -159,18 +157,12 @@ class BinaryRRTPlanner:
         return RoadMap(self.name, tree[:size].copy(), kinds, np.zeros(size), edges, 0,
                        goal_index, (), reason)
 
-    def _spaces(self, world: World, goal: tuple[float, float] | None
-                ) -> tuple[ConvexSet, ConvexSet, NDArray[np.bool_]] | None:
-        """Return the configuration space the tree grows in, or ``None`` for an empty room."""
+    def _cspace(self, scene: Scene) -> ConvexSet:
+        """Obstacles as the tree sees them: movable ones by ``rrt_margin``, the rest by r."""
         s = self.settings
-        goal_xy = np.asarray(goal if goal is not None else world.goal, float)
-        scene = Scene.from_world(world, s.mass_threshold).clear_of(goal_xy)
-        if len(scene.corners) == 0:
-            return None
         light = inflate_box(scene.corners, max(s.rrt_margin, 1e-6)).reshape(-1, 8, 2)
         heavy = inflate_box(scene.corners, s.safety_margin).reshape(-1, 8, 2)
-        cspace = ConvexSet(np.where(scene.movable[:, None, None], light, heavy))
-        return cspace, ConvexSet(scene.corners), np.zeros(len(cspace), dtype=bool)
+        return ConvexSet(np.where(scene.movable[:, None, None], light, heavy))
 
     def _connect(self, scene: Scene, cspace: ConvexSet, footprints: ConvexSet,
                  relaxed: NDArray[np.bool_], start_xy: FloatArray, goal_xy: FloatArray,
@@ -242,24 +234,6 @@ class BinaryRRTPlanner:
             f'{s.rrt_time_budget:g} s')
         return RoadMap(self.name, nodes[:size].copy(), kinds, np.zeros(size), edges, 0,
                        1 if join is not None else -1, (), reason)
-
-    def _shortcut(self, path: FloatArray, cspace: ConvexSet, footprints: ConvexSet,
-                  relaxed: NDArray[np.bool_]) -> FloatArray:
-        """Join each vertex to the farthest later one it sees (greedy, from the start)."""
-        if len(path) < 3:
-            return path
-        iu, ju = np.triu_indices(len(path), k=2)
-        a, b = path[iu], path[ju]
-        ei, pi = cspace.candidate_pairs(a, b)
-        blocked = np.zeros(len(iu), dtype=bool)
-        blocked[ei[cspace.clip(a, b, ei, pi)]] = True
-        sees = np.zeros((len(path), len(path)), dtype=bool)
-        sees[iu[~blocked], ju[~blocked]] = True
-        keep = [0]
-        while keep[-1] != len(path) - 1:
-            later = np.nonzero(sees[keep[-1]])[0]
-            keep.append(int(later.max()) if len(later) else keep[-1] + 1)
-        return path[keep]
 
     @staticmethod
     def _free(cspace: ConvexSet, footprints: ConvexSet, a: FloatArray, b: FloatArray,

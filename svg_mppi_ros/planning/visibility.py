@@ -28,7 +28,7 @@ from svg_mppi_ros.planning.roadmap import NodeKind, PassageNode, Plan, PlannerSe
 from svg_mppi_ros.planning.waypoints import interpolate_waypoints, path_length
 from svg_mppi_ros.world import Movability, World
 
-__all__ = ['Scene', 'VisibilityGraphPlanner', 'plan_on_roadmap']
+__all__ = ['Scene', 'VisibilityGraphPlanner', 'plan_on_roadmap', 'shortcut_indices']
 
 
 @dataclass(frozen=True, slots=True)
@@ -147,18 +147,7 @@ class VisibilityGraphPlanner:
             return plan
         margins = ConvexSet(inflate_box(scene.corners, self.settings.safety_margin
                                         ).reshape(-1, 8, 2))
-        iu, ju = np.triu_indices(len(path), k=2)
-        a, b = path[iu], path[ju]
-        ei, pi = margins.candidate_pairs(a, b)
-        blocked = np.zeros(len(iu), dtype=bool)
-        blocked[ei[margins.clip(a, b, ei, pi)]] = True
-        sees = np.zeros((len(path), len(path)), dtype=bool)
-        sees[iu[~blocked], ju[~blocked]] = True
-        keep = [0]
-        while keep[-1] != len(path) - 1:
-            i = keep[-1]
-            later = np.nonzero(sees[i])[0]
-            keep.append(int(later.max()) if len(later) else i + 1)
+        keep = shortcut_indices(path, margins)
         if len(keep) == len(path):
             return plan
         ids = tuple(plan.node_ids[k] for k in keep)
@@ -426,6 +415,27 @@ class VisibilityGraphPlanner:
             blocked[ei[take][hit]] = True
         ok = ~blocked
         return np.stack([iu[ok], ju[ok]], axis=1).astype(np.intp)
+
+
+def shortcut_indices(path: FloatArray, blocking: ConvexSet) -> list[int]:
+    """
+    Return the path vertices a greedy shortcut keeps: each joins the farthest later one.
+
+    From the start, each kept vertex is joined to the farthest later vertex whose
+    straight segment crosses none of ``blocking``'s polygons (the next one if none is).
+    """
+    iu, ju = np.triu_indices(len(path), k=2)
+    a, b = path[iu], path[ju]
+    ei, pi = blocking.candidate_pairs(a, b)
+    blocked = np.zeros(len(iu), dtype=bool)
+    blocked[ei[blocking.clip(a, b, ei, pi)]] = True
+    sees = np.zeros((len(path), len(path)), dtype=bool)
+    sees[iu[~blocked], ju[~blocked]] = True
+    keep = [0]
+    while keep[-1] != len(path) - 1:
+        later = np.nonzero(sees[keep[-1]])[0]
+        keep.append(int(later.max()) if len(later) else keep[-1] + 1)
+    return keep
 
 
 def _cross(u: FloatArray, v: FloatArray) -> FloatArray:
