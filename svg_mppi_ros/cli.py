@@ -102,8 +102,15 @@ def _run_settings(args: argparse.Namespace, seed: int):
                                              physics_iterations=args.physics_iterations,
                                              clearance_measure=args.clearance_measure,
                                              sampler=args.sampler))
+    if not (math.isfinite(args.belief_noise) and args.belief_noise >= 0.0):
+        raise SystemExit(f'--belief-noise: expected a number >= 0, got {args.belief_noise}')
+    if not (0.0 <= args.immovable_fraction <= 1.0):
+        raise SystemExit('--immovable-fraction: expected a fraction in [0, 1], got '
+                         f'{args.immovable_fraction}')
     settings = replace(with_tau(settings, args.tau_replan), clones=args.clones or '',
-                       protocol=args.protocol)
+                       protocol=args.protocol, mass_estimation=args.mass_estimation == 'on',
+                       belief_noise=args.belief_noise,
+                       immovable_fraction=args.immovable_fraction)
     return replace(settings, monitor=replace(
         settings.monitor, progress_window=args.progress_window,
         progress_radius=args.progress_radius,
@@ -162,6 +169,16 @@ def _add_run_settings(parser: argparse.ArgumentParser) -> None:
                         default=MonitorSettings().progress_name_distance,
                         help='a no-progress replan marks the nearest movable obstacle '
                         'within this distance of the robot [m] (default %(default)s)')
+    parser.add_argument('--mass-estimation', choices=('on', 'off'), default='off',
+                        help='beyond the paper: learn each box mass from the pushes, use '
+                        'the estimates in the clones and the planner, mark a box immovable '
+                        'when it probably is (default %(default)s: the monitor alone)')
+    parser.add_argument('--belief-noise', type=float, default=0.0, metavar='S',
+                        help='wrong beliefs: each movable box believed at its true mass '
+                        'times lognormal(0, S) (default %(default)s: the world file)')
+    parser.add_argument('--immovable-fraction', type=float, default=0.0, metavar='F',
+                        help='wrong beliefs: this fraction of the boxes believed movable '
+                        'truly weigh 400 kg (default %(default)s)')
     from svg_mppi_ros.mppi.optimizer import CostWeights
     parser.add_argument('--weights', default='',
                         help="MPPI cost weights NAME=VALUE,... with the controller's "

@@ -19,20 +19,25 @@ from dataclasses import dataclass, field, replace
 import logging
 import math
 import time
+import zlib
 
 import numpy as np
+from shapely.geometry import Polygon
 
 from svg_mppi_ros.controller import Controller, ControllerSettings, make_engine
-from svg_mppi_ros.geometry import FloatArray
+from svg_mppi_ros.estimation import EstimationSettings, MassEstimator, route_push_cost
+from svg_mppi_ros.geometry import box_corners, FloatArray
 from svg_mppi_ros.monitor import MonitorEvent, MonitorSettings, MovabilityMonitor, \
     replan_after_mark
 from svg_mppi_ros.mppi.batch import RobotState
 from svg_mppi_ros.mppi.optimizer import MPPISettings
 from svg_mppi_ros.mppi.policy import NOMINAL_MASS
 from svg_mppi_ros.mppi.rollout import RolloutEngine
+from svg_mppi_ros.physics.planar import RobotModel
 from svg_mppi_ros.planning import FALLBACK_MARGIN, make_planner, Plan, PlannerSettings
 from svg_mppi_ros.planning.retreat import plan_with_retreat
 from svg_mppi_ros.planning.waypoints import path_length
+from svg_mppi_ros.scenario import with_wrong_beliefs
 from svg_mppi_ros.sim import SimSettings, Simulator
 from svg_mppi_ros.world import GOAL_TOLERANCE, Movability, Pose2D, World
 
@@ -50,6 +55,10 @@ PAPER_METHODS = {
 PAPER_BINARY_MASS = 1.0     # B-RRT-MPPI's clones: every movable box at 1 kg (setup_1)
 
 log = logging.getLogger(__name__)
+
+# Conditions of the events the estimator raises (the monitor's are in monitor.py).
+ESTIMATED = 'estimated immovable'
+ESTIMATES_CHANGED = 'estimates changed'
 
 # Each method of the paper's Table I: its planner and the movability its clones see.
 METHODS = {
@@ -81,6 +90,20 @@ class RunSettings:
         SVG's graph (:class:`svg_mppi_ros.planning.FewestHops`) and its clones see every
         box's mass; B-RRT-MPPI's clones see movable boxes at 1 kg; only SVG-MPPI
         replans; the force is ``force_paper_kN``. Both forces are recorded either way.
+    :param mass_estimation: beyond the paper: learn every movable box's mass from the
+        pushes (:class:`svg_mppi_ros.estimation.MassEstimator`); the clones and the
+        planner use the estimates, a box probably at or above the threshold is marked
+        immovable at once, and the planner replans when the estimates change the route's
+        push cost by ``replan_hysteresis`` of its cost. The monitor stays as it is.
+    :param estimation: the estimator's numbers (its ``mass_threshold`` is the planner's).
+    :param vicon_noise: standard deviation of the position [m] and yaw [rad] noise on the
+        poses the estimator sees (the simulator's poses are exact; a Vicon's are not).
+    :param replan_hysteresis: see ``mass_estimation``: the share of the route's cost
+        (length plus Eq. 2 over the route) the push cost must change by.
+    :param belief_noise: the rooms' beliefs wrong: each movable box believed at its true
+        mass times lognormal(0, S) (:func:`svg_mppi_ros.scenario.with_wrong_beliefs`).
+    :param immovable_fraction: and this fraction of the boxes believed movable truly
+        weigh 400 kg.
     """
 
     method: str = 'svg-mppi'
@@ -97,8 +120,23 @@ class RunSettings:
         default_factory=lambda: PlannerSettings(fallback_margin=FALLBACK_MARGIN))
     clones: str = ''
     protocol: str = 'physical'
+    mass_estimation: bool = False
+    estimation: EstimationSettings = field(default_factory=EstimationSettings)
+    vicon_noise: tuple[float, float] = (0.001, 0.004)
+    replan_hysteresis: float = 0.25
+    belief_noise: float = 0.0
+    immovable_fraction: float = 0.0
 
     def __post_init__(self) -> None:
+        if not (math.isfinite(self.replan_hysteresis) and self.replan_hysteresis >= 0):
+            raise ValueError('RunSettings.replan_hysteresis must be a number >= 0, got '
+                             f'{self.replan_hysteresis!r}')
+        if not (math.isfinite(self.belief_noise) and self.belief_noise >= 0):
+            raise ValueError(f'RunSettings.belief_noise must be a number >= 0, got '
+                             f'{self.belief_noise!r}')
+        if not (0.0 <= self.immovable_fraction <= 1.0):
+            raise ValueError('RunSettings.immovable_fraction must be in [0, 1], got '
+                             f'{self.immovable_fraction!r}')
         if self.protocol not in PROTOCOLS:
             raise ValueError(f'unknown protocol {self.protocol!r}; expected one of '
                              f'{", ".join(PROTOCOLS)}')
@@ -127,6 +165,14 @@ class RunResult:
     :param force_paper_kN: the same, reset to zero at every replan, as the released
         benchmark counts it (what ``--protocol paper`` reports).
     :param box_displacement_m: how far the movable boxes moved, summed (start to end).
+    :param recognised_s: every box believed movable that truly weighs at least the
+        threshold and that the robot touched: seconds from the first touch to its mark
+        (by the estimator or the monitor), ``None`` if it was never marked.
+    :param beliefs: every box the estimator replayed: its true mass, MAP, 90 % interval
+        and probability of reaching the threshold at the end [kg, kg, kg, kg, 1].
+    :param belief_history: (t, box, MAP, low, high) whenever a belief changed.
+    :param update_ms_p95: 95th percentile of the controller's update time [ms];
+        ``estimation_ms_p95`` of the estimator's, over the cycles it replayed anything.
     """
 
     world: str
@@ -149,6 +195,11 @@ class RunResult:
     force_all_kN: float = 0.0
     force_paper_kN: float = 0.0
     box_displacement_m: float = 0.0
+    recognised_s: dict[str, float | None] = field(default_factory=dict)
+    beliefs: dict[str, list[float]] = field(default_factory=dict)
+    belief_history: tuple[tuple[float, str, float, float, float], ...] = ()
+    update_ms_p95: float = math.nan
+    estimation_ms_p95: float = math.nan
 
     def summary(self) -> dict[str, object]:
         """Return the result without its arrays (for JSON)."""
@@ -158,6 +209,9 @@ class RunResult:
                 'cumulative_force_kN': self.cumulative_force_kN, 'replans': self.replans,
                 'force_all_kN': self.force_all_kN, 'force_paper_kN': self.force_paper_kN,
                 'box_displacement_m': self.box_displacement_m,
+                'recognised_s': self.recognised_s, 'beliefs': self.beliefs,
+                'update_ms_p95': self.update_ms_p95,
+                'estimation_ms_p95': self.estimation_ms_p95,
                 'pushes': self.pushes, 'reason': self.reason,
                 'events': [{'t': e.t, 'condition': e.condition, 'held_s': e.held_s,
                             'obstacle': e.obstacle} for e in self.events]}
@@ -187,7 +241,14 @@ def run_closed_loop(world: World, settings: RunSettings = RunSettings(),
     forgotten as well (:func:`svg_mppi_ros.monitor.replan_after_mark`). Stops at the
     goal, at the timeout, when no path exists, or when the robot makes no progress for
     ``stuck_s``. Simulated time throughout.
+
+    With ``belief_noise`` or ``immovable_fraction`` the world's beliefs are made wrong
+    first, drawn from the run's seed and the world's name.
     """
+    if settings.belief_noise > 0.0 or settings.immovable_fraction > 0.0:
+        world = with_wrong_beliefs(world, settings.belief_noise, settings.immovable_fraction,
+                                   seed=zlib.crc32(f'{world.name}/{settings.seed}'.encode()),
+                                   mass_threshold=settings.planner.mass_threshold)
     loop = _ClosedLoop(world, settings)
     if not loop.first_plan():
         return loop.no_path()
@@ -231,6 +292,25 @@ class _ClosedLoop:
         self.best_distance, self.best_t = math.inf, 0.0
         self.controller: Controller | None = None
         self.own_engine = False
+        self.update_ms: list[float] = []
+        # Beyond the paper (mass_estimation): the estimator and what it decided.
+        self.threshold = settings.planner.mass_threshold
+        self.original_mass = {o.name: o.mass for o in world.obstacles}
+        self.estimator: MassEstimator | None = None
+        if settings.mass_estimation:
+            self.estimator = MassEstimator(
+                world, replace(settings.estimation, mass_threshold=self.threshold),
+                RobotModel(mass=world.robot.mass, size=world.robot.size))
+        self.rng = np.random.default_rng(settings.seed + 1)
+        self.declared: set[str] = set()       # boxes the estimator called immovable
+        self.plan_masses: dict[str, float] = {}
+        self.estimation_ms: list[float] = []
+        self.belief_history: list[tuple[float, str, float, float, float]] = []
+        # Boxes believed movable that truly are not: when first touched, when marked.
+        self.heavy = {o.name for o in world.obstacles if o.is_movable(self.threshold)
+                      and (o.simulated_mass or 0.0) >= self.threshold}
+        self.first_touch: dict[str, float] = {}
+        self.marked_at: dict[str, float] = {}
 
     def _plan(self, belief: World, trail: FloatArray) -> Plan | None:
         plan, elapsed = _plan(belief, self.planner_name, self.settings.planner,
@@ -243,7 +323,42 @@ class _ClosedLoop:
         self.plan = self._plan(self.belief, self.state.robot[None, :2])
         if self.plan is not None:
             self.paths.append(self.plan.path)
+            self.plan_masses = self._movable_masses(self.belief)
         return self.plan is not None
+
+    def _estimated(self, belief: World) -> World:
+        """
+        ``belief`` with the estimator's MAP masses for the boxes it has replayed.
+
+        A box marked (by the monitor or the estimator, or marked and given back) keeps
+        the belief's mass. A box the world file believed movable stays just under the
+        threshold until the estimator calls it immovable: that call, with its
+        probability, is what makes it immovable, so that the monitor's fallbacks (give a
+        mark back) still work. A box believed immovable takes its estimate only once it
+        is probably light.
+        """
+        if self.estimator is None:
+            return belief
+        s = self.estimator.settings
+        obstacles = []
+        for o in belief.obstacles:
+            b = self.estimator.beliefs.get(o.name)
+            if (b is None or not b.updates or o.name in self.declared
+                    or o.mass != self.original_mass[o.name]):
+                obstacles.append(o)
+                continue
+            mass = b.most_probable()
+            if o.mass < self.threshold:
+                mass = min(mass, 0.99 * self.threshold)
+            elif b.p_above(self.threshold) > 1.0 - s.immovable_probability:
+                obstacles.append(o)
+                continue
+            obstacles.append(replace(o, mass=mass))
+        return replace(belief, obstacles=tuple(obstacles))
+
+    def _movable_masses(self, belief: World) -> dict[str, float]:
+        return {o.name: float(o.mass) for o in self._estimated(belief).obstacles
+                if o.is_movable(self.threshold)}
 
     def no_path(self) -> RunResult:
         """Return the result of a run that found no path to start with."""
@@ -264,16 +379,19 @@ class _ClosedLoop:
         # The monitor never names what the planner already believes immovable.
         self.monitor = MovabilityMonitor(replace(s.monitor,
                                                  mass_threshold=s.planner.mass_threshold))
+        if self.estimator is not None:
+            self._observe(np.zeros(3))
 
     def _poses(self) -> dict[str, Pose2D]:
         return {n: Pose2D(*self.state.obstacles[j]) for j, n in enumerate(self.names)}
 
     def step(self) -> bool:
         """Take one control step: command, simulate, judge, replan; tell whether to go on."""
-        obstacles = self.belief.with_obstacle_poses(self._poses()).obstacles
+        obstacles = self._estimated(self.belief).with_obstacle_poses(self._poses()).obstacles
         state = self.state
         command = self.controller.update(RobotState(state.robot, state.velocity), obstacles,
                                          self.plan.waypoints)
+        self.update_ms.append(1000.0 * self.controller.last.seconds)
         if self.controller.last.reason == 'goal reached':
             self.reached, self.reason = True, 'goal reached'
             return False
@@ -289,11 +407,106 @@ class _ClosedLoop:
         elif state.t - self.best_t > self.settings.stuck_s:
             self.reason = 'stuck'
             return False
+        self._touch(state)
+        changed = self._observe(command) if self.estimator is not None else []
         event = self.monitor.update(state.t, command, state.wheel_velocity, state.robot,
                                     obstacles, self.world.robot.size[:2])
-        if event is None or not self.replans:
+        if not self.replans:
             return True
-        return self.replan(event)
+        if event is not None:
+            return self.replan(event)
+        if not changed:
+            return True
+        believed = self._estimated(self.belief)
+        for name in self.estimator.immovable():
+            if name not in self.declared and believed.obstacle(name).is_movable(self.threshold):
+                self.declared.add(name)
+                b = self.estimator.beliefs[name]
+                log.info('t=%.1f s: %s', state.t, b.describe())
+                return self.replan(MonitorEvent(state.t, ESTIMATED, b.contact_s, name, None))
+        if self._cost_changed(believed):
+            return self._replan_for_cost(believed)
+        return True
+
+    def _touch(self, state) -> None:
+        """Note when the robot first touches each box that is heavier than believed."""
+        if not self.heavy:
+            return
+        robot = self.world.robot
+        footprint = Polygon(box_corners(state.robot[0], state.robot[1], state.robot[2],
+                                        robot.size[0], robot.size[1]))
+        for j, o in enumerate(self.world.obstacles):
+            if o.name in self.heavy and o.name not in self.first_touch \
+                    and o.name not in self.marked_at:
+                shape = Polygon(box_corners(*state.obstacles[j], o.size[0], o.size[1]))
+                if footprint.distance(shape) <= self.settings.monitor.contact_distance:
+                    self.first_touch[o.name] = state.t
+
+    def _observe(self, command: FloatArray) -> list[str]:
+        """Feed the estimator this cycle's poses, with a Vicon's noise on them."""
+        sp, sy = self.settings.vicon_noise
+        scale = np.array([sp, sp, sy])
+        robot = self.state.robot + scale * self.rng.standard_normal(3)
+        poses = self.state.obstacles + scale * self.rng.standard_normal(
+            self.state.obstacles.shape)
+        t0 = time.perf_counter()
+        changed = self.estimator.observe(self.state.t, robot, poses, command)
+        if changed:
+            self.estimation_ms.append(1000.0 * (time.perf_counter() - t0))
+            for name in changed:
+                b = self.estimator.beliefs[name]
+                self.belief_history.append((self.state.t, name, b.most_probable(), *b.interval()))
+        return changed
+
+    def _remaining_path(self) -> FloatArray:
+        """Return the plan from the robot's nearest point on it to the goal."""
+        path = self.plan.path
+        xy = self.state.robot[:2]
+        if len(path) < 2:
+            return path
+        a, b = path[:-1], path[1:]
+        ab = b - a
+        t = np.clip(np.sum((xy - a) * ab, axis=1) / np.maximum(np.sum(ab * ab, axis=1), 1e-12),
+                    0.0, 1.0)
+        foot = a + t[:, None] * ab
+        k = int(np.argmin(np.linalg.norm(foot - xy, axis=1)))
+        return np.vstack([foot[k], path[k + 1:]])
+
+    def _cost_changed(self, believed: World) -> bool:
+        """Tell whether the estimates moved the route's Eq. 2 cost by the hysteresis."""
+        obstacles = believed.with_obstacle_poses(self._poses()).obstacles
+        path = self._remaining_path()
+        p = self.settings.planner
+        now = self._movable_masses(self.belief)
+        # Only the boxes whose estimate moved change the cost: the others cancel.
+        moved = {n for n in set(now) | set(self.plan_masses)
+                 if now.get(n, 0.0) != self.plan_masses.get(n, 0.0)}
+        if not moved:
+            return False
+        change = route_push_cost(path, obstacles, p.safety_margin,
+                                 {n: now.get(n, 0.0) - self.plan_masses.get(n, 0.0)
+                                  for n in moved}, p.node_cost_scale)
+        if abs(change) <= self.settings.replan_hysteresis * path_length(path):
+            return False            # cheap test first: the cost is at least the length
+        before = route_push_cost(path, obstacles, p.safety_margin, self.plan_masses,
+                                 p.node_cost_scale)
+        return abs(change) > self.settings.replan_hysteresis * (path_length(path) + before)
+
+    def _replan_for_cost(self, believed: World) -> bool:
+        """Plan again with the estimates; keep the plan if none is found."""
+        t = self.state.t
+        self.plan_masses = self._movable_masses(self.belief)
+        plan = self._plan(believed.with_obstacle_poses(self._poses()),
+                          np.array(self.trajectory)[:, :2])
+        if plan is None:
+            log.info("t=%.1f s: the estimates changed the route's cost; no other path, "
+                     'keeping it', t)
+            return True
+        log.info("t=%.1f s: the estimates changed the route's push cost; planned again", t)
+        self.events.append(MonitorEvent(t, ESTIMATES_CHANGED, 0.0, None, None))
+        self.plan = plan
+        self.paths.append(plan.path)
+        return True
 
     def replan(self, event: MonitorEvent) -> bool:
         """Mark the obstacle the monitor named and plan again; False if no path is left."""
@@ -305,11 +518,13 @@ class _ClosedLoop:
                      event.t, event.condition, event.held_s, event.obstacle,
                      before.obstacle(event.obstacle).mass or math.nan, s.non_movable_mass)
             marked = before.with_obstacle_mass(event.obstacle, s.non_movable_mass)
+            self.marked_at.setdefault(event.obstacle, t)
         poses = self._poses()
         trail = np.array(self.trajectory)[:, :2]
         self.belief, plan, marks = replan_after_mark(
             marked, before, self.world, event.obstacle, self.marks,
-            lambda belief, why, last: self._plan(belief.with_obstacle_poses(poses), trail),
+            lambda belief, why, last: self._plan(
+                self._estimated(belief).with_obstacle_poses(poses), trail),
             tell=lambda why: log.info('t=%.1f s: no path; %s', t, why))
         if plan is None:
             self.reason = 'no path after replanning'
@@ -320,6 +535,7 @@ class _ClosedLoop:
                      path_length(plan.path[:plan.lead_in + 1]))
         self.plan = plan
         self.paths.append(plan.path)
+        self.plan_masses = self._movable_masses(self.belief)
         self.force_paper = 0.0            # the released benchmark's exec_net_forces = 0.0
         self.controller.mppi.reset()
         self.monitor.reset()
@@ -330,6 +546,8 @@ class _ClosedLoop:
         """Stop the clones this run made, and the simulator."""
         if self.own_engine and self.controller is not None:
             self.controller.close()
+        if self.estimator is not None:
+            self.estimator.close()
         self.sim.close()
 
     def result(self) -> RunResult:
@@ -343,7 +561,24 @@ class _ClosedLoop:
                          self.start_obstacles, end, tuple(self.paths), tuple(self.events),
                          np.array(self.obstacle_trajectory), np.array(self.forces),
                          self.force_all / 1000.0, self.force_paper / 1000.0,
-                         float(sum(pushes.values())))
+                         float(sum(pushes.values())), self._recognised(), self._beliefs(),
+                         tuple(self.belief_history), _p95(self.update_ms),
+                         _p95(self.estimation_ms))
+
+    def _recognised(self) -> dict[str, float | None]:
+        return {n: (self.marked_at[n] - t if n in self.marked_at else None)
+                for n, t in self.first_touch.items()}
+
+    def _beliefs(self) -> dict[str, list[float]]:
+        if self.estimator is None:
+            return {}
+        return {n: [float(self.world.obstacle(n).simulated_mass), b.most_probable(), *b.interval(),
+                    b.p_above(self.threshold)]
+                for n, b in self.estimator.beliefs.items() if b.updates}
+
+
+def _p95(values: list[float]) -> float:
+    return float(np.percentile(values, 95)) if values else math.nan
 
 
 def with_tau(settings: RunSettings, tau_replan: float) -> RunSettings:

@@ -15,16 +15,19 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 import math
 
 import numpy as np
 from shapely.geometry import Point, Polygon
 
 from svg_mppi_ros.geometry import obstacle_corners
-from svg_mppi_ros.world import Bounds, BoxObstacle, Pose2D, Robot, World
+from svg_mppi_ros.world import Bounds, BoxObstacle, MASS_THRESHOLD, Pose2D, Robot, World
 
-__all__ = ['RoomSpec', 'random_room', 'room_walls']
+__all__ = ['RoomSpec', 'TRULY_IMMOVABLE_MASS', 'random_room', 'room_walls', 'with_wrong_beliefs']
+
+# What a box believed movable truly weighs under --immovable-fraction [kg].
+TRULY_IMMOVABLE_MASS = 400.0
 
 
 @dataclass(frozen=True, slots=True)
@@ -142,3 +145,36 @@ def random_room(seed: int, spec: RoomSpec = RoomSpec()) -> World:
                  obstacles=walls + tuple(obstacles),
                  description=f'paper-protocol random room, seed {seed}',
                  source=f'<random_room seed={seed}>')
+
+
+def with_wrong_beliefs(world: World, noise: float, immovable_fraction: float,
+                       seed: int, mass_threshold: float = MASS_THRESHOLD,
+                       heavy_mass: float = TRULY_IMMOVABLE_MASS) -> World:
+    """
+    Return ``world`` with its beliefs wrong as a world file's can be; the truth unchanged.
+
+    Every movable box's believed mass becomes its true mass times lognormal(0, ``noise``);
+    then ``round(immovable_fraction * n)`` of the ``n`` boxes believed movable (below
+    ``mass_threshold``), drawn at random, truly weigh ``heavy_mass`` (400 kg) while the
+    belief stays. The same world, numbers and seed give the same beliefs.
+
+    :param seed: seed of the draws (the closed loop uses the run's seed and the room's name).
+    """
+    if not (math.isfinite(noise) and noise >= 0.0):
+        raise ValueError(f'belief noise must be a number >= 0, got {noise!r}')
+    if not (0.0 <= immovable_fraction <= 1.0):
+        raise ValueError(f'immovable fraction must be in [0, 1], got {immovable_fraction!r}')
+    rng = np.random.default_rng(seed)
+    obstacles = []
+    for o in world.obstacles:
+        if o.static or o.mass is None:
+            obstacles.append(o)
+            continue
+        true = o.simulated_mass
+        believed = round(float(true * math.exp(noise * rng.standard_normal())), 2)
+        obstacles.append(replace(o, mass=believed, true_mass=true))
+    movable = [k for k, o in enumerate(obstacles) if o.is_movable(mass_threshold)]
+    count = int(round(immovable_fraction * len(movable)))
+    for k in sorted(rng.choice(movable, size=count, replace=False)) if count else ():
+        obstacles[k] = replace(obstacles[k], true_mass=heavy_mass)
+    return replace(world, obstacles=tuple(obstacles))

@@ -27,21 +27,28 @@ import threading
 import time
 from typing import Iterable, Sequence
 
+import numpy as np
+
 from svg_mppi_ros.bench.progress import Progress
 from svg_mppi_ros.bench.stats import mean_se
 from svg_mppi_ros.runner import RunSettings, with_tau
 from svg_mppi_ros.text import finite_json, json_text
 
 __all__ = ['CSV_FIELDS', 'FolderLock', 'Job', 'PAPER_TABLE_I', 'benchmark_closed_loop',
-           'comparison_table', 'markdown_tables', 'read_results', 'summarise']
+           'comparison_table', 'estimation_table', 'markdown_tables', 'read_results',
+           'summarise']
 
 # A worker's row also carries how long its run took (for the time left), not stored.
 WALL = '_wall_s'
 CSV_FIELDS = ('world', 'method', 'path_found', 'planner_time_s', 'reached', 'exec_time_s',
               'cumulative_force_kN', 'replans', 'reason', 'pushes', 'force_all_kN',
-              'force_paper_kN', 'box_displacement_m')
-# Rows written before the all-bodies forces were recorded (2026-12-17) end at 'pushes'.
+              'force_paper_kN', 'box_displacement_m', 'recognised_s', 'beliefs',
+              'update_ms_p95', 'estimation_ms_p95')
+# Rows written before the all-bodies forces were recorded (2026-12-17) end at 'pushes';
+# rows before the mass estimator (2026-12-17) at 'box_displacement_m'.
 OLD_FIELDS = CSV_FIELDS[:10]
+OLD_FIELDS_13 = CSV_FIELDS[:13]
+_MISSING = {'recognised_s': '{}', 'beliefs': '{}'}
 
 
 @dataclass(frozen=True, slots=True)
@@ -91,13 +98,17 @@ def _run(args: tuple[Job, RunSettings]) -> dict[str, object]:
             'reason': row['reason'], 'pushes': json.dumps(row['pushes']),
             'force_all_kN': row['force_all_kN'], 'force_paper_kN': row['force_paper_kN'],
             'box_displacement_m': row['box_displacement_m'],
+            'recognised_s': json.dumps(row['recognised_s']),
+            'beliefs': json.dumps(row['beliefs']),
+            'update_ms_p95': row['update_ms_p95'],
+            'estimation_ms_p95': row['estimation_ms_p95'],
             WALL: time.monotonic() - start}
 
 
 def _typed(raw: Sequence[str]) -> dict[str, object]:
     """Return one CSV record as a typed row; ``ValueError`` if it is not a whole row."""
-    if len(raw) == len(OLD_FIELDS):
-        raw = list(raw) + ['nan'] * (len(CSV_FIELDS) - len(OLD_FIELDS))
+    if len(raw) in (len(OLD_FIELDS), len(OLD_FIELDS_13)):
+        raw = list(raw) + [_MISSING.get(f, 'nan') for f in CSV_FIELDS[len(raw):]]
     if len(raw) != len(CSV_FIELDS):
         raise ValueError(f'{len(raw)} fields, {len(CSV_FIELDS)} expected')
     r = dict(zip(CSV_FIELDS, raw))
@@ -114,9 +125,26 @@ def _typed(raw: Sequence[str]) -> dict[str, object]:
             'exec_time_s': float(r['exec_time_s']),
             'cumulative_force_kN': float(r['cumulative_force_kN']),
             'replans': int(r['replans']), 'reason': r['reason'], 'pushes': r['pushes'],
-            'force_all_kN': float(r['force_all_kN']),
-            'force_paper_kN': float(r['force_paper_kN']),
-            'box_displacement_m': float(r['box_displacement_m'])}
+            'force_all_kN': _float(r['force_all_kN']),
+            'force_paper_kN': _float(r['force_paper_kN']),
+            'box_displacement_m': _float(r['box_displacement_m']),
+            'recognised_s': _json_object(r['recognised_s'], 'recognised_s'),
+            'beliefs': _json_object(r['beliefs'], 'beliefs'),   # JSON text, as pushes
+            'update_ms_p95': _float(r['update_ms_p95']),
+            'estimation_ms_p95': _float(r['estimation_ms_p95'])}
+
+
+def _float(text: str) -> float:
+    """Return the number; NaN as the one ``math.nan``, so rows read twice compare equal."""
+    value = float(text)
+    return value if value == value else math.nan
+
+
+def _json_object(text: str, key: str) -> str:
+    """Return ``text`` if it is a JSON object (rows keep JSON fields as text)."""
+    if not isinstance(json.loads(text), dict):
+        raise ValueError(f'{key} is not a JSON object')
+    return text
 
 
 def read_results(path: str | Path, problems: list[str] | None = None
@@ -147,7 +175,7 @@ def read_results(path: str | Path, problems: list[str] | None = None
                 problems.append(f'line {reader.line_num}: {error}; dropped')
                 continue
             line = reader.line_num
-            if tuple(raw) in (CSV_FIELDS, OLD_FIELDS) or not any(raw):
+            if tuple(raw) in (CSV_FIELDS, OLD_FIELDS, OLD_FIELDS_13) or not any(raw):
                 continue
             try:
                 row = _typed(raw)
@@ -267,6 +295,21 @@ def _benchmark(jobs: Sequence[Job], settings: RunSettings, out: Path, workers: i
     return summary
 
 
+# RunSettings fields added after results were stored, with the value all those had.
+_ADDED_FIELDS = {'mass_estimation': False, 'belief_noise': 0.0, 'immovable_fraction': 0.0}
+# Fields that change nothing without the mass estimator.
+_ESTIMATOR_ONLY = ('estimation', 'vicon_noise', 'replan_hysteresis')
+
+
+def _comparable(record: dict[str, object]) -> dict[str, object]:
+    """Settings as compared on resuming: fields added since filled, idle ones dropped."""
+    out = {**_ADDED_FIELDS, **record}
+    if not out['mass_estimation']:
+        for key in _ESTIMATOR_ONLY:
+            out.pop(key, None)
+    return out
+
+
 def _check_settings(path: Path, settings: RunSettings) -> None:
     """
     Record the run settings next to the results; refuse to resume with other settings.
@@ -277,7 +320,8 @@ def _check_settings(path: Path, settings: RunSettings) -> None:
     record = finite_json(asdict(replace(settings, method='svg-mppi')))
     text = json.dumps(record, indent=2, sort_keys=True) + '\n'
     if path.exists():
-        if json.loads(path.read_text(encoding='utf-8')) != json.loads(text):
+        stored = json.loads(path.read_text(encoding='utf-8'))
+        if _comparable(stored) != _comparable(json.loads(text)):
             raise ValueError(f'{path}: these results were computed with other settings; '
                              'use another --out folder (or delete it) to run with these')
         return
@@ -347,9 +391,74 @@ def summarise(rows: Sequence[dict[str, object]], methods: Sequence[str],
             'exec_time_mean_s': exec_mean, 'exec_time_se_s': exec_se,
             'force_kN_mean': force_mean, 'force_kN_se': force_se,
             **extra,
+            'replans_mean': float(np.mean([int(r['replans']) for r in mine])) if mine
+            else math.nan,
+            **_estimation_summary(mine),
             'failures': _count(r['reason'] for r in mine if not r['reached']),
         }
     return {'methods': table, 'protocol': protocol}
+
+
+def _estimation_summary(rows: Sequence[dict[str, object]]) -> dict[str, object]:
+    """
+    Return what the wrong-belief benchmark reports beyond Table I, over every run.
+
+    ``recognised_*``: for every box believed movable that truly weighs at least the
+    threshold and that the robot touched, the seconds from the first touch to its mark
+    (estimator or monitor); ``heavy_unrecognised`` counts those never marked.
+    ``coverage``: the share of the boxes the estimator replayed whose true mass ends in
+    its 90 % interval. ``*_ms_p95``: the median over runs of each run's 95th percentile.
+    """
+    times, never, inside, total = [], 0, 0, 0
+    for r in rows:
+        for value in json.loads(str(r.get('recognised_s') or '{}')).values():
+            if value is None:
+                never += 1
+            else:
+                times.append(float(value))
+        for true, _, low, high, _ in json.loads(str(r.get('beliefs') or '{}')).values():
+            total += 1
+            inside += low <= true <= high
+    update = _finite(r.get('update_ms_p95', math.nan) for r in rows)
+    estimation = _finite(r.get('estimation_ms_p95', math.nan) for r in rows)
+    return {
+        'heavy_touched': len(times) + never, 'heavy_unrecognised': never,
+        'recognised_median_s': float(np.median(times)) if times else math.nan,
+        'recognised_within_5s': sum(t <= 5.0 for t in times),
+        'pushed_boxes': total, 'coverage': inside / total if total else math.nan,
+        'update_ms_p95': float(np.median(update)) if update else math.nan,
+        'estimation_ms_p95': float(np.median(estimation)) if estimation else math.nan,
+    }
+
+
+def estimation_table(summaries: dict[str, dict[str, object]], method: str = 'svg-mppi'
+                     ) -> str:
+    """
+    One markdown row per labelled summary (e.g. ``wrong beliefs, estimation on``).
+
+    Success, time and force as Table I; replans per run; for the boxes believed movable
+    that are not, how many the robot touched, the median seconds from first touch to
+    their mark, and how many were never marked; the posterior coverage; update times.
+    """
+    def num(value, digits, scale=1.0):
+        return '-' if value is None or not math.isfinite(value) else \
+            f'{scale * value:.{digits}f}'
+
+    lines = ['| rooms | success (%) | time (s) | force (kN) | replans | immovable boxes '
+             'touched | first touch to mark (s, median) | never marked | in 90 % interval '
+             '(%) | update p95 (ms) | estimator p95 (ms) |',
+             '| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |']
+    for label, summary in summaries.items():
+        r = summary['methods'][method]
+        lines.append(
+            f'| {label} | {num(r["exec_success_rate"], 1, 100)} | '
+            f'{num(r["exec_time_mean_s"], 1)} ± {num(r["exec_time_se_s"], 1)} | '
+            f'{num(r["force_kN_mean"], 1)} ± {num(r["force_kN_se"], 1)} | '
+            f'{num(r["replans_mean"], 2)} | {r["heavy_touched"]} | '
+            f'{num(r["recognised_median_s"], 1)} | {r["heavy_unrecognised"]} | '
+            f'{num(r["coverage"], 1, 100)} ({r["pushed_boxes"]} boxes) | '
+            f'{num(r["update_ms_p95"], 0)} | {num(r["estimation_ms_p95"], 1)} |')
+    return '\n'.join(lines)
 
 
 def _finite(values: Iterable[object]) -> list[float]:

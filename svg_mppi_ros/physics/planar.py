@@ -15,7 +15,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 import math
 import time
 from typing import Sequence
@@ -287,6 +287,67 @@ class CloneWorld:
         return changed
 
     # -- state ----------------------------------------------------------------------------
+
+    def set_dt(self, dt: float) -> None:
+        """Step ``dt`` seconds from now on (a measured control period, say)."""
+        if dt != self.dt:
+            pb.setPhysicsEngineParameter(fixedTimeStep=dt, physicsClientId=self.client)
+            self.dt = dt
+
+    def set_clone_masses(self, name: str, masses: Sequence[float]) -> None:
+        """
+        Give movable body ``name`` another mass in every clone: ``masses[k]`` in clone k.
+
+        Its floor friction follows (mu m g). The next :meth:`sync_bodies` sets one mass
+        in every clone again, whatever its spec says.
+        """
+        spec = self.specs[name]
+        if spec.fixed:
+            raise ValueError(f'{name} is fixed; only a movable body has a mass to set')
+        if len(masses) != self.count:
+            raise ValueError(f'set_clone_masses({name!r}) needs {self.count} masses, '
+                             f'got {len(masses)}')
+        for uid, mass in zip(self._uids[name], masses):
+            one = replace(spec, mass=float(mass))
+            pb.changeDynamics(uid, 2, mass=one.mass,
+                              localInertiaDiagonal=_box_inertia(spec.half_extents, one.mass),
+                              physicsClientId=self.client)
+            self._set_friction(uid, one)
+        self.specs[name] = replace(spec, mass=math.nan)     # never equal: resynced next time
+
+    def reset_moving(self, name: str, pose: Sequence[float], velocity: Sequence[float]) -> None:
+        """
+        Put movable body ``name`` at ``pose`` moving at world ``velocity``, in every clone.
+
+        A body at rest is put to sleep (it wakes when touched), a moving one woken.
+        """
+        if self.specs[name].fixed:
+            raise ValueError(f'{name} is fixed; only a movable body can be set moving')
+        c = self.client
+        x, y, yaw = (float(v) for v in pose)
+        vx, vy, wz = (float(v) for v in velocity)
+        state = (pb.ACTIVATION_STATE_WAKE_UP if (vx, vy, wz) != (0.0, 0.0, 0.0)
+                 else pb.ACTIVATION_STATE_SLEEP)
+        for uid in self._uids[name]:
+            pb.resetJointStatesMultiDof(uid, [0, 1, 2], [[x], [y], [yaw]],
+                                        [[vx], [vy], [wz]], physicsClientId=c)
+            pb.changeDynamics(uid, -1, activationState=state, physicsClientId=c)
+
+    def park(self, name: str) -> None:
+        """Send movable body ``name`` to its parking slot, asleep, in every clone."""
+        spot = self._parking_spot(name)
+        for uid in self._uids[name]:
+            pb.resetJointStatesMultiDof(uid, [0, 1, 2], spot, [[0.0], [0.0], [0.0]],
+                                        physicsClientId=self.client)
+            pb.changeDynamics(uid, -1, activationState=pb.ACTIVATION_STATE_SLEEP,
+                              physicsClientId=self.client)
+
+    def poses_of(self, name: str) -> FloatArray:
+        """Return movable body ``name``'s pose (x, y, yaw) in every clone, shape (K, 3)."""
+        read = pb.getJointStates
+        rows = [[j[0] for j in read(uid, [0, 1, 2], physicsClientId=self.client)]
+                for uid in self._uids[name]]
+        return np.array(rows, dtype=float)
 
     def reset_bodies(self, poses: dict[str, tuple[float, float, float]],
                      clones: Sequence[int] | None = None) -> None:

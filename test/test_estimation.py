@@ -1,0 +1,212 @@
+# Copyright 2026 The svg_mppi_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+"""The mass estimator: its posterior arithmetic, and what it learns from simulated pushes."""
+
+import math
+
+import numpy as np
+import pytest
+from svg_mppi_ros.estimation import (EstimationSettings, MassBelief, MassEstimator,
+                                     route_push_cost)
+from svg_mppi_ros.scenario import random_room, TRULY_IMMOVABLE_MASS, with_wrong_beliefs
+from svg_mppi_ros.sim import Simulator
+from svg_mppi_ros.world import Bounds, BoxObstacle, Pose2D, Robot, World
+
+VICON = np.array([0.001, 0.001, 0.004])     # the noise the runner adds (RunSettings)
+
+
+def three_point_belief(outlier=1.0):
+    """Candidates 1, 10 and 100 kg (10 is the prior's centre, added between 1 and 100)."""
+    return MassBelief('box', 10.0, EstimationSettings(mass_min=1.0, mass_max=100.0,
+                                                      points=2, prior_outlier=outlier))
+
+
+def test_grid_holds_the_prior_centre_and_cells_split_log_mass_halfway():
+    b = three_point_belief()
+    np.testing.assert_allclose(b.masses, [1.0, 10.0, 100.0])
+    np.testing.assert_allclose(b.edges, [0.0, 0.5 * math.log(10), 1.5 * math.log(10),
+                                         math.log(100)])
+
+
+def test_a_log_uniform_prior_weighs_cells_by_their_width_and_reads_quantiles_in_them():
+    b = three_point_belief(outlier=1.0)          # all weight on the log-uniform part
+    np.testing.assert_allclose(b.probabilities, [0.25, 0.5, 0.25])
+    assert b.median() == pytest.approx(10.0)
+    # 10 kg sits mid-cell: half the middle cell and all of the top one lie above it.
+    assert b.p_above(10.0) == pytest.approx(0.25 + 0.25)
+    assert b.p_above(100.0) == pytest.approx(0.0)
+    lo, hi = b.interval(0.5)                     # 25 % to 75 %: the middle cell's ends
+    assert lo == pytest.approx(math.sqrt(10)) and hi == pytest.approx(math.sqrt(1000))
+
+
+def test_prior_mode_is_the_world_files_mass_and_its_spread_is_prior_sigma():
+    b = MassBelief('box', 12.3, EstimationSettings(prior_outlier=0.0, points=64))
+    assert b.most_probable() == pytest.approx(12.3)
+    lo, hi = b.interval(0.9)
+    # A log-normal's 90 % interval is exp(+-1.645 sigma) about its median.
+    assert math.log(hi / lo) / 2 == pytest.approx(1.645 * 0.5, rel=0.05)
+
+
+def test_update_is_bayes_rule():
+    b = three_point_belief(outlier=1.0)
+    b.update(np.log([1.0, 1.0, 6.0]))
+    np.testing.assert_allclose(b.probabilities, [0.25, 0.5, 1.5] / np.float64(2.25))
+    assert b.updates == 1
+    with pytest.raises(ValueError, match='3 finite values'):
+        b.update(np.array([0.0, math.nan, 0.0]))
+
+
+def test_bad_settings_say_which_field():
+    with pytest.raises(ValueError, match='position_noise'):
+        EstimationSettings(position_noise=0.0)
+    with pytest.raises(ValueError, match='mass_max'):
+        EstimationSettings(mass_min=5.0, mass_max=5.0)
+    with pytest.raises(ValueError, match='immovable_probability'):
+        EstimationSettings(immovable_probability=1.0)
+
+
+def push_world(true_mass, believed):
+    box = BoxObstacle('box', (0.6, 0.6, 0.5), Pose2D(1.0, 0.0, 0.2), believed,
+                      true_mass=true_mass)
+    pillar = BoxObstacle('pillar', (0.4, 0.4, 0.5), Pose2D(1.0, 1.2, 0.0), None, static=True)
+    return World('push', Bounds(-2, 6, -3, 3), (5.0, 0.0), Robot(start=Pose2D(0.0, 0.0, 0.0)),
+                 (box, pillar))
+
+
+def push(world, settings=EstimationSettings(), cycles=60, noise=VICON, seed=0):
+    """Drive into the box with jittered commands; feed the estimator noisy poses."""
+    rng = np.random.default_rng(seed)
+    sim = Simulator(world)
+    estimator = MassEstimator(world, settings)
+    times = []
+    try:
+        s = sim.state
+        estimator.observe(s.t, s.robot + noise * rng.standard_normal(3),
+                          s.obstacles + noise * rng.standard_normal(s.obstacles.shape),
+                          np.zeros(3))
+        for _ in range(cycles):
+            command = np.array([0.3, 0.0, 0.0]) + np.array([0.1, 0.05, 0.05]) \
+                * rng.standard_normal(3)
+            s = sim.step(command)
+            estimator.observe(s.t, s.robot + noise * rng.standard_normal(3),
+                              s.obstacles + noise * rng.standard_normal(s.obstacles.shape),
+                              command)
+            times.append((s.t, estimator.beliefs['box'].p_above(30.0)))
+        return estimator.beliefs['box'], times
+    finally:
+        estimator.close()
+        sim.close()
+
+
+def test_the_replay_is_the_simulator_itself_so_exact_poses_single_out_the_true_mass():
+    # The simulator and the replay are one model: without pose noise the true mass,
+    # on the grid as the prior's centre, predicts every pose to rounding error.
+    settings = EstimationSettings(position_noise=1e-6, yaw_noise=1e-6)
+    belief, _ = push(push_world(14.0, 14.0), settings, cycles=30, noise=np.zeros(3))
+    assert belief.most_probable() == pytest.approx(14.0)
+    assert belief.probabilities.max() > 0.999
+
+
+@pytest.mark.parametrize('seed', [0, 1])
+def test_a_box_heavier_than_believed_is_found_so_and_stays_movable(seed):
+    # 25 kg needs most of the robot's 150 N: the pushes tell it from 10 kg. Below about
+    # 20 kg they cannot (the motor keeps the commanded speed whatever the box weighs).
+    belief, _ = push(push_world(25.0, 10.0), seed=seed)
+    lo, hi = belief.interval()
+    assert 10.0 < lo <= 25.0 <= hi
+    assert belief.p_above(30.0) < 0.95          # not called immovable
+
+
+def test_an_immovable_box_believed_light_is_called_immovable_within_two_seconds():
+    belief, times = push(push_world(TRULY_IMMOVABLE_MASS, 10.0))
+    first = next(t for t, p in times if p >= 0.95)
+    assert belief.first_contact is not None
+    assert first - belief.first_contact < 2.0
+    lo, hi = belief.interval()
+    assert lo <= TRULY_IMMOVABLE_MASS <= hi
+
+
+def test_a_right_belief_stays_movable():
+    belief, _ = push(push_world(10.0, 10.0))
+    lo, hi = belief.interval()
+    assert lo <= 10.0 <= hi
+    assert belief.p_above(30.0) < 0.05
+
+
+def test_boxes_nobody_touches_are_not_replayed():
+    belief, _ = push(push_world(10.0, 10.0), cycles=3)   # 3 cycles: 0.1 m, far from it
+    assert belief.updates == 0
+
+
+def test_route_push_cost_is_eq2_over_the_route():
+    box = BoxObstacle('b', (1.0, 1.0, 0.5), Pose2D(0.5, 0.5, 0.0), 12.0)
+    path = np.array([[-1.0, 1.1], [2.0, 1.1]])          # 0.1 m off the box's top face
+    # max(0, 1 - 0.1 / 0.3) x 12 kg = 8
+    assert route_push_cost(path, [box], 0.3, {'b': 12.0}) == pytest.approx(8.0)
+    assert route_push_cost(path, [box], 0.3, {'b': 24.0}, scale=0.5) == pytest.approx(8.0)
+    assert route_push_cost(path, [box], 0.3, {}) == 0.0
+
+
+def test_wrong_beliefs_are_reproducible_and_as_asked():
+    world = random_room(3)
+    a = with_wrong_beliefs(world, 0.5, 0.2, seed=1)
+    assert a == with_wrong_beliefs(world, 0.5, 0.2, seed=1)
+    assert a != with_wrong_beliefs(world, 0.5, 0.2, seed=2)
+    before = {o.name: o for o in world.obstacles}
+    movable = [o for o in a.obstacles if o.is_movable(30.0)]
+    heavy = [o for o in movable if o.true_mass == TRULY_IMMOVABLE_MASS]
+    assert len(heavy) == round(0.2 * len(movable))
+    for o in a.obstacles:
+        if o.static:
+            assert o == before[o.name]
+        elif o.true_mass != TRULY_IMMOVABLE_MASS:
+            assert o.true_mass == before[o.name].mass     # the truth is the room's
+    # Over many rooms the log ratio of belief to truth has the asked spread.
+    ratios = [math.log(o.mass / o.true_mass) for seed in range(20)
+              for o in with_wrong_beliefs(random_room(seed), 0.5, 0.0, seed).obstacles
+              if not o.static]
+    assert np.std(ratios) == pytest.approx(0.5, rel=0.15)
+    assert abs(np.mean(ratios)) < 0.1
+
+
+def barrier_world():
+    """
+    A wall across the room with two ways through it.
+
+    The short way is a gap that a box believed 1 kg fills but that truly weighs 400 kg;
+    the long way, 2.2 m longer, is an opening by the north wall.
+    """
+    box = BoxObstacle('door', (0.4, 0.76, 0.5), Pose2D(0.0, 0.0, 0.0), 1.0,
+                      true_mass=TRULY_IMMOVABLE_MASS)
+    south = BoxObstacle('south', (0.3, 2.6, 0.5), Pose2D(0.0, -1.7, 0.0), None, static=True)
+    north = BoxObstacle('north', (0.3, 1.8, 0.5), Pose2D(0.0, 1.3, 0.0), None, static=True)
+    return World('barrier', Bounds(-3, 3, -3, 3), (2.5, 0.0), Robot(start=Pose2D(-2.5, 0.0)),
+                 (box, south, north))
+
+
+@pytest.mark.slow
+def test_closed_loop_calls_the_heavy_door_immovable_at_once_and_goes_round():
+    from svg_mppi_ros.mppi.optimizer import MPPISettings
+    from svg_mppi_ros.runner import ESTIMATED, run_closed_loop, RunSettings
+    settings = RunSettings(timeout_s=80.0, stuck_s=30.0, mass_estimation=True,
+                           mppi=MPPISettings(samples=32, seed=0))
+    result = run_closed_loop(barrier_world(), settings)
+    assert result.reached
+    assert [e.condition for e in result.events] == [ESTIMATED]
+    assert result.events[0].obstacle == 'door'
+    assert result.recognised_s['door'] < 5.0       # the monitor needs 25-30 s
+    assert result.pushes['door'] < 0.05
+    assert result.trajectory[:, 1].max() > 1.8     # through the opening in the north
+    true, _, low, high, p = result.beliefs['door']
+    assert low <= true <= high and p >= 0.95
