@@ -195,8 +195,9 @@ def barrier_world():
                  (box, south, north))
 
 
-@pytest.mark.slow
 def test_closed_loop_calls_the_heavy_door_immovable_at_once_and_goes_round():
+    # Measured: the mark 0.32 s after the first touch, the goal at 23.1 s; with the
+    # monitor alone (no progress, 25 s) the mark after 24.1 s and the goal at 45.1 s.
     from svg_mppi_ros.mppi.optimizer import MPPISettings
     from svg_mppi_ros.runner import ESTIMATED, run_closed_loop, RunSettings
     settings = RunSettings(timeout_s=80.0, stuck_s=30.0, mass_estimation=True,
