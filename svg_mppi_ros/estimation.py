@@ -37,7 +37,7 @@ from collections import deque
 from dataclasses import dataclass, replace
 import math
 import time
-from typing import Sequence
+from typing import Collection, Mapping, Sequence
 
 import numpy as np
 from shapely.geometry import Polygon
@@ -47,7 +47,8 @@ from svg_mppi_ros.physics.planar import BodySpec, CloneWorld, RobotModel
 from svg_mppi_ros.planning.passage import segment_box_distance
 from svg_mppi_ros.world import BoxObstacle, MASS_THRESHOLD, World
 
-__all__ = ['EstimationSettings', 'MassBelief', 'MassEstimator', 'route_push_cost']
+__all__ = ['apply_estimates', 'EstimationSettings', 'MassBelief', 'MassEstimate', 'MassEstimator',
+           'route_push_cost']
 
 
 @dataclass(frozen=True, slots=True)
@@ -122,6 +123,26 @@ class EstimationSettings:
             if not (0.0 < value < 1.0):
                 raise ValueError(f'EstimationSettings.{name} must be a probability in '
                                  f'(0, 1), got {value!r}')
+
+
+@dataclass(frozen=True, slots=True)
+class MassEstimate:
+    """
+    What a belief says, as the nodes pass it on (``svg_mppi/mass_beliefs``).
+
+    :param mass: the MAP mass [kg]; ``low`` and ``high`` the 90 % interval.
+    :param p_immovable: probability of weighing at least the threshold.
+    :param pushed_s: time the robot has been in contact with it [s].
+    :param updates: cycles replayed (0: the world file's belief, untouched).
+    """
+
+    name: str
+    mass: float
+    low: float
+    high: float
+    p_immovable: float
+    pushed_s: float = 0.0
+    updates: int = 0
 
 
 class MassBelief:
@@ -213,6 +234,13 @@ class MassBelief:
         inside = np.clip((self.edges[1:] - cut) / self.widths, 0.0, 1.0)
         return float(np.sum(self.probabilities * inside))
 
+    def summary(self) -> MassEstimate:
+        """Return the MAP, interval and probability of immovability as one record."""
+        low, high = self.interval()
+        return MassEstimate(self.name, self.most_probable(), low, high,
+                            self.p_above(self.settings.mass_threshold), self.contact_s,
+                            self.updates)
+
     def describe(self) -> str:
         """Say it in one line: ``box_3: 400 kg likely (p = 0.97 ...) after 2.4 s of pushing``."""
         p = self.p_above(self.settings.mass_threshold)
@@ -276,6 +304,10 @@ class MassEstimator:
     def estimates(self) -> dict[str, float]:
         """Return the MAP mass of every box with a belief [kg]."""
         return {n: b.most_probable() for n, b in self.beliefs.items()}
+
+    def summaries(self) -> dict[str, MassEstimate]:
+        """Return every replayed box's :class:`MassEstimate` (untouched ones are left out)."""
+        return {n: b.summary() for n, b in self.beliefs.items() if b.updates}
 
     def immovable(self) -> list[str]:
         """Return the boxes probably at or above the threshold (``immovable_probability``)."""
@@ -462,3 +494,34 @@ def route_push_cost(path: FloatArray, obstacles: Sequence[BoxObstacle], margin: 
     np.minimum.at(nearest, box, d)
     weights = np.array([masses[o.name] for o in named])
     return scale * float(np.sum(np.maximum(0.0, 1.0 - nearest / margin) * weights))
+
+
+def apply_estimates(belief: World, original: Mapping[str, float | None],
+                    estimates: Mapping[str, MassEstimate], declared: Collection[str],
+                    threshold: float, immovable_probability: float) -> World:
+    """
+    Return ``belief`` with the estimated masses of the boxes the estimator has replayed.
+
+    A box marked (its belief differs from ``original``, the world file's), or called
+    immovable by the estimator once (``declared``: if that mark was given back, the
+    world file's mass stands again), keeps the belief's mass. A box the world file
+    believed movable stays just under ``threshold`` until the estimator calls it
+    immovable: that call, made when its probability of weighing at least ``threshold``
+    passes ``immovable_probability``, is what makes it immovable, so the monitor's
+    fallbacks (give a mark back) still work. A box believed immovable takes its estimate
+    only once it is probably light.
+    """
+    obstacles = []
+    for o in belief.obstacles:
+        e = estimates.get(o.name)
+        if (e is None or not e.updates or o.name in declared or o.mass is None
+                or o.mass != original.get(o.name)):
+            obstacles.append(o)
+            continue
+        if o.mass < threshold:
+            obstacles.append(replace(o, mass=min(e.mass, 0.99 * threshold)))
+        elif e.p_immovable <= 1.0 - immovable_probability:
+            obstacles.append(replace(o, mass=e.mass))
+        else:
+            obstacles.append(o)
+    return replace(belief, obstacles=tuple(obstacles))

@@ -25,7 +25,8 @@ import numpy as np
 from shapely.geometry import Polygon
 
 from svg_mppi_ros.controller import Controller, ControllerSettings, make_engine
-from svg_mppi_ros.estimation import EstimationSettings, MassEstimator, route_push_cost
+from svg_mppi_ros.estimation import apply_estimates, EstimationSettings, MassEstimator, \
+    route_push_cost
 from svg_mppi_ros.geometry import box_corners, FloatArray
 from svg_mppi_ros.monitor import MonitorEvent, MonitorSettings, MovabilityMonitor, \
     replan_after_mark
@@ -327,34 +328,12 @@ class _ClosedLoop:
         return self.plan is not None
 
     def _estimated(self, belief: World) -> World:
-        """
-        ``belief`` with the estimator's MAP masses for the boxes it has replayed.
-
-        A box marked (by the monitor or the estimator, or marked and given back) keeps
-        the belief's mass. A box the world file believed movable stays just under the
-        threshold until the estimator calls it immovable: that call, with its
-        probability, is what makes it immovable, so that the monitor's fallbacks (give a
-        mark back) still work. A box believed immovable takes its estimate only once it
-        is probably light.
-        """
+        """Return ``belief`` with the estimator's masses (:func:`apply_estimates`)."""
         if self.estimator is None:
             return belief
-        s = self.estimator.settings
-        obstacles = []
-        for o in belief.obstacles:
-            b = self.estimator.beliefs.get(o.name)
-            if (b is None or not b.updates or o.name in self.declared
-                    or o.mass != self.original_mass[o.name]):
-                obstacles.append(o)
-                continue
-            mass = b.most_probable()
-            if o.mass < self.threshold:
-                mass = min(mass, 0.99 * self.threshold)
-            elif b.p_above(self.threshold) > 1.0 - s.immovable_probability:
-                obstacles.append(o)
-                continue
-            obstacles.append(replace(o, mass=mass))
-        return replace(belief, obstacles=tuple(obstacles))
+        return apply_estimates(belief, self.original_mass, self.estimator.summaries(),
+                               self.declared, self.threshold,
+                               self.estimator.settings.immovable_probability)
 
     def _movable_masses(self, belief: World) -> dict[str, float]:
         return {o.name: float(o.mass) for o in self._estimated(belief).obstacles

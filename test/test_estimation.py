@@ -182,7 +182,7 @@ def test_wrong_beliefs_are_reproducible_and_as_asked():
 
 def barrier_world():
     """
-    A wall across the room with two ways through it.
+    Return a wall across the room with two ways through it.
 
     The short way is a gap that a box believed 1 kg fills but that truly weighs 400 kg;
     the long way, 2.2 m longer, is an opening by the north wall.

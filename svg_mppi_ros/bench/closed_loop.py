@@ -302,7 +302,7 @@ _ESTIMATOR_ONLY = ('estimation', 'vicon_noise', 'replan_hysteresis')
 
 
 def _comparable(record: dict[str, object]) -> dict[str, object]:
-    """Settings as compared on resuming: fields added since filled, idle ones dropped."""
+    """Return settings as compared on resuming: fields added since filled, idle dropped."""
     out = {**_ADDED_FIELDS, **record}
     if not out['mass_estimation']:
         for key in _ESTIMATOR_ONLY:
