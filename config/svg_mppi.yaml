@@ -23,6 +23,7 @@
     edge_cost: false  # an edge pays Eq. 2 for boxes it passes deeper than its ends
     rrt_seed: 0
     markers_period: 1.0  # s
+    replan_hysteresis: 0.25  # share of the route's cost the mass estimates must change it by
 /**/controller:
   ros__parameters:
     world_file: hallway.yaml
@@ -95,6 +96,13 @@
     progress_needs_command: false
     rate: 12.5  # Hz
     retry_period: 1.0  # s
+    mass_estimation: false  # beyond the paper: learn box masses from the pushes
+    estimation_prior_sigma: 0.5  # std of log mass about the world file's
+    estimation_prior_outlier: 0.1  # chance the world file is wrong about a box altogether
+    estimation_position_noise: 0.005  # m
+    estimation_yaw_noise: 0.02  # rad
+    estimation_immovable_probability: 0.95
+    beliefs_period: 0.5  # s
 /**/mock_vicon:
   ros__parameters:
     world_file: hallway.yaml

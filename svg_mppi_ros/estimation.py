@@ -48,7 +48,7 @@ from svg_mppi_ros.planning.passage import segment_box_distance
 from svg_mppi_ros.world import BoxObstacle, MASS_THRESHOLD, World
 
 __all__ = ['apply_estimates', 'EstimationSettings', 'MassBelief', 'MassEstimate', 'MassEstimator',
-           'route_push_cost']
+           'remaining_path', 'route_push_cost']
 
 
 @dataclass(frozen=True, slots=True)
@@ -460,6 +460,21 @@ class MassEstimator:
         if self._clones is not None:
             self._clones.close()
             self._clones = None
+
+
+def remaining_path(path: FloatArray, xy: Sequence[float]) -> FloatArray:
+    """Return the path from the point on it nearest ``xy`` to its end, shape (n, 2)."""
+    path = np.asarray(path, float).reshape(-1, 2)
+    if len(path) < 2:
+        return path
+    a, b = path[:-1], path[1:]
+    ab = b - a
+    xy = np.asarray(xy, float)[:2]
+    t = np.clip(np.sum((xy - a) * ab, axis=1) / np.maximum(np.sum(ab * ab, axis=1), 1e-12),
+                0.0, 1.0)
+    foot = a + t[:, None] * ab
+    k = int(np.argmin(np.linalg.norm(foot - xy, axis=1)))
+    return np.vstack([foot[k], path[k + 1:]])
 
 
 def route_push_cost(path: FloatArray, obstacles: Sequence[BoxObstacle], margin: float,

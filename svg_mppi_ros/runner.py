@@ -26,7 +26,7 @@ from shapely.geometry import Polygon
 
 from svg_mppi_ros.controller import Controller, ControllerSettings, make_engine
 from svg_mppi_ros.estimation import apply_estimates, EstimationSettings, MassEstimator, \
-    route_push_cost
+    remaining_path, route_push_cost
 from svg_mppi_ros.geometry import box_corners, FloatArray
 from svg_mppi_ros.monitor import MonitorEvent, MonitorSettings, MovabilityMonitor, \
     replan_after_mark
@@ -437,24 +437,10 @@ class _ClosedLoop:
                 self.belief_history.append((self.state.t, name, b.most_probable(), *b.interval()))
         return changed
 
-    def _remaining_path(self) -> FloatArray:
-        """Return the plan from the robot's nearest point on it to the goal."""
-        path = self.plan.path
-        xy = self.state.robot[:2]
-        if len(path) < 2:
-            return path
-        a, b = path[:-1], path[1:]
-        ab = b - a
-        t = np.clip(np.sum((xy - a) * ab, axis=1) / np.maximum(np.sum(ab * ab, axis=1), 1e-12),
-                    0.0, 1.0)
-        foot = a + t[:, None] * ab
-        k = int(np.argmin(np.linalg.norm(foot - xy, axis=1)))
-        return np.vstack([foot[k], path[k + 1:]])
-
     def _cost_changed(self, believed: World) -> bool:
         """Tell whether the estimates moved the route's Eq. 2 cost by the hysteresis."""
         obstacles = believed.with_obstacle_poses(self._poses()).obstacles
-        path = self._remaining_path()
+        path = remaining_path(self.plan.path, self.state.robot[:2])
         p = self.settings.planner
         now = self._movable_masses(self.belief)
         # Only the boxes whose estimate moved change the cost: the others cancel.

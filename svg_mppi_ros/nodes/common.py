@@ -23,6 +23,7 @@ import threading
 import time
 from typing import Callable
 
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
 import numpy as np
 import rclpy
@@ -34,15 +35,18 @@ from rclpy.serialization import deserialize_message
 from rclpy.signals import (get_current_signal_handlers_options, install_signal_handlers,
                            uninstall_signal_handlers)
 
-from svg_mppi_ros.nodes import qos
-from svg_mppi_ros.nodes.conversions import stamp_seconds, waypoints_from_path
+from svg_mppi_ros.estimation import apply_estimates, EstimationSettings, MassEstimate
+from svg_mppi_ros.nodes import qos, topics
+from svg_mppi_ros.nodes.conversions import estimates_from_message, stamp_seconds, \
+    waypoints_from_path
 from svg_mppi_ros.poses import (MAX_PATH_POSES, measured_pose, observed_world, ObservedWorld,
                                 path_problem, PoseBook)
 from svg_mppi_ros.share import package_share, resolve_world_file
 from svg_mppi_ros.text import short
 from svg_mppi_ros.world import load_world, World, WorldFileError
 
-__all__ = ['NodeStartError', 'PoseInput', 'children_ignore_sigint', 'load_world_parameter',
+__all__ = ['EstimateInput', 'NodeStartError', 'PoseInput', 'children_ignore_sigint',
+           'load_world_parameter',
            'mark_non_movable', 'now_seconds', 'package_share', 'resolve_world_file', 'run_node',
            'tracked_bodies']
 
@@ -372,3 +376,57 @@ def _context_goes_down(within: float) -> bool:
 def _ignore_interrupts() -> None:
     if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+class EstimateInput:
+    """
+    The mass beliefs the movability monitor publishes, for the planner and the controller.
+
+    Subscribes to ``svg_mppi/mass_beliefs`` (latched); :meth:`apply` gives a belief the
+    estimated masses by the closed loop's rule
+    (:func:`svg_mppi_ros.estimation.apply_estimates`): boxes ever named on
+    ``svg_mppi/non_movable`` keep their marks, or the world file's mass once a mark is
+    given back. Without a publisher (``mass_estimation`` off) nothing changes.
+
+    :param on_change: called after each accepted message, with the estimates.
+    """
+
+    def __init__(self, node: Node, world: World, mass_threshold: Callable[[], float],
+                 on_change: Callable[[dict[str, MassEstimate]], None] | None = None,
+                 lock: threading.Lock | None = None) -> None:
+        self.node = node
+        self.world = world
+        self.original = {o.name: o.mass for o in world.obstacles}
+        self.threshold = mass_threshold
+        self.on_change = on_change
+        self.lock = lock or threading.Lock()
+        self.estimates: dict[str, MassEstimate] = {}
+        self.named: set[str] = set()
+        self.immovable_probability = EstimationSettings().immovable_probability
+        node.create_subscription(DiagnosticArray, topics.MASS_BELIEFS, self._on_beliefs,
+                                 qos.latched(1))
+
+    def note_named(self, name: str) -> None:
+        """Remember a box named on ``svg_mppi/non_movable``."""
+        with self.lock:
+            self.named.add(name)
+
+    def _on_beliefs(self, msg: DiagnosticArray) -> None:
+        estimates, problems = estimates_from_message(msg)
+        for problem in problems:
+            self.node.get_logger().warning(f'{topics.MASS_BELIEFS}: {problem}; ignored',
+                                           throttle_duration_sec=5.0)
+        known = {n: e for n, e in estimates.items() if n in self.original}
+        with self.lock:
+            self.estimates = known
+        if self.on_change is not None:
+            self.on_change(known)
+
+    def apply(self, beliefs: World) -> World:
+        """Return ``beliefs`` with the estimated masses."""
+        with self.lock:
+            estimates, named = dict(self.estimates), set(self.named)
+        if not estimates:
+            return beliefs
+        return apply_estimates(beliefs, self.original, estimates, named, self.threshold(),
+                               self.immovable_probability)

@@ -34,8 +34,8 @@ from svg_mppi_ros.mppi.batch import RobotState
 from svg_mppi_ros.nodes import params, qos, topics
 from svg_mppi_ros.nodes.commands import CommandPublisher, KINDS
 from svg_mppi_ros.nodes.common import checked_waypoints, children_ignore_sigint, \
-    load_world_parameter, mark_non_movable, NodeStartError, now_seconds, PATH_BYTES, \
-    PoseInput, Repeats, run_node, subscribe_bounded
+    EstimateInput, load_world_parameter, mark_non_movable, NodeStartError, now_seconds, \
+    PATH_BYTES, PoseInput, Repeats, run_node, subscribe_bounded
 from svg_mppi_ros.nodes.conversions import rollout_markers
 from svg_mppi_ros.text import short
 from svg_mppi_ros.world import Movability, World
@@ -105,6 +105,9 @@ class ControllerNode(Node):
                           PATH_BYTES, self._path_refused)
         self.create_subscription(String, topics.NON_MOVABLE, self._on_non_movable,
                                  qos.LATCHED_NAMES)
+        # The movability monitor's mass estimates (mass_estimation), for the clones.
+        self.estimates = EstimateInput(self, self.world,
+                                       lambda: float(self.values['mass_threshold']))
         capacity = max(int(self.values['max_samples']), self.settings.mppi.samples)
         with children_ignore_sigint():
             engine = make_engine(replace(self.settings.mppi, samples=capacity),
@@ -195,6 +198,7 @@ class ControllerNode(Node):
             if self.refusals.fresh(text):
                 self.get_logger().warning(text)
             return
+        self.estimates.note_named(msg.data)
         self.get_logger().info(f'{msg.data} is not movable: mass {before} -> {mass} kg in the '
                                'clones')
 
@@ -263,6 +267,7 @@ class ControllerNode(Node):
             pending, self.pending = self.pending, None
         if pending is not None:
             self.core.configure(pending)
+        beliefs = self.estimates.apply(beliefs)
         observed = self.poses.observe(beliefs, now, float(self.values['non_movable_mass']))
         self.held, self.unknown = observed.held, observed.unknown
         robot = self.poses.book.latest(self.world.robot.name)

@@ -19,17 +19,20 @@ import math
 from typing import Sequence
 
 from builtin_interfaces.msg import Duration, Time
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Point, PoseStamped, Quaternion, Twist
 from nav_msgs.msg import Odometry, Path
 import numpy as np
 from std_msgs.msg import ColorRGBA, Header
+from svg_mppi_ros.estimation import MassEstimate
 from svg_mppi_ros.geometry import FloatArray, yaw_of_quaternion
 from svg_mppi_ros.planning import NodeKind, RoadMap
 from svg_mppi_ros.world import BoxObstacle, MASS_THRESHOLD
 from visualization_msgs.msg import Marker, MarkerArray
 
 __all__ = [
-    'command_from_twist', 'graph_markers', 'obstacle_markers', 'odometry', 'path_message',
+    'command_from_twist', 'estimate_markers', 'estimates_from_message', 'estimates_message',
+    'graph_markers', 'obstacle_markers', 'odometry', 'path_message',
     'pose_from_message', 'pose_message', 'quaternion_from_yaw', 'rollout_markers',
     'stamp_seconds', 'time_message', 'twist', 'waypoints_from_path', 'yaw_from_quaternion',
 ]
@@ -211,4 +214,87 @@ def obstacle_markers(obstacles: Sequence[BoxObstacle], frame_id: str, stamp: Tim
                                  z=o.size[2] / 2).pose
         cube.scale.x, cube.scale.y, cube.scale.z = (float(s) for s in o.size)
         array.markers.append(cube)
+    return array
+
+
+# svg_mppi/mass_beliefs: one DiagnosticStatus per box, these keys (values as text).
+ESTIMATE_KEYS = ('mass_kg', 'low_kg', 'high_kg', 'p_immovable', 'pushed_s', 'updates')
+ESTIMATE_PREFIX = 'svg_mppi: mass of '
+
+
+def estimates_message(estimates: Sequence[MassEstimate], stamp: Time,
+                      mass_threshold: float = MASS_THRESHOLD) -> DiagnosticArray:
+    """
+    Return the mass beliefs as a DiagnosticArray: one status per box, named for it.
+
+    The status ``name`` is ``svg_mppi: mass of <box>``, ``hardware_id`` the box, the
+    message a sentence (``12 kg, 90 % in 9-17 kg; p(>= 30 kg) = 0.00``), the values the
+    numbers (:data:`ESTIMATE_KEYS`). WARN for a box probably immovable (p >= 0.95).
+    """
+    msg = DiagnosticArray()
+    msg.header.stamp = stamp
+    for e in estimates:
+        status = DiagnosticStatus(name=ESTIMATE_PREFIX + e.name, hardware_id=e.name)
+        status.level = DiagnosticStatus.WARN if e.p_immovable >= 0.95 else DiagnosticStatus.OK
+        status.message = (f'{e.mass:.1f} kg, 90 % in {e.low:.1f}-{e.high:.1f} kg; '
+                          f'p(>= {mass_threshold:g} kg) = {e.p_immovable:.2f} after '
+                          f'{e.pushed_s:.1f} s of pushing')
+        values = (e.mass, e.low, e.high, e.p_immovable, e.pushed_s, e.updates)
+        status.values = [KeyValue(key=k, value=repr(float(v)) if k != 'updates' else str(v))
+                         for k, v in zip(ESTIMATE_KEYS, values)]
+        msg.status.append(status)
+    return msg
+
+
+def estimates_from_message(msg: DiagnosticArray) -> tuple[dict[str, MassEstimate], list[str]]:
+    """
+    Return the mass beliefs of a :func:`estimates_message`, and what was refused, and why.
+
+    Statuses of other publishers (other names) are skipped; one with a key missing or a
+    value that is no finite number is refused, naming the box and the key.
+    """
+    out: dict[str, MassEstimate] = {}
+    problems = []
+    for status in msg.status:
+        if not status.name.startswith(ESTIMATE_PREFIX):
+            continue
+        name = status.name[len(ESTIMATE_PREFIX):]
+        values = {kv.key: kv.value for kv in status.values}
+        try:
+            numbers = [float(values[k]) for k in ESTIMATE_KEYS]
+        except KeyError as missing:
+            problems.append(f'{name}: no {missing.args[0]}')
+            continue
+        except ValueError:
+            problems.append(f'{name}: a value that is not a number')
+            continue
+        if not all(math.isfinite(v) for v in numbers):
+            problems.append(f'{name}: a value that is not finite')
+            continue
+        mass, low, high, p, pushed, updates = numbers
+        out[name] = MassEstimate(name, mass, low, high, p, pushed, int(updates))
+    return out, problems
+
+
+def estimate_markers(estimates: Sequence[MassEstimate], obstacles: Sequence[BoxObstacle],
+                     frame_id: str, stamp: Time, mass_threshold: float = MASS_THRESHOLD
+                     ) -> MarkerArray:
+    """
+    Return one text over every box with a belief: its name, MAP mass and 90 % interval.
+
+    Red when the box is probably immovable (p >= 0.95), white otherwise.
+    """
+    where = {o.name: o for o in obstacles}
+    array = MarkerArray()
+    for k, e in enumerate(estimates):
+        o = where.get(e.name)
+        if o is None:
+            continue
+        color = _color(1.0, 0.2, 0.2) if e.p_immovable >= 0.95 else _color(1.0, 1.0, 1.0)
+        text = _marker(Marker.TEXT_VIEW_FACING, 'mass_beliefs', k, frame_id, stamp, 0.15,
+                       color)
+        text.pose = pose_message((o.pose.x, o.pose.y, 0.0), frame_id, stamp,
+                                 z=o.size[2] + 0.2).pose
+        text.text = f'{e.name}: {e.mass:.0f} kg [{e.low:.0f}-{e.high:.0f}]'
+        array.markers.append(text)
     return array

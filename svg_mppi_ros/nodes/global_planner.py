@@ -26,14 +26,16 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
+from svg_mppi_ros.estimation import remaining_path, route_push_cost
 from svg_mppi_ros.monitor import replan_after_mark
 from svg_mppi_ros.nodes import params, qos, topics
-from svg_mppi_ros.nodes.common import load_world_parameter, mark_non_movable, now_seconds, \
-    PoseInput, Repeats, run_node
+from svg_mppi_ros.nodes.common import EstimateInput, load_world_parameter, mark_non_movable, \
+    now_seconds, PoseInput, Repeats, run_node
 from svg_mppi_ros.nodes.conversions import graph_markers, obstacle_markers, path_message, \
     pose_from_message
 from svg_mppi_ros.planning import make_planner, Planner
 from svg_mppi_ros.planning.retreat import plan_with_retreat
+from svg_mppi_ros.planning.waypoints import path_length
 from svg_mppi_ros.poses import BodyState
 from svg_mppi_ros.text import short
 from svg_mppi_ros.world import World
@@ -75,6 +77,13 @@ class GlobalPlanner(Node):
         self.create_subscription(PoseStamped, topics.GOAL, self._on_goal, 10)
         self.create_subscription(String, topics.NON_MOVABLE, self._on_non_movable,
                                  qos.LATCHED_NAMES)
+        # The movability monitor's mass estimates (mass_estimation): planned with, and a
+        # replan when they change the route's cost by replan_hysteresis.
+        self.estimates = EstimateInput(self, self.world,
+                                       lambda: float(self.values['mass_threshold']),
+                                       on_change=self._on_estimates)
+        self.route: np.ndarray | None = None          # the path last published
+        self.route_masses: dict[str, float] = {}      # the masses it was planned with
         self.create_service(Trigger, topics.REPLAN, self._on_replan)
         self.create_service(Trigger, topics.CANCEL, self._on_cancel)
         self.create_timer(0.1, self._wait_for_poses)
@@ -176,6 +185,7 @@ class GlobalPlanner(Node):
             if self.refusals.fresh(text):
                 self.get_logger().warning(text)
             return
+        self.estimates.note_named(name)
         if marked[1] == mass:
             return
         previous = self.beliefs
@@ -195,6 +205,32 @@ class GlobalPlanner(Node):
             tell=lambda why: self.get_logger().warning(f'no path with {name} non-movable: '
                                                        f'{why}'),
             stop=lambda: not self.context.ok())
+
+    def _on_estimates(self, estimates) -> None:
+        """Plan again if the estimates changed the rest of the route's cost enough."""
+        if self.route is None or self.waiting or self.goal is None:
+            return
+        robot = self.poses.book.latest(self.world.robot.name)
+        if robot is None:
+            return
+        world = self.current_world()
+        threshold = float(self.values['mass_threshold'])
+        now = {o.name: float(o.mass) for o in world.obstacles if o.is_movable(threshold)}
+        moved = {n: now.get(n, 0.0) - self.route_masses.get(n, 0.0)
+                 for n in set(now) | set(self.route_masses)
+                 if now.get(n, 0.0) != self.route_masses.get(n, 0.0)}
+        if not moved:
+            return
+        path = remaining_path(self.route, robot.pose[:2])
+        margin = float(self.values['safety_margin'])
+        scale = float(self.values['node_cost_scale'])
+        change = route_push_cost(path, world.obstacles, margin, moved, scale)
+        before = route_push_cost(path, world.obstacles, margin, self.route_masses, scale)
+        share = float(self.values['replan_hysteresis'])
+        if abs(change) <= share * (path_length(path) + before):
+            return
+        self.plan(f"mass estimates changed the route's push cost by {change:+.1f} "
+                  f'(of {path_length(path) + before:.1f})')
 
     def _on_replan(self, request: Trigger.Request, response: Trigger.Response
                    ) -> Trigger.Response:
@@ -221,8 +257,8 @@ class GlobalPlanner(Node):
                                   float(self.values['non_movable_mass']))
 
     def current_world(self) -> World:
-        """Return the beliefs with every obstacle at its latest measured pose."""
-        return self.current().world
+        """Return the beliefs (mass estimates applied) at the latest measured poses."""
+        return self.estimates.apply(self.current().world)
 
     def plan(self, why: str, publish_failure: bool = True) -> tuple[bool, str]:
         """
@@ -265,6 +301,10 @@ class GlobalPlanner(Node):
             return False, message
         self.path_pub.publish(path_message(plan.waypoints, self.world.frame_id, stamp))
         self.graph_pub.publish(graph_markers(plan.roadmap, self.world.frame_id, stamp))
+        threshold = float(self.values['mass_threshold'])
+        self.route = plan.path
+        self.route_masses = {o.name: float(o.mass) for o in world.obstacles
+                             if o.is_movable(threshold)}
         self.planned_once = True
         if plan.lead_in:
             why += f' (no path from here: back along the trail first, {plan.lead_in} points)'

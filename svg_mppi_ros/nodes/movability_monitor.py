@@ -22,13 +22,17 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
-
+from svg_mppi_ros.estimation import apply_estimates, MassEstimator
 from svg_mppi_ros.monitor import MonitorEvent, MovabilityMonitor
 from svg_mppi_ros.nodes import params, qos, topics
 from svg_mppi_ros.nodes.commands import CommandSubscriber
 from svg_mppi_ros.nodes.common import checked_waypoints, load_world_parameter, \
     mark_non_movable, now_seconds, PATH_BYTES, PoseInput, run_node, subscribe_bounded
+from svg_mppi_ros.nodes.conversions import estimate_markers, estimates_message
 from svg_mppi_ros.world import World
+from visualization_msgs.msg import MarkerArray
+
+ESTIMATED = 'estimated immovable'    # the condition of a mark the estimator makes
 
 __all__ = ['MovabilityMonitorNode', 'main']
 
@@ -45,6 +49,16 @@ class MovabilityMonitorNode(Node):
     ``retry_period`` while the planner is absent. Without odometry it says so once and
     judges what needs no wheel velocities: deviating (from pose differences) and no
     progress.
+
+    With ``mass_estimation`` (beyond the paper) it also runs the mass estimator
+    (:class:`svg_mppi_ros.estimation.MassEstimator`) on every judged cycle: the latest
+    poses and the command in force since the last cycle. The beliefs go out every
+    ``beliefs_period`` on ``svg_mppi/mass_beliefs`` (for the planner and the controller),
+    ``/diagnostics`` and ``svg_mppi/mass_markers`` (RViz text); a box that probably
+    weighs at least ``mass_threshold`` is marked as the conditions mark one, at once.
+    The estimator lives here because this node already sees what it needs (poses and
+    commands) and owns the marks, and its replays then cost the controller's MPPI thread
+    nothing.
     """
 
     def __init__(self) -> None:
@@ -64,6 +78,11 @@ class MovabilityMonitorNode(Node):
         self.replan_pending: str | None = None
         self.replan_sent: float | None = None
         self.events: list[MonitorEvent] = []
+        self.estimator: MassEstimator | None = None
+        if self.values['mass_estimation']:
+            self.estimator = MassEstimator(self.world, params.estimation_settings(self.values))
+        self.declared: set[str] = set()
+        self.command_since: np.ndarray = np.zeros(3)      # in force since the last cycle
         self.add_on_set_parameters_callback(self._check_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
         self.name_pub = self.create_publisher(String, topics.NON_MOVABLE, qos.LATCHED_NAMES)
@@ -78,6 +97,12 @@ class MovabilityMonitorNode(Node):
         self.create_timer(1.0 / float(self.values['rate']), self._judge)
         self.create_timer(float(self.values['retry_period']), self._call_replan)
         self.create_timer(float(self.values['diagnostics_period']), self._diagnose)
+        if self.estimator is not None:
+            self.beliefs_pub = self.create_publisher(DiagnosticArray, topics.MASS_BELIEFS,
+                                                     qos.latched(1))
+            self.markers_pub = self.create_publisher(MarkerArray, topics.MASS_MARKERS,
+                                                     qos.MARKERS)
+            self.create_timer(float(self.values['beliefs_period']), self._publish_beliefs)
         self.get_logger().info(f'world {self.world.name}; tau_replan '
                                f'{self.core.settings.tau_replan:g} s, no-progress window '
                                f'{self.core.settings.progress_window:g} s; wheel odometry '
@@ -158,6 +183,42 @@ class MovabilityMonitorNode(Node):
                                  goal_reached=at_goal)
         if event is not None:
             self._fire(event)
+        if self.estimator is not None:
+            self._estimate(robot.stamp, robot.pose, observed.world, desired)
+
+    def _estimate(self, t: float, robot: np.ndarray, observed: World,
+                  desired: np.ndarray) -> None:
+        """Replay the last cycle; mark a box that now probably is immovable."""
+        poses = np.array([[o.pose.x, o.pose.y, o.pose.yaw] for o in observed.obstacles])
+        changed = self.estimator.observe(t, robot, poses, self.command_since)
+        self.command_since = np.asarray(desired, float).copy()
+        if not changed:
+            return
+        threshold = float(self.values['mass_threshold'])
+        believed = apply_estimates(self.beliefs, {o.name: o.mass for o in self.world.obstacles},
+                                   self.estimator.summaries(), self.declared, threshold,
+                                   self.estimator.settings.immovable_probability)
+        for name in self.estimator.immovable():
+            if name not in self.declared and believed.obstacle(name).is_movable(threshold):
+                self.declared.add(name)
+                belief = self.estimator.beliefs[name]
+                self._fire(MonitorEvent(t, ESTIMATED, belief.contact_s, name, None),
+                           why=belief.describe())
+                return
+
+    def _publish_beliefs(self) -> None:
+        stamp = self.get_clock().now().to_msg()
+        estimates = list(self.estimator.summaries().values())
+        threshold = float(self.values['mass_threshold'])
+        msg = estimates_message(estimates, stamp, threshold)
+        self.beliefs_pub.publish(msg)
+        if estimates:
+            self.diag_pub.publish(msg)
+        if estimates and self.markers_pub.get_subscription_count():
+            observed = self.poses.observe(self.beliefs, now_seconds(self),
+                                          float(self.values['non_movable_mass']))
+            self.markers_pub.publish(estimate_markers(estimates, observed.world.obstacles,
+                                                      self.world.frame_id, stamp, threshold))
 
     def _diagnose(self) -> None:
         status = DiagnosticStatus(name='svg_mppi: movability monitor',
@@ -180,9 +241,14 @@ class MovabilityMonitorNode(Node):
         msg.header.stamp = self.get_clock().now().to_msg()
         self.diag_pub.publish(msg)
 
-    def _fire(self, event: MonitorEvent) -> None:
+    def _fire(self, event: MonitorEvent, why: str | None = None) -> None:
         self.events.append(event)
-        if event.obstacle is None:
+        if why is not None:
+            after = float(self.values['non_movable_mass'])
+            self.beliefs, before = mark_non_movable(self.beliefs, event.obstacle, after)
+            text = f'{why}: not movable, believed mass {before} -> {after} kg; replanning'
+            self.name_pub.publish(String(data=event.obstacle))
+        elif event.obstacle is None:
             text = (f'{event.condition} for {event.held_s:.1f} s but no movable obstacle '
                     f'within {self.core.settings.contact_distance:g} m: replanning from '
                     'the current poses')
@@ -242,7 +308,9 @@ class MovabilityMonitorNode(Node):
             self.get_logger().error(f'planner answered: {response.message}')
 
     def close(self) -> None:
-        """Leave the graph with the pose intake's helper node."""
+        """Leave the graph with the pose intake's helper node; stop the replays."""
+        if self.estimator is not None:
+            self.estimator.close()
         self.poses.destroy()
 
 

@@ -23,6 +23,7 @@ from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescr
 from rclpy.node import Node
 
 from svg_mppi_ros.controller import ControllerSettings
+from svg_mppi_ros.estimation import EstimationSettings
 from svg_mppi_ros.monitor import MonitorSettings
 from svg_mppi_ros.mppi.anytime import AnytimeSettings
 from svg_mppi_ros.mppi.critics import CRITICS
@@ -34,7 +35,8 @@ from svg_mppi_ros.poses import STAMP_SOURCES
 
 __all__ = [
     'COMMAND_TYPES', 'CONTROLLER', 'MOCK_VICON', 'MONITOR', 'PLANNER', 'Param', 'cost_weights',
-    'declare', 'monitor_settings', 'mppi_settings', 'planner_settings', 'read', 'screen',
+    'declare', 'estimation_settings', 'monitor_settings', 'mppi_settings', 'planner_settings',
+    'read', 'screen',
     'validate',
 ]
 
@@ -137,6 +139,9 @@ PLANNER: tuple[Param, ...] = (
     Param('rrt_seed', 0, 'Seed of the B-RRT sampler.', 0, 2**31 - 1),
     Param('markers_period', 1.0, 'Obstacle markers are republished this often [s].',
           0.05, 60.0),
+    Param('replan_hysteresis', 0.25, 'Beyond the paper: plan again when the mass '
+          'estimates on svg_mppi/mass_beliefs change the Eq. 2 cost of the rest of the '
+          'route by this share of its cost (length plus Eq. 2).', 0.0, 100.0),
 )
 
 _M = MPPISettings()
@@ -212,6 +217,7 @@ CONTROLLER: tuple[Param, ...] = (
 )
 
 _S = MonitorSettings()
+_E = EstimationSettings()
 MONITOR: tuple[Param, ...] = (
     WORLD_FILE, *POSES, NON_MOVABLE_MASS, GOAL_TOLERANCE, MASS_THRESHOLD,
     Param('odom_timeout', 2.0, 'No odometry for this long: said once, and the conditions '
@@ -241,7 +247,39 @@ MONITOR: tuple[Param, ...] = (
           read_only=True),
     Param('retry_period', 1.0, 'An unanswered or absent /svg_mppi/replan is retried this '
           'often [s].', 0.05, 60.0),
+    Param('mass_estimation', False, "Beyond the paper: learn every movable box's mass "
+          'from the pushes (pybullet replays of each cycle), publish the beliefs on '
+          'svg_mppi/mass_beliefs for the planner and the controller, and mark a box '
+          'immovable as soon as it probably is; the conditions above stay as they are.',
+          read_only=True),
+    Param('estimation_prior_sigma', _E.prior_sigma, "Spread of the world file's mass: "
+          'standard deviation of log mass.', 0.01, 10.0, read_only=True),
+    Param('estimation_prior_outlier', _E.prior_outlier, 'Chance that the world file is '
+          'wrong about a box altogether (a log-uniform share of the prior).', 0.0, 1.0,
+          read_only=True),
+    Param('estimation_position_noise', _E.position_noise, "One cycle's predicted against "
+          'measured position, standard deviation [m] (Vicon noise and model error).',
+          1e-5, 1.0, read_only=True),
+    Param('estimation_yaw_noise', _E.yaw_noise, 'The same for yaw [rad].', 1e-5, 3.0,
+          read_only=True),
+    Param('estimation_immovable_probability', _E.immovable_probability, 'A box whose '
+          'probability of weighing at least mass_threshold passes this is marked '
+          'immovable.', 0.5, 0.9999, read_only=True),
+    Param('beliefs_period', 0.5, 'Mass beliefs go out on svg_mppi/mass_beliefs, '
+          '/diagnostics and svg_mppi/mass_markers this often [s].', 0.05, 60.0),
 )
+
+
+def estimation_settings(values: Mapping[str, Value]) -> EstimationSettings:
+    """Return the mass estimator's settings from the monitor's parameter values."""
+    return EstimationSettings(prior_sigma=float(values['estimation_prior_sigma']),
+                              prior_outlier=float(values['estimation_prior_outlier']),
+                              position_noise=float(values['estimation_position_noise']),
+                              yaw_noise=float(values['estimation_yaw_noise']),
+                              immovable_probability=float(
+                                  values['estimation_immovable_probability']),
+                              mass_threshold=float(values['mass_threshold']))
+
 
 MOCK_VICON: tuple[Param, ...] = (
     WORLD_FILE,

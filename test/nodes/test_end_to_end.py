@@ -123,3 +123,45 @@ def test_monitor_retries_an_absent_planner_without_blocking(graph, probe):
     probe.node.create_timer(0.08, lambda: cmd.publish(twist))
     graph.wait_log('movability_monitor', '/svg_mppi/replan is not available', 120)
     assert graph.processes['movability_monitor'].poll() is None
+
+
+def test_mass_estimation_marks_the_heavy_box_within_seconds_and_the_robot_arrives(graph,
+                                                                                  probe):
+    """upper_box is believed 5 kg and weighs 300: the estimator says so after a push."""
+    from svg_mppi_ros.nodes import qos
+    from svg_mppi_ros.nodes.conversions import estimates_from_message
+    from visualization_msgs.msg import MarkerArray
+    probe.subscribe(PoseStamped, '/vicon/dingo', qos.POSES)
+    probe.subscribe(String, '/svg_mppi/non_movable', qos.LATCHED_NAMES)
+    probe.subscribe(DiagnosticArray, '/diagnostics')
+    probe.subscribe(DiagnosticArray, '/svg_mppi/mass_beliefs', qos.latched(1))
+    probe.subscribe(MarkerArray, '/svg_mppi/mass_markers', qos.MARKERS)
+    world = WORLDS / 'replan.yaml'
+    # tau_replan and the no-progress window as on the robot (30 s, 25 s): the mark
+    # must come from the estimator.
+    start_all(graph, world, 'mass_estimation:=true')
+    names = probe.wait_for(lambda: probe.messages('/svg_mppi/non_movable'), 120,
+                           'a non-movable obstacle')
+    assert names[0][1].data == 'upper_box'
+    explained = probe.wait_for(lambda: [
+        d.status[0] for _, d in probe.messages('/diagnostics')
+        if d.status and d.status[0].name == 'svg_mppi: movability monitor'
+        and any(kv.key == 'condition' for kv in d.status[0].values)], 10,
+        'the mark explained on /diagnostics')
+    values = {kv.key: kv.value for kv in explained[0].values}
+    assert values['condition'] == 'estimated immovable'
+    assert float(values['held_s']) < 5.0                  # seconds of pushing it
+    assert 'upper_box' in explained[0].message and 'kg likely' in explained[0].message
+    beliefs = probe.wait_for(lambda: [
+        m for _, m in probe.messages('/svg_mppi/mass_beliefs')
+        if estimates_from_message(m)[0].get('upper_box')
+        and estimates_from_message(m)[0]['upper_box'].p_immovable >= 0.95], 10,
+        'the belief of upper_box')
+    upper = estimates_from_message(beliefs[-1])[0]['upper_box']
+    assert upper.low <= 300.0 <= upper.high
+    texts = probe.wait_for(lambda: [mk.text for _, m in probe.messages('/svg_mppi/mass_markers')
+                                    for mk in m.markers if mk.text.startswith('upper_box')],
+                           10, 'a text marker over upper_box')
+    assert 'kg' in texts[-1]
+    graph.wait_log('movability_monitor', 'planner answered', 20)
+    probe.wait_for(distance_to((3.5, 0.0), probe, '/vicon/dingo'), 150, 'the goal')
