@@ -34,7 +34,7 @@ from svg_mppi_ros.planning import (FALLBACK_MARGIN, make_planner, PLANNER_NAMES,
 from svg_mppi_ros.scenario import random_room  # noqa: E402
 from svg_mppi_ros.share import resolve_world_file  # noqa: E402
 from svg_mppi_ros.text import json_text  # noqa: E402
-from svg_mppi_ros.world import load_world, save_world, WorldFileError  # noqa: E402
+from svg_mppi_ros.world import load_world, MASS_THRESHOLD, save_world, WorldFileError  # noqa: E402
 
 # runner.METHODS in Table I's order (the runner loads pybullet: not for plan or check).
 METHODS = ('nvg-mppi', 'bvg-mppi', 'rrt-mppi', 'svg-mppi')
@@ -328,12 +328,62 @@ def _cmd_run(args: argparse.Namespace) -> int:
         from svg_mppi_ros.bench.figures import save_run_figure
         save_run_figure(args.png, world, result, PlannerSettings())
         print(f'wrote {args.png}', file=sys.stderr)
+    if args.beliefs_png:
+        _save_run_beliefs(args.beliefs_png, result, settings)
+        print(f'wrote {args.beliefs_png}', file=sys.stderr)
     if args.gif:
         from svg_mppi_ros.bench.figures import save_run_animation
         save_run_animation(args.gif, world, result, PlannerSettings())
         print(f'wrote {args.gif}', file=sys.stderr)
     print(json_text(result.summary()))
     return 0 if result.reached else 1
+
+
+def _save_run_beliefs(path: str, result, settings) -> None:
+    from svg_mppi_ros.bench.figures import save_belief_figure
+    if not settings.mass_estimation:
+        raise SystemExit('--beliefs-png: there are no beliefs to draw without '
+                         '--mass-estimation on')
+    histories: dict[str, list] = {}
+    for t, name, mass, low, high in result.belief_history:
+        histories.setdefault(name, []).append((t, mass, low, high))
+    marks = {}
+    for e in result.events:
+        if e.obstacle is not None:
+            marks.setdefault(e.obstacle, e.t)
+    true = {name: b[0] for name, b in result.beliefs.items()}
+    save_belief_figure(path, histories, true, settings.planner.mass_threshold, marks,
+                       title=f'{result.world}: mass beliefs of the boxes pushed')
+
+
+def _cmd_bag_beliefs(args: argparse.Namespace) -> int:
+    from svg_mppi_ros.bench.figures import save_belief_figure
+    from svg_mppi_ros.nodes.bag import beliefs_from_bag
+    world = load_world(resolve_world_file(args.world))
+    out = beliefs_from_bag(args.bag, world)
+    histories = {n: [(t, e.mass, e.low, e.high) for t, e in h] for n, h in out.replayed.items()}
+    recorded: dict[str, list] = {}
+    for t, estimates in out.recorded:
+        for name, e in estimates.items():
+            recorded.setdefault(name, []).append((t, e.mass))
+    last = out.recorded[-1][1] if out.recorded else {}
+    report = {name: {'replayed': {'mass_kg': h[-1][1].mass,
+                                  'interval_kg': [h[-1][1].low, h[-1][1].high],
+                                  'p_immovable': h[-1][1].p_immovable,
+                                  'marked_at_s': out.marks.get(name)},
+                     'recorded': None if name not in last else {
+                         'mass_kg': last[name].mass,
+                         'interval_kg': [last[name].low, last[name].high],
+                         'p_immovable': last[name].p_immovable}}
+              for name, h in out.replayed.items()}
+    if args.png:
+        true = {o.name: o.simulated_mass for o in world.obstacles if o.true_mass is not None}
+        save_belief_figure(args.png, histories, true, MASS_THRESHOLD, out.marks,
+                           title=f'{Path(args.bag).name}: mass beliefs replayed from the bag',
+                           recorded=recorded)
+        print(f'wrote {args.png}', file=sys.stderr)
+    print(json_text(report))
+    return 0
 
 
 def _cmd_bench_closed_loop(args: argparse.Namespace) -> int:
@@ -478,6 +528,8 @@ def build_parser() -> argparse.ArgumentParser:
     _add_run_settings(run)
     run.add_argument('--png', help='picture of the run')
     run.add_argument('--gif', help='animation of the run')
+    run.add_argument('--beliefs-png', help='with --mass-estimation on: picture of the mass '
+                     'belief of every box pushed, against time')
     run.set_defaults(func=_cmd_run)
 
     check = sub.add_parser('check', help='validate world files')
@@ -562,6 +614,13 @@ def build_parser() -> argparse.ArgumentParser:
     ply.add_argument('--clock', action='store_true', help='publish /clock from the bag time')
     ply.add_argument('--topics', nargs='*', default=[], help='only these (none: all)')
     ply.set_defaults(func=_cmd_bag_play)
+    beliefs = bag_sub.add_parser('beliefs', help="replay a recorded run's poses and "
+                                 'commands into the mass estimator; compare with the '
+                                 'beliefs the monitor published')
+    beliefs.add_argument('bag', help='bag folder')
+    beliefs.add_argument('--world', required=True, help='the world file of the run')
+    beliefs.add_argument('--png', help='picture of the beliefs against time')
+    beliefs.set_defaults(func=_cmd_bag_beliefs)
     plot = bag_sub.add_parser('plot', help='picture of a recorded run')
     plot.add_argument('bag', help='bag folder')
     plot.add_argument('--world', required=True, help='the world file of the run')

@@ -187,10 +187,12 @@ def barrier_world():
     The short way is a gap that a box believed 1 kg fills but that truly weighs 400 kg;
     the long way, 2.2 m longer, is an opening by the north wall.
     """
-    box = BoxObstacle('door', (0.4, 0.76, 0.5), Pose2D(0.0, 0.0, 0.0), 1.0,
+    box = BoxObstacle('door', (0.4, 0.76, 0.5), Pose2D(0.0, 0.0, 0.0), 1.0, '/vicon/door',
                       true_mass=TRULY_IMMOVABLE_MASS)
-    south = BoxObstacle('south', (0.3, 2.6, 0.5), Pose2D(0.0, -1.7, 0.0), None, static=True)
-    north = BoxObstacle('north', (0.3, 1.8, 0.5), Pose2D(0.0, 1.3, 0.0), None, static=True)
+    south = BoxObstacle('south', (0.3, 2.6, 0.5), Pose2D(0.0, -1.7, 0.0), None, '/vicon/south',
+                        static=True)
+    north = BoxObstacle('north', (0.3, 1.8, 0.5), Pose2D(0.0, 1.3, 0.0), None, '/vicon/north',
+                        static=True)
     return World('barrier', Bounds(-3, 3, -3, 3), (2.5, 0.0), Robot(start=Pose2D(-2.5, 0.0)),
                  (box, south, north))
 

@@ -32,8 +32,9 @@ from svg_mppi_ros.geometry import inflate_box, obstacle_corners  # noqa: E402
 from svg_mppi_ros.planning.roadmap import NodeKind, Plan, PlannerSettings, RoadMap  # noqa: E402
 from svg_mppi_ros.world import World  # noqa: E402
 
-__all__ = ['draw_world', 'plot_plan', 'save_plan_figure', 'save_planner_bench_figure',
-           'save_closed_loop_figure', 'save_run_animation', 'save_run_figure']
+__all__ = ['draw_world', 'plot_plan', 'save_belief_figure', 'save_plan_figure',
+           'save_planner_bench_figure', 'save_closed_loop_figure', 'save_run_animation',
+           'save_run_figure']
 
 _MASS_CMAP = plt.get_cmap('YlOrBr')
 _COST_CMAP = plt.get_cmap('plasma')
@@ -441,5 +442,49 @@ def save_mppi_bench_figure(path: str | Path, summaries: dict[str, dict],
     ax.set_title('MPPI update time against K (T = 25, 2 physics workers)', fontsize=9)
     ax.legend(handles=handles, loc='upper center', bbox_to_anchor=(0.5, -0.16), ncol=1,
               fontsize=7, frameon=False)
+    fig.tight_layout()
+    _save(fig, path)
+
+
+Belief = tuple[float, float, float, float]       # t [s], MAP, low, high [kg]
+
+
+def save_belief_figure(path: str | Path, histories: dict[str, list[Belief]],
+                       true_masses: dict[str, float | None], threshold: float,
+                       marks: dict[str, float] | None = None, title: str = '',
+                       recorded: dict[str, list[tuple[float, float]]] | None = None) -> None:
+    """
+    Draw each pushed box's mass belief against time: MAP, 90 % band, true mass.
+
+    :param histories: per box, (t, MAP, low, high) whenever its belief changed [s, kg].
+    :param true_masses: the line to compare with (``None``: not known, none drawn).
+    :param marks: per box, when it was marked immovable (a vertical line).
+    :param recorded: per box, (t, MAP) as a node published it (a bag), drawn as dots.
+    """
+    names = [n for n, h in histories.items() if h]
+    fig, axes = plt.subplots(len(names) or 1, 1, figsize=(7.0, 1.9 * max(1, len(names)) + 0.4),
+                             sharex=True, squeeze=False)
+    for ax, name in zip(axes[:, 0], names):
+        h = np.array(histories[name], float)
+        ax.fill_between(h[:, 0], h[:, 2], h[:, 3], step='post', color='tab:blue', alpha=0.25,
+                        lw=0, label='90 % interval')
+        ax.step(h[:, 0], h[:, 1], where='post', color='tab:blue', lw=1.2, label='MAP')
+        if recorded and recorded.get(name):
+            r = np.array(recorded[name], float)
+            ax.plot(r[:, 0], r[:, 1], '.', color='tab:orange', ms=3, label='published')
+        true = true_masses.get(name)
+        if true is not None:
+            ax.axhline(true, color='k', lw=1.0, ls='--', label=f'true {true:g} kg')
+        ax.axhline(threshold, color='tab:red', lw=0.8, ls=':', label=f'threshold {threshold:g} kg')
+        if marks and name in marks:
+            ax.axvline(marks[name], color='tab:red', lw=1.0, label='marked immovable')
+        ax.set_yscale('log')
+        ax.set_ylim(0.8, 1300)
+        ax.set_ylabel(f'{name}\nmass [kg]', fontsize=8)
+        ax.tick_params(labelsize=7)
+        ax.legend(fontsize=6, loc='upper left', ncol=3)
+    axes[-1, 0].set_xlabel('time [s]', fontsize=8)
+    if title:
+        axes[0, 0].set_title(title, fontsize=9)
     fig.tight_layout()
     _save(fig, path)

@@ -32,7 +32,8 @@ from rosgraph_msgs.msg import Clock
 
 from svg_mppi_ros.world import GOAL_TOLERANCE
 
-__all__ = ['BagError', 'play', 'record', 'run_from_bag', 'world_topics']
+__all__ = ['BagBeliefs', 'BagError', 'beliefs_from_bag', 'play', 'record', 'run_from_bag',
+           'world_topics']
 
 # Graph plumbing that ros2 bag record -a leaves out as well.
 SKIPPED = ('/rosout', '/parameter_events')
@@ -421,3 +422,120 @@ def run_from_bag(bag: str | Path, world, goal_tolerance: float = GOAL_TOLERANCE)
                      math.nan, max(0, len(paths) - 1), pushes,
                      'goal reached' if reached else 'not reached', trajectory, start, end,
                      tuple(paths))
+
+
+@dataclass(frozen=True)
+class BagBeliefs:
+    """
+    The mass beliefs of a recorded run: replayed into the estimator, and as recorded.
+
+    :param replayed: per box, (t, estimate) after every cycle that changed it; ``t`` in
+        seconds of the bag's clock (receipt), from its first message.
+    :param recorded: (t, estimates) of every ``svg_mppi/mass_beliefs`` message in the bag.
+    :param marks: per box, when the replay first found it probably immovable.
+    """
+
+    replayed: dict[str, list]
+    recorded: list
+    marks: dict[str, float]
+
+
+def beliefs_from_bag(bag: str | Path, world, settings=None, rate: float = 12.5,
+                     pose_timeout: float = 0.5) -> BagBeliefs:
+    """
+    Replay a recorded run into the mass estimator as the movability monitor ran it.
+
+    The monitor judges ``rate`` times a second on the latest poses; so does this, on the
+    bag's clock: at each tick with a new robot pose it feeds the estimator that pose's
+    stamp, every body's latest pose, and the command in force since the last tick (the
+    latest ``cmd_vel``, Twist or TwistStamped, if not older than ``pose_timeout``).
+    The ticks fall where the recording's clock puts them, not where the node's fell, so
+    the two agree to the sampling of the poses, not to the bit.
+
+    :param settings: :class:`svg_mppi_ros.estimation.EstimationSettings` (the monitor's
+        defaults if ``None``).
+    """
+    import numpy as np
+    from rosbags.typesys import get_typestore, Stores
+    from svg_mppi_ros.estimation import EstimationSettings, MassEstimate, MassEstimator
+    from svg_mppi_ros.nodes.conversions import ESTIMATE_KEYS, ESTIMATE_PREFIX, \
+        yaw_from_quaternion
+    settings = settings or EstimationSettings()
+    path = Path(bag)
+    estimator = MassEstimator(world, settings)
+    reader = _open_reader(path)
+    typestore = get_typestore(Stores.ROS2_JAZZY)
+    bodies = {world.robot.topic: world.robot.name}
+    bodies.update({o.topic: o.name for o in world.obstacles if not o.static})
+    index = {o.name: k for k, o in enumerate(world.obstacles)}
+    poses = np.array([[o.pose.x, o.pose.y, o.pose.yaw] for o in world.obstacles]).reshape(-1, 3)
+    robot: tuple[float, np.ndarray] | None = None
+    command: tuple[float, np.ndarray] | None = None
+    command_since = np.zeros(3)
+    last_stamp = None
+    replayed: dict[str, list] = {}
+    recorded: list = []
+    marks: dict[str, float] = {}
+    t0 = next_tick = None
+    period = 1.0 / rate
+
+    def tick(now: float) -> None:
+        nonlocal command_since, last_stamp
+        if robot is None or robot[0] == last_stamp:
+            return
+        last_stamp = robot[0]
+        desired = np.zeros(3)
+        if command is not None and now - command[0] <= pose_timeout:
+            desired = command[1]
+        for name in estimator.observe(robot[0], robot[1], poses, command_since):
+            e = estimator.beliefs[name].summary()
+            replayed.setdefault(name, []).append((now - t0, e))
+            if e.p_immovable >= settings.immovable_probability:
+                marks.setdefault(name, now - t0)
+        command_since = desired
+
+    try:
+        wanted = [c for c in reader.connections if c.topic in bodies
+                  or c.topic.endswith('cmd_vel') or c.topic.endswith('svg_mppi/mass_beliefs')]
+        if world.robot.topic not in {c.topic for c in wanted}:
+            raise BagError(f'{path}: no poses of {world.robot.name} on {world.robot.topic} '
+                           f'(world {world.name}); was the bag recorded with another world?')
+        for connection, stamp, data in reader.messages(connections=wanted):
+            now = stamp * 1e-9
+            if t0 is None:
+                t0 = next_tick = now
+            while next_tick <= now:
+                tick(next_tick)
+                next_tick += period
+            try:
+                msg = typestore.deserialize_cdr(data, connection.msgtype)
+            except Exception as error:  # noqa: B902 - rosbags raises its own per type
+                raise BagError(f'{path}: a message on {connection.topic} cannot be decoded '
+                               f'({type(error).__name__}: {error})') from error
+            if connection.topic in bodies:
+                p, q = msg.pose.position, msg.pose.orientation
+                pose = np.array([p.x, p.y, yaw_from_quaternion(q)])
+                if not np.all(np.isfinite(pose)):
+                    continue
+                name = bodies[connection.topic]
+                if name == world.robot.name:
+                    robot = (msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec, pose)
+                else:
+                    poses[index[name]] = pose
+            elif connection.topic.endswith('cmd_vel'):
+                twist = msg.twist if connection.msgtype.endswith('TwistStamped') else msg
+                command = (now, np.array([twist.linear.x, twist.linear.y, twist.angular.z]))
+            else:
+                estimates = {}
+                for status in msg.status:
+                    if status.name.startswith(ESTIMATE_PREFIX):
+                        values = {kv.key: float(kv.value) for kv in status.values}
+                        name = status.name[len(ESTIMATE_PREFIX):]
+                        estimates[name] = MassEstimate(
+                            name, *(values[k] for k in ESTIMATE_KEYS[:5]),
+                            int(values['updates']))
+                recorded.append((now - t0, estimates))
+    finally:
+        reader.close()
+        estimator.close()
+    return BagBeliefs(replayed, recorded, marks)

@@ -19,6 +19,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Path as PathMsg
 import numpy as np
+import pytest
 from std_msgs.msg import String
 
 REPO = Path(__file__).resolve().parents[2]
@@ -137,6 +138,12 @@ def test_mass_estimation_marks_the_heavy_box_within_seconds_and_the_robot_arrive
     probe.subscribe(DiagnosticArray, '/svg_mppi/mass_beliefs', qos.latched(1))
     probe.subscribe(MarkerArray, '/svg_mppi/mass_markers', qos.MARKERS)
     world = WORLDS / 'replan.yaml'
+    bag = graph.logs / 'estimation_bag'
+    recorder = graph.start('record', executable='svg-mppi', args=(
+        'bag', 'record', str(bag), '--duration', '30', '--world', str(world), '--topics',
+        '/vicon/dingo', '/vicon/upper_box', '/vicon/lower_box', '/cmd_vel',
+        '/svg_mppi/mass_beliefs'))
+    graph.wait_log('record', 'recording into', 30)
     # tau_replan and the no-progress window as on the robot (30 s, 25 s): the mark
     # must come from the estimator.
     start_all(graph, world, 'mass_estimation:=true')
@@ -165,3 +172,20 @@ def test_mass_estimation_marks_the_heavy_box_within_seconds_and_the_robot_arrive
     assert 'kg' in texts[-1]
     graph.wait_log('movability_monitor', 'planner answered', 20)
     probe.wait_for(distance_to((3.5, 0.0), probe, '/vicon/dingo'), 150, 'the goal')
+    # The bag replayed into the estimator gives the beliefs the monitor published.
+    assert recorder.wait(60) == 0
+    from svg_mppi_ros.nodes.bag import beliefs_from_bag
+    from svg_mppi_ros.world import load_world
+    out = beliefs_from_bag(bag, load_world(world))
+    published = out.recorded[-1][1]['upper_box']
+    replayed = out.replayed['upper_box'][-1][1]
+    print(f'upper_box published {published}, replayed {replayed}; marks {out.marks}')
+    # Measured: 16 cycles replayed by both, the interval 45.1-849.7 kg published and
+    # 45.0-848.2 kg replayed, p 0.99992 both. The MAP is not compared: above the most the
+    # robot can push, every mass explains a box that does not move, and the flat
+    # posterior's mode falls anywhere on it (300.8 and 49.6 kg here).
+    assert abs(replayed.updates - published.updates) <= 2
+    assert replayed.low == pytest.approx(published.low, rel=0.1)
+    assert replayed.high == pytest.approx(published.high, rel=0.1)
+    assert replayed.p_immovable >= 0.95 and published.p_immovable >= 0.95
+    assert 'upper_box' in out.marks
