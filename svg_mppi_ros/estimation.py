@@ -69,11 +69,12 @@ class EstimationSettings:
         the observed one [m]: the Vicon's noise plus how far the replay is from the world.
         The replay is the simulator's own model (at the true mass it predicts to 1e-15 m),
         so in simulation only the noise is left: with 1 mm and 4 mrad on every pose the
-        residual at the true mass is 2.8 mm RMS per axis and 6.3 mrad in yaw, heavy-tailed
-        at contacts (a corner rotated into a face). At those numbers a 25 kg box was
-        called immovable after 0.2 s of pushing; at 5 mm and 0.02 rad none was
-        (docs/experiments/estimation.md). A real base is farther from its clone: raise
-        both if the posteriors of boxes that move end up outside their intervals.
+        residual at the true mass is 3.5 mm RMS per axis and 6.0 mrad in yaw, heavy-tailed
+        at contacts (a corner rotated into a face). At 3 mm and 7 mrad a 25 kg box was
+        called immovable after 0.2 s of pushing; at 5 mm and 0.02 rad none was, and every
+        true mass ended in its interval (docs/experiments/estimation.md). A real base is
+        farther from its clone: raise both if the masses of boxes that move end up
+        outside their intervals.
     :param yaw_noise: the same for yaw [rad].
     :param contact_distance: a box within this distance of the robot's footprint at the
         start of a cycle is replayed [m]; so is one that moved by ``motion_threshold``.
