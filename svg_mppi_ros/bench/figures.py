@@ -462,7 +462,7 @@ def save_belief_figure(path: str | Path, histories: dict[str, list[Belief]],
     :param recorded: per box, (t, MAP) as a node published it (a bag), drawn as dots.
     """
     names = [n for n, h in histories.items() if h]
-    fig, axes = plt.subplots(len(names) or 1, 1, figsize=(7.0, 1.9 * max(1, len(names)) + 0.4),
+    fig, axes = plt.subplots(len(names) or 1, 1, figsize=(8.0, 1.9 * max(1, len(names)) + 0.4),
                              sharex=True, squeeze=False)
     for ax, name in zip(axes[:, 0], names):
         h = np.array(histories[name], float)
@@ -482,7 +482,7 @@ def save_belief_figure(path: str | Path, histories: dict[str, list[Belief]],
         ax.set_ylim(0.8, 1300)
         ax.set_ylabel(f'{name}\nmass [kg]', fontsize=8)
         ax.tick_params(labelsize=7)
-        ax.legend(fontsize=6, loc='upper left', ncol=3)
+        ax.legend(fontsize=6, loc='upper left', bbox_to_anchor=(1.01, 1.0), frameon=False)
     axes[-1, 0].set_xlabel('time [s]', fontsize=8)
     if title:
         axes[0, 0].set_title(title, fontsize=9)

@@ -1,0 +1,47 @@
+# Copyright 2026 The svg_mppi_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+"""
+The wrong-belief comparison of issue 23 as one markdown table, from benchmark folders.
+
+    .venv/bin/python docs/experiments/estimation/report.py \\
+        'wrong beliefs, estimator on=docs/bench/estimation/wrong_on' \\
+        'wrong beliefs, monitor only=docs/bench/estimation/wrong_off' ...
+
+Each argument is LABEL=FOLDER, a folder of ``svg-mppi bench closed-loop``; rows are
+compared over the rooms every folder has finished (pairs, so a half-run folder does not
+compare other rooms). Prints the table of
+:func:`svg_mppi_ros.bench.closed_loop.estimation_table`.
+"""
+
+import sys
+
+from svg_mppi_ros.bench.closed_loop import estimation_table, read_results, summarise
+
+
+def main(arguments):
+    folders = {}
+    for item in arguments:
+        label, sep, folder = item.partition('=')
+        if not sep:
+            raise SystemExit(f'{item!r}: expected LABEL=FOLDER')
+        folders[label] = read_results(f'{folder}/results.csv')
+    common = set.intersection(*({r['world'] for r in rows} for rows in folders.values()))
+    summaries = {label: summarise([r for r in rows if r['world'] in common], ['svg-mppi'])
+                 for label, rows in folders.items()}
+    print(f'{len(common)} rooms finished in every folder\n')
+    print(estimation_table(summaries))
+
+
+if __name__ == '__main__':
+    main(sys.argv[1:])
