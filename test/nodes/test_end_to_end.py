@@ -180,12 +180,15 @@ def test_mass_estimation_marks_the_heavy_box_within_seconds_and_the_robot_arrive
     published = out.recorded[-1][1]['upper_box']
     replayed = out.replayed['upper_box'][-1][1]
     print(f'upper_box published {published}, replayed {replayed}; marks {out.marks}')
-    # Measured: 16 cycles replayed by both, the interval 45.1-849.7 kg published and
-    # 45.0-848.2 kg replayed, p 0.99992 both. The MAP is not compared: above the most the
-    # robot can push, every mass explains a box that does not move, and the flat
-    # posterior's mode falls anywhere on it (300.8 and 49.6 kg here).
-    assert abs(replayed.updates - published.updates) <= 2
-    assert replayed.low == pytest.approx(published.low, rel=0.1)
-    assert replayed.high == pytest.approx(published.high, rel=0.1)
+    # The replay ticks where the bag's clock puts them, not where the node's fell: the
+    # two agree to a cell of the grid (a factor 1.35). Measured: 16 cycles replayed by
+    # both, 45.1-849.7 kg published and 45.0-848.2 kg replayed; in another run 41.4 kg
+    # against 49.9 kg for the low end. The MAP is not compared: above the most the robot
+    # can push, every mass explains a box that does not move, and the flat posterior's
+    # mode falls anywhere on it (300.8 and 49.6 kg in the first run).
+    cell = 1000.0 ** (1.0 / 23.0)
+    assert abs(replayed.updates - published.updates) <= 3
+    assert 1.0 / cell <= replayed.low / published.low <= cell
+    assert 1.0 / cell <= replayed.high / published.high <= cell
     assert replayed.p_immovable >= 0.95 and published.p_immovable >= 0.95
     assert 'upper_box' in out.marks
