@@ -169,8 +169,9 @@ class RunResult:
     :param recognised_s: every box believed movable that truly weighs at least the
         threshold and that the robot touched: seconds from the first touch to its mark
         (by the estimator or the monitor), ``None`` if it was never marked.
-    :param beliefs: every box the estimator replayed: its true mass, MAP, 90 % interval
-        and probability of reaching the threshold at the end [kg, kg, kg, kg, 1].
+    :param beliefs: every box the estimator replayed: its true mass, MAP, 90 % interval,
+        probability of reaching the threshold at the end, and time in contact with the
+        robot [kg, kg, kg, kg, 1, s].
     :param belief_history: (t, box, MAP, low, high) whenever a belief changed.
     :param update_ms_p95: 95th percentile of the controller's update time [ms];
         ``estimation_ms_p95`` of the estimator's, over the cycles it replayed anything.
@@ -538,7 +539,7 @@ class _ClosedLoop:
         if self.estimator is None:
             return {}
         return {n: [float(self.world.obstacle(n).simulated_mass), b.most_probable(), *b.interval(),
-                    b.p_above(self.threshold)]
+                    b.p_above(self.threshold), b.contact_s]
                 for n, b in self.estimator.beliefs.items() if b.updates}
 
 

@@ -38,6 +38,8 @@ __all__ = ['CSV_FIELDS', 'FolderLock', 'Job', 'PAPER_TABLE_I', 'benchmark_closed
            'comparison_table', 'estimation_table', 'markdown_tables', 'read_results',
            'summarise']
 
+# A box counts as pushed, for the calibration, after this long in contact [s].
+PUSHED_S = 0.24
 # A worker's row also carries how long its run took (for the time left), not stored.
 WALL = '_wall_s'
 CSV_FIELDS = ('world', 'method', 'path_found', 'planner_time_s', 'reached', 'exec_time_s',
@@ -406,19 +408,27 @@ def _estimation_summary(rows: Sequence[dict[str, object]]) -> dict[str, object]:
     ``recognised_*``: for every box believed movable that truly weighs at least the
     threshold and that the robot touched, the seconds from the first touch to its mark
     (estimator or monitor); ``heavy_unrecognised`` counts those never marked.
-    ``coverage``: the share of the boxes the estimator replayed whose true mass ends in
-    its 90 % interval. ``*_ms_p95``: the median over runs of each run's 95th percentile.
+    ``coverage``: the share of the boxes pushed (in contact with the robot for at least
+    ``PUSHED_S``, three cycles) whose true mass ends in its 90 % interval;
+    ``coverage_replayed`` the same over every box the estimator replayed (some only
+    brushed, their belief still the prior). ``*_ms_p95``: the median over runs of each
+    run's 95th percentile.
     """
-    times, never, inside, total = [], 0, 0, 0
+    times, never, inside, total, inside_all, total_all = [], 0, 0, 0, 0, 0
     for r in rows:
         for value in json.loads(str(r.get('recognised_s') or '{}')).values():
             if value is None:
                 never += 1
             else:
                 times.append(float(value))
-        for true, _, low, high, _ in json.loads(str(r.get('beliefs') or '{}')).values():
-            total += 1
-            inside += low <= true <= high
+        for true, _, low, high, _, pushed_s in json.loads(str(r.get('beliefs') or '{}')
+                                                          ).values():
+            hit = low <= true <= high
+            total_all += 1
+            inside_all += hit
+            if pushed_s >= PUSHED_S:
+                total += 1
+                inside += hit
     update = _finite(r.get('update_ms_p95', math.nan) for r in rows)
     estimation = _finite(r.get('estimation_ms_p95', math.nan) for r in rows)
     return {
@@ -426,6 +436,8 @@ def _estimation_summary(rows: Sequence[dict[str, object]]) -> dict[str, object]:
         'recognised_median_s': float(np.median(times)) if times else math.nan,
         'recognised_within_5s': sum(t <= 5.0 for t in times),
         'pushed_boxes': total, 'coverage': inside / total if total else math.nan,
+        'replayed_boxes': total_all,
+        'coverage_replayed': inside_all / total_all if total_all else math.nan,
         'update_ms_p95': float(np.median(update)) if update else math.nan,
         'estimation_ms_p95': float(np.median(estimation)) if estimation else math.nan,
     }

@@ -203,3 +203,33 @@ def test_every_benchmark_folder_records_command_commit_and_versions(tmp_path, ca
     assert re.fullmatch(r'[0-9a-f]{40}(-dirty)?', runs[0]['commit'])
     assert runs[0]['versions']['numpy'] == numpy.__version__
     assert runs[0]['versions']['pybullet'] == metadata.version('pybullet')
+
+
+def test_estimation_summary_counts_marks_and_calibration_by_hand():
+    from svg_mppi_ros.bench.closed_loop import estimation_table, summarise
+    base = {'method': 'svg-mppi', 'path_found': True, 'planner_time_s': 0.01,
+            'exec_time_s': 10.0, 'cumulative_force_kN': 1.0, 'replans': 1, 'reason': 'x',
+            'pushes': '{}', 'force_all_kN': 1.0, 'force_paper_kN': 1.0,
+            'box_displacement_m': 1.0}
+    rows = [
+        dict(base, world='a', reached=True, update_ms_p95=50.0, estimation_ms_p95=5.0,
+             recognised_s=json.dumps({'b1': 0.5, 'b2': None}),
+             # pushed 1 s, 400 kg inside [80, 900]; pushed 0.5 s, 10 kg outside [12, 20];
+             # only brushed (0.08 s), 400 kg outside [4, 40]: not a pushed box.
+             beliefs=json.dumps({'b1': [400.0, 300.0, 80.0, 900.0, 1.0, 1.0],
+                                 'b3': [10.0, 15.0, 12.0, 20.0, 0.0, 0.5],
+                                 'b4': [400.0, 10.0, 4.0, 40.0, 0.0, 0.08]})),
+        dict(base, world='b', reached=False, replans=3, update_ms_p95=70.0,
+             estimation_ms_p95=9.0, recognised_s=json.dumps({'b5': 7.5}),
+             beliefs=json.dumps({'b6': [20.0, 18.0, 10.0, 25.0, 0.0, 2.0]})),
+    ]
+    r = summarise(rows, ['svg-mppi'])['methods']['svg-mppi']
+    assert r['heavy_touched'] == 3 and r['heavy_unrecognised'] == 1
+    assert r['recognised_median_s'] == pytest.approx(4.0)       # median of 0.5 and 7.5
+    assert r['recognised_within_5s'] == 1
+    assert r['pushed_boxes'] == 3 and r['coverage'] == pytest.approx(2 / 3)
+    assert r['replayed_boxes'] == 4 and r['coverage_replayed'] == pytest.approx(2 / 4)
+    assert r['replans_mean'] == pytest.approx(2.0)
+    assert r['update_ms_p95'] == pytest.approx(60.0) and r['estimation_ms_p95'] == 7.0
+    table = estimation_table({'on': summarise(rows, ['svg-mppi'])})
+    assert '| on | 50.0 |' in table and '66.7 (3 boxes)' in table

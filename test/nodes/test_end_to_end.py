@@ -19,7 +19,6 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Path as PathMsg
 import numpy as np
-import pytest
 from std_msgs.msg import String
 
 REPO = Path(__file__).resolve().parents[2]
