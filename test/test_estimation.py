@@ -211,5 +211,5 @@ def test_closed_loop_calls_the_heavy_door_immovable_at_once_and_goes_round():
     assert result.recognised_s['door'] < 5.0       # the monitor needs 25-30 s
     assert result.pushes['door'] < 0.05
     assert result.trajectory[:, 1].max() > 1.8     # through the opening in the north
-    true, _, low, high, p = result.beliefs['door']
-    assert low <= true <= high and p >= 0.95
+    true, _, low, high, p, pushed_s = result.beliefs['door']
+    assert low <= true <= high and p >= 0.95 and pushed_s > 0.0
