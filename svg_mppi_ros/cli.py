@@ -594,6 +594,8 @@ def build_parser() -> argparse.ArgumentParser:
                        help='controller start/stop cycles per signal (0: none)')
     graph.add_argument('--signals', nargs='+', choices=('sigint', 'sigterm'),
                        default=['sigint', 'sigterm'], help='signals the shutdown cycles send')
+    graph.add_argument('--mass-estimation', choices=('on', 'off'), default='off',
+                       help='the monitor runs the mass estimator (default %(default)s)')
     graph.add_argument('--out', default='out/bench_graph', help='folder for graph.json')
     graph.set_defaults(func=_cmd_bench_graph)
 

@@ -52,7 +52,11 @@ class _Probe:
         self.lock = threading.Lock()
         self.commands: list[tuple[float, float]] = []      # (arrival, |v|)
         self.poses: list[tuple[float, float, float]] = []
+        self.controller: dict[str, str] = {}      # the controller's latest loop figures
         self.node.create_subscription(KINDS[kind], '/' + topics.CMD_VEL, self._command, 100)
+        from diagnostic_msgs.msg import DiagnosticArray
+        self.node.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, self._diagnostics,
+                                      10)
         self.node.create_subscription(PoseStamped, robot_topic, self._pose, qos.POSES)
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
@@ -69,6 +73,12 @@ class _Probe:
         with self.lock:
             self.commands.append((time.monotonic(),
                                   math.hypot(body.linear.x, body.linear.y) + abs(body.angular.z)))
+
+    def _diagnostics(self, msg) -> None:
+        for status in msg.status:
+            if status.name == 'svg_mppi: controller' and status.values:
+                with self.lock:
+                    self.controller = {kv.key: kv.value for kv in status.values}
 
     def _pose(self, msg) -> None:
         with self.lock:
@@ -119,14 +129,16 @@ def _summary(values: Sequence[float]) -> dict[str, float]:
 
 
 def command_gaps(world_file: str, command_rate: float, duration: float, command_type: str,
-                 logs: Path, busy: int = 0) -> dict:
+                 logs: Path, busy: int = 0, mass_estimation: bool = False) -> dict:
     """
     Run the simulated graph on ``world_file`` and time cmd_vel as the base receives it.
 
     Measures from the first non-zero command until the robot is within 0.3 m of the
     goal or ``duration`` seconds have passed, so every gap falls while MPPI is running.
     With ``busy``, that many processes spin a core each for the whole window (CPU
-    starvation: on two cores, two of them take as much CPU as the whole graph).
+    starvation: on two cores, two of them take as much CPU as the whole graph). With
+    ``mass_estimation`` the monitor runs the mass estimator. The controller's own
+    loop-time figures (its /diagnostics at the end of the window) come with the result.
     """
     world_path = resolve_world_file(world_file)
     world = load_world(world_path)
@@ -137,7 +149,8 @@ def command_gaps(world_file: str, command_rate: float, duration: float, command_
                  _start('global_planner', [wf, 'plan_on_start:=true'], logs),
                  _start('controller', [wf, f'command_rate:={command_rate}',
                                        f'command_type:={command_type}'], logs),
-                 _start('movability_monitor', [wf], logs)]
+                 _start('movability_monitor',
+                        [wf, f'mass_estimation:={str(mass_estimation).lower()}'], logs)]
     try:
         deadline = time.monotonic() + 120.0
         while not probe.moving_since(0.0):
@@ -168,9 +181,12 @@ def command_gaps(world_file: str, command_rate: float, duration: float, command_
         probe.close()
     with probe.lock:
         arrivals = [t for t, _ in probe.commands if t0 <= t <= t1]
+        loop = dict(probe.controller)
     gaps = np.diff(arrivals) * 1e3
     return {'world': world.name, 'command_rate_hz': command_rate, 'command_type': command_type,
-            'busy_processes': busy, 'nodes_alive': alive,
+            'busy_processes': busy, 'mass_estimation': mass_estimation, 'nodes_alive': alive,
+            'controller_loop_ms': {k: loop.get(k) for k in ('loop_ms_median', 'loop_ms_p95',
+                                                            'loop_ms_max', 'updates')},
             'window_s': round(t1 - t0, 2), 'reached_goal': reached,
             'commands': len(arrivals), 'rate_hz': (len(arrivals) - 1) / (t1 - t0),
             'gap_ms': _summary(gaps),
@@ -256,13 +272,15 @@ def run(args) -> int:
     result: dict = {'domain': os.environ.get('ROS_DOMAIN_ID', '0'), 'logs': str(logs),
                     'python': sys.version.split()[0], 'cpus': os.cpu_count()}
     result['commands'] = [command_gaps(w, rate, args.duration, args.command_type, logs,
-                                       args.busy)
+                                       args.busy, args.mass_estimation == 'on')
                           for w in args.worlds for rate in args.command_rates]
     for row in result['commands']:
         print(f'{row["world"]}: cmd_vel at {row["command_rate_hz"]:g} Hz -> '
               f'{row["rate_hz"]:.2f} Hz over {row["window_s"]} s, gaps median '
               f'{row["gap_ms"]["median"]:.1f} ms, p99 {row["gap_ms"]["p99"]:.1f} ms, max '
-              f'{row["gap_ms"]["max"]:.1f} ms; {row["gaps_over_100_ms"]} over 100 ms'
+              f'{row["gap_ms"]["max"]:.1f} ms; {row["gaps_over_100_ms"]} over 100 ms; '
+              f'MPPI update p95 {row["controller_loop_ms"]["loop_ms_p95"]} ms'
+              f'{" (mass estimation on)" if row["mass_estimation"] else ""}'
               f'{"; " + str(args.busy) + " busy processes" if args.busy else ""}; nodes alive: '
               f'{sum(row["nodes_alive"].values())} of 4', file=sys.stderr)
     if args.cycles:
