@@ -45,10 +45,11 @@ from shapely.geometry import Polygon
 from svg_mppi_ros.geometry import box_corners, FloatArray, obstacle_corners
 from svg_mppi_ros.physics.planar import BodySpec, CloneWorld, RobotModel
 from svg_mppi_ros.planning.passage import segment_box_distance
+from svg_mppi_ros.planning.waypoints import path_length
 from svg_mppi_ros.world import BoxObstacle, MASS_THRESHOLD, World
 
 __all__ = ['apply_estimates', 'EstimationSettings', 'MassBelief', 'MassEstimate', 'MassEstimator',
-           'remaining_path', 'route_push_cost']
+           'remaining_path', 'route_cost_change', 'route_push_cost']
 
 
 @dataclass(frozen=True, slots=True)
@@ -541,3 +542,29 @@ def apply_estimates(belief: World, original: Mapping[str, float | None],
         else:
             obstacles.append(o)
     return replace(belief, obstacles=tuple(obstacles))
+
+
+def route_cost_change(path: FloatArray, obstacles: Sequence[BoxObstacle], margin: float,
+                      before: Mapping[str, float], after: Mapping[str, float],
+                      hysteresis: float, scale: float = 1.0) -> float | None:
+    """
+    Return how much new masses change a route's cost, if by more than ``hysteresis``.
+
+    The cost is the route's length plus :func:`route_push_cost` with the ``before``
+    masses; the change is :func:`route_push_cost` of the mass differences (only the
+    boxes whose mass changed are measured: the others cancel). ``None`` when the change
+    is at most ``hysteresis`` times the cost (no reason to plan again).
+
+    :param before: mass per movable box name the route was planned with [kg].
+    :param after: the same now (a box missing from one side weighs 0 there).
+    """
+    moved = {n: after.get(n, 0.0) - before.get(n, 0.0) for n in set(before) | set(after)
+             if after.get(n, 0.0) != before.get(n, 0.0)}
+    if not moved:
+        return None
+    change = route_push_cost(path, obstacles, margin, moved, scale)
+    length = path_length(np.asarray(path, float).reshape(-1, 2))
+    if abs(change) <= hysteresis * length:
+        return None                 # the cheap test first: the cost is at least the length
+    cost = length + route_push_cost(path, obstacles, margin, before, scale)
+    return change if abs(change) > hysteresis * cost else None

@@ -26,7 +26,7 @@ from shapely.geometry import Polygon
 
 from svg_mppi_ros.controller import Controller, ControllerSettings, make_engine
 from svg_mppi_ros.estimation import apply_estimates, EstimationSettings, MassEstimator, \
-    remaining_path, route_push_cost
+    remaining_path, route_cost_change
 from svg_mppi_ros.geometry import box_corners, FloatArray
 from svg_mppi_ros.monitor import MonitorEvent, MonitorSettings, MovabilityMonitor, \
     replan_after_mark
@@ -440,23 +440,12 @@ class _ClosedLoop:
 
     def _cost_changed(self, believed: World) -> bool:
         """Tell whether the estimates moved the route's Eq. 2 cost by the hysteresis."""
-        obstacles = believed.with_obstacle_poses(self._poses()).obstacles
-        path = remaining_path(self.plan.path, self.state.robot[:2])
         p = self.settings.planner
-        now = self._movable_masses(self.belief)
-        # Only the boxes whose estimate moved change the cost: the others cancel.
-        moved = {n for n in set(now) | set(self.plan_masses)
-                 if now.get(n, 0.0) != self.plan_masses.get(n, 0.0)}
-        if not moved:
-            return False
-        change = route_push_cost(path, obstacles, p.safety_margin,
-                                 {n: now.get(n, 0.0) - self.plan_masses.get(n, 0.0)
-                                  for n in moved}, p.node_cost_scale)
-        if abs(change) <= self.settings.replan_hysteresis * path_length(path):
-            return False            # cheap test first: the cost is at least the length
-        before = route_push_cost(path, obstacles, p.safety_margin, self.plan_masses,
-                                 p.node_cost_scale)
-        return abs(change) > self.settings.replan_hysteresis * (path_length(path) + before)
+        return route_cost_change(
+            remaining_path(self.plan.path, self.state.robot[:2]),
+            believed.with_obstacle_poses(self._poses()).obstacles, p.safety_margin,
+            self.plan_masses, self._movable_masses(self.belief),
+            self.settings.replan_hysteresis, p.node_cost_scale) is not None
 
     def _replan_for_cost(self, believed: World) -> bool:
         """Plan again with the estimates; keep the plan if none is found."""

@@ -17,7 +17,8 @@ import math
 
 import numpy as np
 import pytest
-from svg_mppi_ros.estimation import (EstimationSettings, MassBelief, MassEstimator,
+from svg_mppi_ros.estimation import (apply_estimates, EstimationSettings, MassBelief,
+                                     MassEstimate, MassEstimator, route_cost_change,
                                      route_push_cost)
 from svg_mppi_ros.scenario import random_room, TRULY_IMMOVABLE_MASS, with_wrong_beliefs
 from svg_mppi_ros.sim import Simulator
@@ -156,6 +157,43 @@ def test_route_push_cost_is_eq2_over_the_route():
     assert route_push_cost(path, [box], 0.3, {'b': 12.0}) == pytest.approx(8.0)
     assert route_push_cost(path, [box], 0.3, {'b': 24.0}, scale=0.5) == pytest.approx(8.0)
     assert route_push_cost(path, [box], 0.3, {}) == 0.0
+
+
+def test_route_cost_change_applies_the_hysteresis_to_length_plus_eq2():
+    box = BoxObstacle('b', (1.0, 1.0, 0.5), Pose2D(0.5, 0.5, 0.0), 12.0)
+    path = np.array([[-1.0, 1.1], [2.0, 1.1]])         # 3 m, depth 2/3 into b's margin
+    # cost 3 + 2/3 x 12 = 11; 18 kg adds 2/3 x 6 = 4 > 0.25 x 11; 15 kg adds 2 < 2.75.
+    assert route_cost_change(path, [box], 0.3, {'b': 12.0}, {'b': 18.0}, 0.25) == \
+        pytest.approx(4.0)
+    assert route_cost_change(path, [box], 0.3, {'b': 12.0}, {'b': 15.0}, 0.25) is None
+    assert route_cost_change(path, [box], 0.3, {'b': 12.0}, {'b': 12.0}, 0.0) is None
+    assert route_cost_change(path, [box], 0.3, {'b': 12.0}, {}, 0.25) == pytest.approx(-8.0)
+
+
+def test_estimates_enter_a_belief_by_the_marking_rule():
+    world = push_world(400.0, 10.0)
+    heavy = BoxObstacle('safe', (0.6, 0.6, 0.5), Pose2D(3.0, 2.0, 0.0), 50.0)
+    world = World(world.name, world.bounds, world.goal, world.robot, world.obstacles + (heavy,))
+    original = {o.name: o.mass for o in world.obstacles}
+
+    def estimate(name, mass, p):
+        return MassEstimate(name, mass, mass / 2, mass * 2, p, 1.0, 5)
+    estimates = {'box': estimate('box', 120.0, 0.9), 'safe': estimate('safe', 8.0, 0.01)}
+    out = apply_estimates(world, original, estimates, set(), 30.0, 0.95)
+    # Believed movable: it stays under the threshold until the estimator marks it.
+    assert out.obstacle('box').mass == pytest.approx(0.99 * 30.0)
+    # Believed immovable but probably light: the estimate.
+    assert out.obstacle('safe').mass == 8.0
+    # Marked (by anyone) or marked once and given back: the belief's own mass.
+    marked = world.with_obstacle_mass('box', 1000.0)
+    assert apply_estimates(marked, original, estimates, set(), 30.0, 0.95
+                           ).obstacle('box').mass == 1000.0
+    assert apply_estimates(world, original, estimates, {'box'}, 30.0, 0.95
+                           ).obstacle('box').mass == 10.0
+    # Not replayed yet: the world file's.
+    untouched = {'box': MassEstimate('box', 120.0, 60.0, 240.0, 0.9, 0.0, 0)}
+    assert apply_estimates(world, original, untouched, set(), 30.0, 0.95
+                           ).obstacle('box').mass == 10.0
 
 
 def test_wrong_beliefs_are_reproducible_and_as_asked():

@@ -26,7 +26,7 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
-from svg_mppi_ros.estimation import remaining_path, route_push_cost
+from svg_mppi_ros.estimation import remaining_path, route_cost_change
 from svg_mppi_ros.monitor import replan_after_mark
 from svg_mppi_ros.nodes import params, qos, topics
 from svg_mppi_ros.nodes.common import EstimateInput, load_world_parameter, mark_non_movable, \
@@ -35,7 +35,6 @@ from svg_mppi_ros.nodes.conversions import graph_markers, obstacle_markers, path
     pose_from_message
 from svg_mppi_ros.planning import make_planner, Planner
 from svg_mppi_ros.planning.retreat import plan_with_retreat
-from svg_mppi_ros.planning.waypoints import path_length
 from svg_mppi_ros.poses import BodyState
 from svg_mppi_ros.text import short
 from svg_mppi_ros.world import World
@@ -216,21 +215,12 @@ class GlobalPlanner(Node):
         world = self.current_world()
         threshold = float(self.values['mass_threshold'])
         now = {o.name: float(o.mass) for o in world.obstacles if o.is_movable(threshold)}
-        moved = {n: now.get(n, 0.0) - self.route_masses.get(n, 0.0)
-                 for n in set(now) | set(self.route_masses)
-                 if now.get(n, 0.0) != self.route_masses.get(n, 0.0)}
-        if not moved:
-            return
-        path = remaining_path(self.route, robot.pose[:2])
-        margin = float(self.values['safety_margin'])
-        scale = float(self.values['node_cost_scale'])
-        change = route_push_cost(path, world.obstacles, margin, moved, scale)
-        before = route_push_cost(path, world.obstacles, margin, self.route_masses, scale)
-        share = float(self.values['replan_hysteresis'])
-        if abs(change) <= share * (path_length(path) + before):
-            return
-        self.plan(f"mass estimates changed the route's push cost by {change:+.1f} "
-                  f'(of {path_length(path) + before:.1f})')
+        change = route_cost_change(remaining_path(self.route, robot.pose[:2]), world.obstacles,
+                                   float(self.values['safety_margin']), self.route_masses, now,
+                                   float(self.values['replan_hysteresis']),
+                                   float(self.values['node_cost_scale']))
+        if change is not None:
+            self.plan(f"mass estimates changed the route's push cost by {change:+.1f}")
 
     def _on_replan(self, request: Trigger.Request, response: Trigger.Response
                    ) -> Trigger.Response:
