@@ -15,6 +15,7 @@
 
 import math
 from pathlib import Path
+import time
 
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Path as PathMsg
@@ -164,3 +165,31 @@ def test_mock_vicon_clock_drives_nodes_on_sim_time(graph, probe):
     _, msg = probe.wait_for(lambda: probe.messages('/svg_mppi/path'), 60, 'a path')[-1]
     # The planner stamped its path on the simulated clock, not the wall clock.
     assert stamp_seconds(msg.header.stamp) < 60.0
+
+
+def test_planner_replans_when_the_mass_estimates_change_the_routes_cost(graph, probe):
+    """upper_box believed 5 kg, estimated 29 kg: the path over it costs more than under."""
+    from diagnostic_msgs.msg import DiagnosticArray
+    from svg_mppi_ros.estimation import MassEstimate
+    from svg_mppi_ros.nodes.conversions import estimates_message
+    replan = REPO / 'config' / 'worlds' / 'replan.yaml'
+    probe.subscribe(PathMsg, '/svg_mppi/path', latched())
+    graph.start('mock_vicon', f'world_file:={replan}')
+    graph.start('global_planner', f'world_file:={replan}', 'plan_on_start:=true')
+    probe.wait_for(lambda: probe.messages('/svg_mppi/path'), 60, 'a first path')
+    first = path_points(probe.messages('/svg_mppi/path')[-1][1])
+    assert first[:, 1].max() > 0.5                     # over the upper box
+    beliefs = probe.node.create_publisher(DiagnosticArray, '/svg_mppi/mass_beliefs',
+                                          latched())
+    stamp = probe.node.get_clock().now().to_msg()
+    # A small change first (5 -> 5.5 kg): under the 25 % hysteresis, no new path.
+    beliefs.publish(estimates_message([MassEstimate('upper_box', 5.5, 3.0, 9.0, 0.0, 0.5, 4)],
+                                      stamp))
+    time.sleep(2.0)
+    assert len(probe.messages('/svg_mppi/path')) == 1
+    beliefs.publish(estimates_message([MassEstimate('upper_box', 29.0, 24.0, 33.0, 0.4, 1.0,
+                                                    9)], stamp))
+    probe.wait_for(lambda: len(probe.messages('/svg_mppi/path')) >= 2, 30, 'a second path')
+    second = path_points(probe.messages('/svg_mppi/path')[-1][1])
+    assert second[:, 1].min() < -0.5                   # the lower corridor (15 kg box)
+    graph.wait_log('global_planner', "mass estimates changed the route's push cost", 5)
