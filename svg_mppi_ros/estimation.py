@@ -520,13 +520,12 @@ def apply_estimates(belief: World, original: Mapping[str, float | None],
     Return ``belief`` with the estimated masses of the boxes the estimator has replayed.
 
     A box marked (its belief differs from ``original``, the world file's), or called
-    immovable by the estimator once (``declared``: if that mark was given back, the
-    world file's mass stands again), keeps the belief's mass. A box the world file
-    believed movable stays just under ``threshold`` until the estimator calls it
-    immovable: that call, made when its probability of weighing at least ``threshold``
-    passes ``immovable_probability``, is what makes it immovable, so the monitor's
-    fallbacks (give a mark back) still work. A box believed immovable takes its estimate
-    only once it is probably light.
+    immovable by the estimator once (``declared``), keeps the belief's mass. A box the
+    world file believed movable stays just under ``threshold`` until the estimator calls
+    it immovable: that call, made when its probability of weighing at least
+    ``threshold`` passes ``immovable_probability``, is what makes it immovable, with a
+    reason in the log. A box believed immovable takes its estimate only once it is
+    probably light.
     """
     obstacles = []
     for o in belief.obstacles:

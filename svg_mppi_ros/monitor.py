@@ -18,7 +18,7 @@ from __future__ import annotations
 from collections import deque
 from dataclasses import dataclass
 import math
-from typing import Callable, Sequence, TypeVar
+from typing import Callable, Collection, Sequence, TypeVar
 
 import numpy as np
 from shapely.geometry import Polygon
@@ -323,7 +323,8 @@ def replan_after_mark(marked: World, before: World, original: World, name: str |
                       marks: Sequence[str],
                       attempt: Callable[[World, str, bool], T | None],
                       tell: Callable[[str], None] | None = None,
-                      stop: Callable[[], bool] | None = None
+                      stop: Callable[[], bool] | None = None,
+                      kept: Collection[str] = ()
                       ) -> tuple[World, T | None, list[str]]:
     """
     Plan again after the monitor named ``name``: try each belief until one gives a plan.
@@ -337,10 +338,18 @@ def replan_after_mark(marked: World, before: World, original: World, name: str |
 
     :param marked: the beliefs with ``name`` marked immovable (``before`` if no name).
     :param marks: the obstacles marked before, oldest first.
+    :param kept: marks never given back (beyond the paper: boxes the mass estimator
+        found probably immovable; a push it has weighed is no jam). They are left out
+        of ``marks`` and of the result, and stay marked in every belief tried, ``name``
+        too if it is one of them.
     :return: the belief last tried, the result (``None``: no belief gave a path) and the
-        obstacles marked now, oldest first.
+        obstacles marked now, oldest first (``kept`` ones left out).
     """
-    earlier = [n for n in marks if n != name]
+    earlier = [n for n in marks if n != name and n not in kept]
+    for n in kept:
+        original = original.with_obstacle_mass(n, marked.obstacle(n).mass)
+    if name is not None and name in kept:
+        before = marked
     tries = beliefs_to_try(marked, before, original, earlier)
     belief, result = marked, None
     for k, (belief, why) in enumerate(tries):
@@ -351,5 +360,6 @@ def replan_after_mark(marked: World, before: World, original: World, name: str |
         result = attempt(belief, why, k == len(tries) - 1)
         if result is not None:
             break
-    named = [name] if name else []
-    return belief, result, marks_of(belief, original, [*marks, *named])
+    named = [name] if name and name not in kept else []
+    return belief, result, marks_of(belief, original,
+                                    [*(n for n in marks if n not in kept), *named])

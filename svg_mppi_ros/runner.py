@@ -480,7 +480,7 @@ class _ClosedLoop:
             marked, before, self.world, event.obstacle, self.marks,
             lambda belief, why, last: self._plan(
                 self._estimated(belief).with_obstacle_poses(poses), trail),
-            tell=lambda why: log.info('t=%.1f s: no path; %s', t, why))
+            tell=lambda why: log.info('t=%.1f s: no path; %s', t, why), kept=self.declared)
         if plan is None:
             self.reason = 'no path after replanning'
             return False

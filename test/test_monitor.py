@@ -246,3 +246,33 @@ def test_without_odometry_it_judges_deviation_from_the_poses_alone():
     # Following the command without odometry: nothing.
     assert run(MovabilityMonitor(MonitorSettings(tau_replan=2.0)),
                [(FORWARD, None, 0.3)] * steps(5.0)) == []
+
+
+def test_kept_marks_are_never_given_back_while_the_others_are():
+    from svg_mppi_ros.monitor import replan_after_mark
+    from svg_mppi_ros.world import Bounds, Robot, World
+    world = World('w', Bounds(-5, 5, -5, 5), (4.0, 0.0), Robot(),
+                  (box('a', 1.0), box('b', 2.0), box('c', 3.0)))
+    marked = (world.with_obstacle_mass('a', 1000.0).with_obstacle_mass('c', 1000.0)
+              .with_obstacle_mass('b', 1000.0))
+    before = marked.with_obstacle_mass('b', 10.0)
+    tried = []
+
+    def attempt(belief, why, last):
+        tried.append((why, tuple(belief.obstacle(n).mass for n in 'abc')))
+        return None
+    # a was marked by the monitor, c by the estimator (kept); the monitor now marks b.
+    belief, result, marks = replan_after_mark(marked, before, world, 'b', ['a', 'c'], attempt,
+                                              kept={'c'})
+    assert result is None
+    assert tried == [('marked immovable', (1000.0, 1000.0, 1000.0)),
+                     ('marked immovable, a movable again', (10.0, 1000.0, 1000.0)),
+                     ('it stays movable', (1000.0, 10.0, 1000.0)),
+                     ('every mark forgotten', (10.0, 10.0, 1000.0))]
+    assert 'c' not in marks
+    # The estimator's own mark that leaves no path is not given back either.
+    tried.clear()
+    replan_after_mark(marked, before.with_obstacle_mass('b', 1000.0).with_obstacle_mass(
+        'c', 10.0), world, 'c', ['a', 'b'], attempt, kept={'c'})
+    assert all(masses[2] == 1000.0 for _, masses in tried)
+    assert ('it stays movable', (1000.0, 1000.0, 10.0)) not in tried

@@ -422,6 +422,12 @@ class EstimateInput:
         if self.on_change is not None:
             self.on_change(known)
 
+    def probably_immovable(self) -> set[str]:
+        """Return the boxes the estimator finds probably immovable (marks it keeps)."""
+        with self.lock:
+            return {n for n, e in self.estimates.items()
+                    if e.updates and e.p_immovable >= self.immovable_probability}
+
     def apply(self, beliefs: World) -> World:
         """Return ``beliefs`` with the estimated masses."""
         with self.lock:

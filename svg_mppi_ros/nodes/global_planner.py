@@ -203,7 +203,7 @@ class GlobalPlanner(Node):
             self.beliefs, previous, self.world, name, self.marks, attempt,
             tell=lambda why: self.get_logger().warning(f'no path with {name} non-movable: '
                                                        f'{why}'),
-            stop=lambda: not self.context.ok())
+            stop=lambda: not self.context.ok(), kept=self.estimates.probably_immovable())
 
     def _on_estimates(self, estimates) -> None:
         """Plan again if the estimates changed the rest of the route's cost enough."""
