@@ -338,19 +338,24 @@ def replan_after_mark(marked: World, before: World, original: World, name: str |
 
     :param marked: the beliefs with ``name`` marked immovable (``before`` if no name).
     :param marks: the obstacles marked before, oldest first.
-    :param kept: marks never given back (beyond the paper: boxes the mass estimator
+    :param kept: marks given back last (beyond the paper: boxes the mass estimator
         found probably immovable; a push it has weighed is no jam). They are left out
         of ``marks`` and of the result, and stay marked in every belief tried, ``name``
-        too if it is one of them.
+        too if it is one of them, but the last: every mark forgotten, theirs too (the
+        planner keeps more room from an immovable box than the robot may need, so a way
+        the planner does not see may still exist).
     :return: the belief last tried, the result (``None``: no belief gave a path) and the
         obstacles marked now, oldest first (``kept`` ones left out).
     """
     earlier = [n for n in marks if n != name and n not in kept]
+    everything = original
     for n in kept:
         original = original.with_obstacle_mass(n, marked.obstacle(n).mass)
     if name is not None and name in kept:
         before = marked
     tries = beliefs_to_try(marked, before, original, earlier)
+    if kept:
+        tries.append((everything, "every mark forgotten, the estimator's too"))
     belief, result = marked, None
     for k, (belief, why) in enumerate(tries):
         if k and tell is not None:

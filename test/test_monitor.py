@@ -248,7 +248,7 @@ def test_without_odometry_it_judges_deviation_from_the_poses_alone():
                [(FORWARD, None, 0.3)] * steps(5.0)) == []
 
 
-def test_kept_marks_are_never_given_back_while_the_others_are():
+def test_kept_marks_are_given_back_only_when_nothing_else_gives_a_path():
     from svg_mppi_ros.monitor import replan_after_mark
     from svg_mppi_ros.world import Bounds, Robot, World
     world = World('w', Bounds(-5, 5, -5, 5), (4.0, 0.0), Robot(),
@@ -268,11 +268,13 @@ def test_kept_marks_are_never_given_back_while_the_others_are():
     assert tried == [('marked immovable', (1000.0, 1000.0, 1000.0)),
                      ('marked immovable, a movable again', (10.0, 1000.0, 1000.0)),
                      ('it stays movable', (1000.0, 10.0, 1000.0)),
-                     ('every mark forgotten', (10.0, 10.0, 1000.0))]
+                     ('every mark forgotten', (10.0, 10.0, 1000.0)),
+                     ("every mark forgotten, the estimator's too", (10.0, 10.0, 10.0))]
     assert 'c' not in marks
     # The estimator's own mark that leaves no path is not given back either.
     tried.clear()
     replan_after_mark(marked, before.with_obstacle_mass('b', 1000.0).with_obstacle_mass(
         'c', 10.0), world, 'c', ['a', 'b'], attempt, kept={'c'})
-    assert all(masses[2] == 1000.0 for _, masses in tried)
+    assert all(masses[2] == 1000.0 for _, masses in tried[:-1])
     assert ('it stays movable', (1000.0, 1000.0, 10.0)) not in tried
+    assert tried[-1] == ("every mark forgotten, the estimator's too", (10.0, 10.0, 10.0))
