@@ -336,6 +336,21 @@ class _ClosedLoop:
                                self.declared, self.threshold,
                                self.estimator.settings.immovable_probability)
 
+    def _clone_world(self) -> World:
+        """
+        Return the beliefs the controller's clones use.
+
+        The planner's, except that a box the estimator marked stays immovable in the
+        clones even when a fallback gave its mark back to the planner: the planner may
+        need a way past it that its margins do not see, but MPPI should go past it, not
+        push it (the controller node does the same: it never forgets a mark).
+        """
+        world = self._estimated(self.belief)
+        for name in self.declared:
+            if world.obstacle(name).mass != self.settings.non_movable_mass:
+                world = world.with_obstacle_mass(name, self.settings.non_movable_mass)
+        return world
+
     def _movable_masses(self, belief: World) -> dict[str, float]:
         return {o.name: float(o.mass) for o in self._estimated(belief).obstacles
                 if o.is_movable(self.threshold)}
@@ -367,7 +382,7 @@ class _ClosedLoop:
 
     def step(self) -> bool:
         """Take one control step: command, simulate, judge, replan; tell whether to go on."""
-        obstacles = self._estimated(self.belief).with_obstacle_poses(self._poses()).obstacles
+        obstacles = self._clone_world().with_obstacle_poses(self._poses()).obstacles
         state = self.state
         command = self.controller.update(RobotState(state.robot, state.velocity), obstacles,
                                          self.plan.waypoints)
