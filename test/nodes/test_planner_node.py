@@ -71,7 +71,8 @@ def test_hallway_path_goes_through_the_lighter_gap(graph, probe):
     assert namespaces['passages'].points and namespaces['edges'].points
 
 
-def test_planner_replans_around_a_box_named_non_movable(graph, probe, tmp_path):
+def start_on_replan_world(graph, probe):
+    """Start mock_vicon and the planner on replan.yaml; wait for the path over the box."""
     replan = REPO / 'config' / 'worlds' / 'replan.yaml'
     probe.subscribe(PathMsg, '/svg_mppi/path', latched())
     graph.start('mock_vicon', f'world_file:={replan}')
@@ -79,6 +80,10 @@ def test_planner_replans_around_a_box_named_non_movable(graph, probe, tmp_path):
     probe.wait_for(lambda: probe.messages('/svg_mppi/path'), 60, 'a first path')
     first = path_points(probe.messages('/svg_mppi/path')[-1][1])
     assert first[:, 1].max() > 0.5    # over the upper box, believed light (test_planners)
+
+
+def test_planner_replans_around_a_box_named_non_movable(graph, probe, tmp_path):
+    start_on_replan_world(graph, probe)
     names = probe.node.create_publisher(String, '/svg_mppi/non_movable', latched(100))
     names.publish(String(data='upper_box'))
     probe.wait_for(lambda: len(probe.messages('/svg_mppi/path')) >= 2, 30, 'a second path')
@@ -172,13 +177,7 @@ def test_planner_replans_when_the_mass_estimates_change_the_routes_cost(graph, p
     from diagnostic_msgs.msg import DiagnosticArray
     from svg_mppi_ros.estimation import MassEstimate
     from svg_mppi_ros.nodes.conversions import estimates_message
-    replan = REPO / 'config' / 'worlds' / 'replan.yaml'
-    probe.subscribe(PathMsg, '/svg_mppi/path', latched())
-    graph.start('mock_vicon', f'world_file:={replan}')
-    graph.start('global_planner', f'world_file:={replan}', 'plan_on_start:=true')
-    probe.wait_for(lambda: probe.messages('/svg_mppi/path'), 60, 'a first path')
-    first = path_points(probe.messages('/svg_mppi/path')[-1][1])
-    assert first[:, 1].max() > 0.5                     # over the upper box
+    start_on_replan_world(graph, probe)
     beliefs = probe.node.create_publisher(DiagnosticArray, '/svg_mppi/mass_beliefs',
                                           latched())
     stamp = probe.node.get_clock().now().to_msg()
