@@ -233,3 +233,22 @@ def test_estimation_summary_counts_marks_and_calibration_by_hand():
     assert r['update_ms_p95'] == pytest.approx(60.0) and r['estimation_ms_p95'] == 7.0
     table = estimation_table({'on': summarise(rows, ['svg-mppi'])})
     assert '| on | 50.0 |' in table and '66.7 (3 boxes)' in table
+
+
+def test_folders_stored_before_the_estimator_still_resume_and_refuse_it(tmp_path):
+    from dataclasses import asdict, replace
+    from svg_mppi_ros.bench.closed_loop import _check_settings
+    from svg_mppi_ros.runner import RunSettings
+    from svg_mppi_ros.text import finite_json
+    old = finite_json(asdict(RunSettings()))
+    for key in ('mass_estimation', 'estimation', 'vicon_noise', 'replan_hysteresis',
+                'belief_noise', 'immovable_fraction'):
+        del old[key]                                   # as settings.json was written then
+    path = tmp_path / 'settings.json'
+    path.write_text(json.dumps(old), encoding='utf-8')
+    _check_settings(path, RunSettings())               # resumes
+    _check_settings(path, RunSettings(estimation=replace(RunSettings().estimation,
+                                                         points=8)))   # idle without it
+    for other in (RunSettings(mass_estimation=True), RunSettings(belief_noise=0.5)):
+        with pytest.raises(ValueError, match='other settings'):
+            _check_settings(path, other)
