@@ -457,9 +457,8 @@ def beliefs_from_bag(bag: str | Path, world, settings=None, rate: float = 12.5,
     """
     import numpy as np
     from rosbags.typesys import get_typestore, Stores
-    from svg_mppi_ros.estimation import EstimationSettings, MassEstimate, MassEstimator
-    from svg_mppi_ros.nodes.conversions import ESTIMATE_KEYS, ESTIMATE_PREFIX, \
-        yaw_from_quaternion
+    from svg_mppi_ros.estimation import EstimationSettings, MassEstimator
+    from svg_mppi_ros.nodes.conversions import estimates_from_message, yaw_from_quaternion
     settings = settings or EstimationSettings()
     path = Path(bag)
     estimator = MassEstimator(world, settings)
@@ -526,15 +525,7 @@ def beliefs_from_bag(bag: str | Path, world, settings=None, rate: float = 12.5,
                 twist = msg.twist if connection.msgtype.endswith('TwistStamped') else msg
                 command = (now, np.array([twist.linear.x, twist.linear.y, twist.angular.z]))
             else:
-                estimates = {}
-                for status in msg.status:
-                    if status.name.startswith(ESTIMATE_PREFIX):
-                        values = {kv.key: float(kv.value) for kv in status.values}
-                        name = status.name[len(ESTIMATE_PREFIX):]
-                        estimates[name] = MassEstimate(
-                            name, *(values[k] for k in ESTIMATE_KEYS[:5]),
-                            int(values['updates']))
-                recorded.append((now - t0, estimates))
+                recorded.append((now - t0, estimates_from_message(msg)[0]))
     finally:
         reader.close()
         estimator.close()

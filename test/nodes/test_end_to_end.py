@@ -42,6 +42,14 @@ def distance_to(goal, probe, topic):
     return near
 
 
+def wait_for_explanation(probe, what):
+    """Wait for the monitor's statuses that explain a mark (they carry a condition)."""
+    return probe.wait_for(lambda: [
+        d.status[0] for _, d in probe.messages('/diagnostics')
+        if d.status and d.status[0].name == 'svg_mppi: movability monitor'
+        and any(kv.key == 'condition' for kv in d.status[0].values)], 10, what)
+
+
 def test_hallway_goal_reached_by_pushing_the_light_box(graph, probe):
     from svg_mppi_ros.nodes import qos
     probe.subscribe(PoseStamped, '/vicon/dingo', qos.POSES)
@@ -91,11 +99,7 @@ def test_replan_world_monitor_names_the_box_and_the_robot_arrives(graph, probe):
     last = np.array([[p.pose.position.x, p.pose.position.y] for p in paths[-1][1].poses])
     assert first[:, 1].max() > 0.5 and last[:, 1].min() < -0.5   # over, then under
     # The explanation is a message of its own: it may arrive after the new path.
-    explained = probe.wait_for(lambda: [
-        d.status[0] for _, d in probe.messages('/diagnostics')
-        if d.status and d.status[0].name == 'svg_mppi: movability monitor'
-        and any(kv.key == 'condition' for kv in d.status[0].values)], 10,
-        'the replan explained on /diagnostics')
+    explained = wait_for_explanation(probe, 'the replan explained on /diagnostics')
     values = {kv.key: kv.value for kv in explained[0].values}
     assert values['obstacle'] == 'upper_box' and float(values['held_s']) >= 3.0
     assert values['mass_before_kg'] == '5.0' and values['mass_after_kg'] == '1000.0'
@@ -149,11 +153,7 @@ def test_mass_estimation_marks_the_heavy_box_within_seconds_and_the_robot_arrive
     names = probe.wait_for(lambda: probe.messages('/svg_mppi/non_movable'), 120,
                            'a non-movable obstacle')
     assert names[0][1].data == 'upper_box'
-    explained = probe.wait_for(lambda: [
-        d.status[0] for _, d in probe.messages('/diagnostics')
-        if d.status and d.status[0].name == 'svg_mppi: movability monitor'
-        and any(kv.key == 'condition' for kv in d.status[0].values)], 10,
-        'the mark explained on /diagnostics')
+    explained = wait_for_explanation(probe, 'the mark explained on /diagnostics')
     values = {kv.key: kv.value for kv in explained[0].values}
     assert values['condition'] == 'estimated immovable'
     assert float(values['held_s']) < 5.0                  # seconds of pushing it
