@@ -406,6 +406,35 @@ def _cmd_bench_closed_loop(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_bench_compare(args: argparse.Namespace) -> int:
+    from svg_mppi_ros.bench.closed_loop import (folder_summary, paired, protocols_table,
+                                                read_results)
+    summaries = []
+    for folder in args.folders:
+        try:
+            summaries.append(folder_summary(folder))
+        except ValueError as error:
+            raise SystemExit(f'svg-mppi bench compare: {error}') from None
+    print(protocols_table(summaries))
+    for folder, summary in zip(args.folders, summaries):
+        key = 'force_paper_kN' if summary['protocol'] == 'paper' else 'cumulative_force_kN'
+        pair = paired(read_results(Path(folder) / 'results.csv'), 'svg-mppi', 'bvg-mppi', key)
+        if pair['rooms_finished']:
+            print(f"\n{folder} ({summary['protocol']}): SVG-MPPI against BVG-MPPI on the "
+                  f"{pair['rooms_both_reached']} rooms both reached (of "
+                  f"{pair['rooms_finished']} both finished; reached {pair['first_reached']} "
+                  f"and {pair['second_reached']}): {pair['first_time_mean_s']:.1f} s / "
+                  f"{pair['first_force_mean_kN']:.1f} kN against "
+                  f"{pair['second_time_mean_s']:.1f} s / {pair['second_force_mean_kN']:.1f} kN; "
+                  f"SVG-MPPI pushed less in {pair['first_less_force']}, median force ratio "
+                  f"{pair['force_ratio_median']:.2f}")
+    if args.png:
+        from svg_mppi_ros.bench.figures import save_protocols_figure
+        save_protocols_figure(args.png, summaries)
+        print(f'wrote {args.png}', file=sys.stderr)
+    return 0
+
+
 def _cmd_bench_mppi(args: argparse.Namespace) -> int:
     from svg_mppi_ros.bench.mppi import benchmark_mppi, markdown_table
     from svg_mppi_ros.bench.planners import load_benchmark_worlds
@@ -555,6 +584,12 @@ def build_parser() -> argparse.ArgumentParser:
     _add_run_settings(loop)
     loop.add_argument('--out', required=True, help='output folder (resumable)')
     loop.set_defaults(func=_cmd_bench_closed_loop)
+
+    compare = bench_sub.add_parser('compare', help='Table I of stored closed-loop folders '
+                                   "(one per protocol) beside the paper's")
+    compare.add_argument('folders', nargs='+', help='closed-loop output folders')
+    compare.add_argument('--png', help='also write the table as a bar chart here')
+    compare.set_defaults(func=_cmd_bench_compare)
 
     mppi = bench_sub.add_parser('mppi', help='time MPPI updates in closed-loop runs')
     _add_world_source(mppi)

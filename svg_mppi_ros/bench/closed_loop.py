@@ -509,8 +509,9 @@ def markdown_tables(summary: dict[str, object]) -> str:
     return '\n'.join(left) + '\n\n' + '\n'.join(right)
 
 
-# The paper's Table I (50 random rooms, a GPU): per method, planning success [%], planner
-# time [s], execution success [%], execution time [s] and cumulative force [kN] (means).
+# The paper's Table I (55 random rooms, every figure k/55; a GPU): per method, planning
+# success [%], planner time [s], execution success [%], execution time [s] and cumulative
+# force [kN] (means).
 PAPER_TABLE_I: dict[str, dict[str, float]] = {
     'nvg-mppi': {'path_success': 16.4, 'planner_time_s': 0.169, 'exec_success': 12.7,
                  'exec_time_s': 109.0, 'force_kN': 39.0},
@@ -550,6 +551,100 @@ def comparison_table(summary: dict[str, object]) -> str:
             f'{both(r["exec_time_mean_s"], "exec_time_s", 1)} | '
             f'{both(r["force_kN_mean"], "force_kN", 1)} | {r["n"]} |')
     return '\n'.join(lines)
+
+
+PROTOCOL_LABELS = {'paper': "ours, the authors' protocol",
+                   'physical': 'ours, physical protocol'}
+
+
+def folder_summary(folder: str | Path) -> dict[str, object]:
+    """
+    Summary of a stored closed-loop folder, recomputed from its rows.
+
+    The protocol comes from its ``settings.json``, the methods in the order they were run.
+    """
+    folder = Path(folder)
+    rows = read_results(folder / 'results.csv')
+    if not rows:
+        raise ValueError(f'{folder}: no finished runs in results.csv')
+    settings_path = folder / 'settings.json'
+    protocol = 'physical'
+    if settings_path.exists():
+        protocol = str(json.loads(settings_path.read_text()).get('protocol', 'physical'))
+    ran = {str(r['method']) for r in rows}
+    methods = [m for m in PAPER_TABLE_I if m in ran] + sorted(ran - set(PAPER_TABLE_I))
+    summary = summarise(rows, methods, protocol)
+    summary['rooms'] = len({r['world'] for r in rows})
+    return summary
+
+
+def protocols_table(summaries: Sequence[dict[str, object]]) -> str:
+    """
+    Table I under each protocol, beside the paper's: per method a row for each.
+
+    ``force`` is each protocol's own measure (``physical``: the contact force on the
+    robot, never reset; ``paper``: over every body, reset at each replan); ``robot`` is
+    the force on the robot whatever the protocol, and ``per box-metre`` that force over
+    how far the boxes moved. Times and forces average the runs that reached the goal.
+    """
+    lines = ['| method | source | path found (%) | planner time per run (s) | '
+             'goal reached (%) | execution time (s) | force (kN) | robot force (kN) | '
+             'kN per box-metre | n |',
+             '| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |']
+
+    def num(value, digits):
+        return '-' if value is None or not math.isfinite(value) else f'{value:.{digits}f}'
+
+    methods = list(dict.fromkeys(m for s in summaries for m in s['methods']))
+    for method in methods:
+        paper = PAPER_TABLE_I.get(method)
+        if paper:
+            lines.append(f'| {method.upper()} | paper, Table I (GPU) | '
+                         f'{num(paper["path_success"], 1)} | {num(paper["planner_time_s"], 3)} | '
+                         f'{num(paper["exec_success"], 1)} | {num(paper["exec_time_s"], 1)} | '
+                         f'{num(paper["force_kN"], 1)} | - | - | 55 |')
+        for summary in summaries:
+            r = summary['methods'].get(method)
+            if r is None:
+                continue
+            source = PROTOCOL_LABELS.get(str(summary['protocol']), str(summary['protocol']))
+            lines.append(
+                f'| {method.upper()} | {source} | {num(100 * r["path_success_rate"], 1)} | '
+                f'{num(r["planner_time_mean_s"], 3)} | {num(100 * r["exec_success_rate"], 1)} | '
+                f'{num(r["exec_time_mean_s"], 1)} | {num(r["force_kN_mean"], 1)} | '
+                f'{num(r["force_robot_kN_mean"], 1)} | '
+                f'{num(r["force_per_box_metre_kN"], 1)} | {r["n"]} |')
+    return '\n'.join(lines)
+
+
+def paired(rows: Sequence[dict[str, object]], first: str, second: str,
+           force_key: str = 'cumulative_force_kN') -> dict[str, object]:
+    """
+    Two methods on the rooms both reached: means of time and force, and per-room force ratios.
+
+    ``force_key`` picks the force (``cumulative_force_kN``: on the robot;
+    ``force_paper_kN``: the authors' measure). Rooms either method has not finished are
+    left out.
+    """
+    by = {}
+    for r in rows:
+        by.setdefault(str(r['world']), {})[str(r['method'])] = r
+    both = [(m[first], m[second]) for m in by.values()
+            if first in m and second in m and m[first]['reached'] and m[second]['reached']]
+    finished = [m for m in by.values() if first in m and second in m]
+    out: dict[str, object] = {'rooms_finished': len(finished), 'rooms_both_reached': len(both),
+                              'first': first, 'second': second}
+    for tag, k, name in (('first', 0, first), ('second', 1, second)):
+        out[f'{tag}_reached'] = sum(1 for m in finished if m[name]['reached'])
+        out[f'{tag}_time_mean_s'] = (float(np.mean([float(p[k]['exec_time_s']) for p in both]))
+                                     if both else math.nan)
+        out[f'{tag}_force_mean_kN'] = (float(np.mean(_finite(p[k][force_key] for p in both)))
+                                       if both else math.nan)
+    ratios = [float(a[force_key]) / float(b[force_key]) for a, b in both
+              if math.isfinite(float(a[force_key])) and float(b[force_key]) > 0]
+    out['force_ratio_median'] = float(np.median(ratios)) if ratios else math.nan
+    out['first_less_force'] = sum(1 for x in ratios if x < 1.0)
+    return out
 
 
 def jobs_for(worlds: Sequence[tuple[str, int | None, str | None]], methods: Sequence[str]

@@ -339,6 +339,60 @@ def save_closed_loop_figure(path: str | Path, summary: dict) -> None:
     _save(fig, path)
 
 
+def save_protocols_figure(path: str | Path, summaries: list[dict]) -> None:
+    """
+    Table I as bars: per method, ours under each protocol beside the paper's.
+
+    Success over all runs; time and each protocol's own force over the runs that reached
+    the goal (means with SE), as in the paper.
+    """
+    from svg_mppi_ros.bench.closed_loop import PAPER_TABLE_I, PROTOCOL_LABELS
+    names = list(dict.fromkeys(m for s in summaries for m in s['methods']))
+    x = np.arange(len(names))
+    groups = len(summaries) + 1
+    width = 0.8 / groups
+    colours = {'physical': 'tab:blue', 'paper': 'tab:orange'}
+    fig, axes = plt.subplots(1, 3, figsize=(12, 3.8), dpi=110)
+
+    def val(r, key):
+        v = None if r is None else r.get(key)
+        return 0.0 if v is None or not np.isfinite(v) else v
+
+    panels = (('exec_success_rate', None, 100.0, 'exec_success', 'goal reached [%]'),
+              ('exec_time_mean_s', 'exec_time_se_s', 1.0, 'exec_time_s',
+               'execution time [s]\n(runs that reached the goal)'),
+              ('force_kN_mean', 'force_kN_se', 1.0, 'force_kN',
+               "cumulative force [kN], each protocol's\n(runs that reached the goal)"))
+    for ax, (key, se, scale, paper_key, label) in zip(axes, panels):
+        for g, summary in enumerate(summaries):
+            rows = [summary['methods'].get(n) for n in names]
+            offset = (g - (groups - 1) / 2) * width
+            protocol = str(summary['protocol'])
+            bars = ax.bar(x + offset, [scale * val(r, key) for r in rows], width,
+                          yerr=[val(r, se) for r in rows] if se else None, capsize=2,
+                          color=colours.get(protocol, f'C{g + 2}'),
+                          label=PROTOCOL_LABELS.get(protocol, protocol))
+            if se is None:
+                for bar, r in zip(bars, rows):
+                    if r is not None:
+                        ax.annotate(f'{round(r["exec_success_rate"] * r["n"])}/{r["n"]}',
+                                    (bar.get_x() + bar.get_width() / 2, bar.get_height()),
+                                    ha='center', va='bottom', fontsize=5, xytext=(0, 1),
+                                    textcoords='offset points')
+        offset = (groups - 1) / 2 * width
+        ax.bar(x + offset, [PAPER_TABLE_I.get(n, {}).get(paper_key, 0.0) for n in names],
+               width, color='0.75', hatch='//', edgecolor='0.4', label='paper, Table I (GPU)')
+        ax.set_ylabel(label, fontsize=8)
+        ax.set_xticks(x, [n.upper() for n in names], fontsize=7)
+    axes[0].set_ylim(0, 110)
+    axes[0].legend(fontsize=6, loc='upper left')
+    rooms = ', '.join(str(s.get('rooms', '?')) for s in summaries)
+    fig.suptitle(f"Table I under both protocols (rooms: {rooms}), beside the paper's",
+                 fontsize=9)
+    fig.tight_layout()
+    _save(fig, path)
+
+
 def save_run_animation(path: str | Path, world: World, result, settings: PlannerSettings,
                        frame_step_s: float = 0.8, dt: float = 0.08) -> None:
     """Write a GIF of a run: obstacles, robot and its trail, one frame per ``frame_step_s``."""

@@ -252,3 +252,63 @@ def test_folders_stored_before_the_estimator_still_resume_and_refuse_it(tmp_path
     for other in (RunSettings(mass_estimation=True), RunSettings(belief_noise=0.5)):
         with pytest.raises(ValueError, match='other settings'):
             _check_settings(path, other)
+
+
+def test_protocol_table_and_the_paired_force_by_hand(tmp_path):
+    from svg_mppi_ros.bench.closed_loop import folder_summary, paired, protocols_table
+    base = {'path_found': True, 'planner_time_s': 0.01, 'replans': 0, 'reason': 'goal reached',
+            'pushes': '{}', 'force_all_kN': 1.0}
+    rows = [
+        # a: both reach; SVG 20 kN on the robot against BVG 40 (ratio 0.5).
+        dict(base, world='a', method='svg-mppi', reached=True, exec_time_s=10.0,
+             cumulative_force_kN=20.0, force_paper_kN=5.0, box_displacement_m=2.0),
+        dict(base, world='a', method='bvg-mppi', reached=True, exec_time_s=30.0,
+             cumulative_force_kN=40.0, force_paper_kN=8.0, box_displacement_m=1.0),
+        # b: both reach; SVG 30 against BVG 20 (ratio 1.5).
+        dict(base, world='b', method='svg-mppi', reached=True, exec_time_s=20.0,
+             cumulative_force_kN=30.0, force_paper_kN=4.0, box_displacement_m=3.0),
+        dict(base, world='b', method='bvg-mppi', reached=True, exec_time_s=50.0,
+             cumulative_force_kN=20.0, force_paper_kN=9.0, box_displacement_m=1.0),
+        # c: only SVG reaches; d: only SVG has finished (not a pair).
+        dict(base, world='c', method='svg-mppi', reached=True, exec_time_s=40.0,
+             cumulative_force_kN=10.0, force_paper_kN=3.0, box_displacement_m=5.0),
+        dict(base, world='c', method='bvg-mppi', reached=False, exec_time_s=300.0,
+             cumulative_force_kN=90.0, force_paper_kN=9.0, box_displacement_m=1.0,
+             reason='timeout'),
+        dict(base, world='d', method='svg-mppi', reached=True, exec_time_s=5.0,
+             cumulative_force_kN=1.0, force_paper_kN=1.0, box_displacement_m=1.0),
+    ]
+    pair = paired(rows, 'svg-mppi', 'bvg-mppi')
+    assert pair['rooms_finished'] == 3 and pair['rooms_both_reached'] == 2
+    assert pair['first_reached'] == 3 and pair['second_reached'] == 2
+    assert pair['first_time_mean_s'] == pytest.approx(15.0)
+    assert pair['second_time_mean_s'] == pytest.approx(40.0)
+    assert pair['first_force_mean_kN'] == pytest.approx(25.0)
+    assert pair['second_force_mean_kN'] == pytest.approx(30.0)
+    assert pair['force_ratio_median'] == pytest.approx(1.0)      # median of 0.5 and 1.5
+    assert pair['first_less_force'] == 1
+    # The authors' measure: 5 against 8 and 4 against 9.
+    assert paired(rows, 'svg-mppi', 'bvg-mppi', 'force_paper_kN')['first_less_force'] == 2
+
+    fields = ('world,method,path_found,planner_time_s,reached,exec_time_s,'
+              'cumulative_force_kN,replans,reason,pushes,force_all_kN,force_paper_kN,'
+              'box_displacement_m')
+    folder = tmp_path / 'paper'
+    folder.mkdir()
+    lines = [fields] + [','.join(str(r[f]) for f in fields.split(',')) for r in rows]
+    (folder / 'results.csv').write_text('\n'.join(lines) + '\n', encoding='utf-8')
+    (folder / 'settings.json').write_text(json.dumps({'protocol': 'paper'}))
+    summary = folder_summary(folder)
+    assert summary['protocol'] == 'paper' and summary['rooms'] == 4
+    assert list(summary['methods']) == ['bvg-mppi', 'svg-mppi']     # Table I's order
+    svg = summary['methods']['svg-mppi']
+    # Under the authors' protocol the force is theirs: (5 + 4 + 3 + 1) / 4.
+    assert svg['force_kN_mean'] == pytest.approx(3.25)
+    # On the robot over box-metres: (20 + 30 + 10 + 1) / (2 + 3 + 5 + 1).
+    assert svg['force_per_box_metre_kN'] == pytest.approx(61 / 11)
+    table = protocols_table([summary])
+    assert "| SVG-MPPI | ours, the authors' protocol | 100.0 | 0.010 | 100.0 | 18.8 | 3.2 |" \
+        in table
+    assert '| SVG-MPPI | paper, Table I (GPU) | 98.2 | 0.196 | 54.5 | 120.0 | 97.0 |' in table
+    with pytest.raises(ValueError, match='no finished runs'):
+        folder_summary(tmp_path)
