@@ -584,13 +584,14 @@ def protocols_table(summaries: Sequence[dict[str, object]]) -> str:
 
     ``force`` is each protocol's own measure (``physical``: the contact force on the
     robot, never reset; ``paper``: over every body, reset at each replan); ``robot`` is
-    the force on the robot whatever the protocol, and ``per box-metre`` that force over
-    how far the boxes moved. Times and forces average the runs that reached the goal.
+    the force on the robot whatever the protocol, ``all bodies`` the authors' sum over
+    every body without their reset, and ``per box-metre`` the robot's force over how far
+    the boxes moved. Times and forces average the runs that reached the goal.
     """
     lines = ['| method | source | path found (%) | planner time per run (s) | '
              'goal reached (%) | execution time (s) | force (kN) | robot force (kN) | '
-             'kN per box-metre | n |',
-             '| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |']
+             'all bodies, never reset (kN) | kN per box-metre | n |',
+             '| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |']
 
     def num(value, digits):
         return '-' if value is None or not math.isfinite(value) else f'{value:.{digits}f}'
@@ -602,7 +603,7 @@ def protocols_table(summaries: Sequence[dict[str, object]]) -> str:
             lines.append(f'| {method.upper()} | paper, Table I (GPU) | '
                          f'{num(paper["path_success"], 1)} | {num(paper["planner_time_s"], 3)} | '
                          f'{num(paper["exec_success"], 1)} | {num(paper["exec_time_s"], 1)} | '
-                         f'{num(paper["force_kN"], 1)} | - | - | 55 |')
+                         f'{num(paper["force_kN"], 1)} | - | - | - | 55 |')
         for summary in summaries:
             r = summary['methods'].get(method)
             if r is None:
@@ -612,7 +613,7 @@ def protocols_table(summaries: Sequence[dict[str, object]]) -> str:
                 f'| {method.upper()} | {source} | {num(100 * r["path_success_rate"], 1)} | '
                 f'{num(r["planner_time_mean_s"], 3)} | {num(100 * r["exec_success_rate"], 1)} | '
                 f'{num(r["exec_time_mean_s"], 1)} | {num(r["force_kN_mean"], 1)} | '
-                f'{num(r["force_robot_kN_mean"], 1)} | '
+                f'{num(r["force_robot_kN_mean"], 1)} | {num(r["force_all_kN_mean"], 1)} | '
                 f'{num(r["force_per_box_metre_kN"], 1)} | {r["n"]} |')
     return '\n'.join(lines)
 

@@ -307,8 +307,8 @@ def test_protocol_table_and_the_paired_force_by_hand(tmp_path):
     # On the robot over box-metres: (20 + 30 + 10 + 1) / (2 + 3 + 5 + 1).
     assert svg['force_per_box_metre_kN'] == pytest.approx(61 / 11)
     table = protocols_table([summary])
-    assert "| SVG-MPPI | ours, the authors' protocol | 100.0 | 0.010 | 100.0 | 18.8 | 3.2 |" \
-        in table
+    assert ("| SVG-MPPI | ours, the authors' protocol | 100.0 | 0.010 | 100.0 | 18.8 | 3.2 | "
+            '15.2 | 1.0 | 5.5 | 4 |') in table
     assert '| SVG-MPPI | paper, Table I (GPU) | 98.2 | 0.196 | 54.5 | 120.0 | 97.0 |' in table
     with pytest.raises(ValueError, match='no finished runs'):
         folder_summary(tmp_path)
