@@ -35,7 +35,9 @@ def main(arguments):
         label, sep, folder = item.partition('=')
         if not sep:
             raise SystemExit(f'{item!r}: expected LABEL=FOLDER')
-        folders[label] = read_results(f'{folder}/results.csv')
+        # Table I's folders hold every method: only SVG-MPPI's rows are compared.
+        folders[label] = [r for r in read_results(f'{folder}/results.csv')
+                          if r['method'] == 'svg-mppi']
     common = set.intersection(*({r['world'] for r in rows} for rows in folders.values()))
     summaries = {label: summarise([r for r in rows if r['world'] in common], ['svg-mppi'])
                  for label, rows in folders.items()}
