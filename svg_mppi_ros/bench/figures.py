@@ -289,6 +289,21 @@ def save_run_figure(path: str | Path, world: World, result, settings: PlannerSet
     _save(fig, path)
 
 
+def _value(row: dict | None, key: str | None) -> float:
+    """A summary figure for a bar: 0 where there is none (no row, no run that reached)."""
+    v = None if row is None or key is None else row.get(key)
+    return 0.0 if v is None or not np.isfinite(v) else v
+
+
+def _table_i_panels(force_note: str) -> tuple:
+    """Table I's three bar panels: (key, SE key, scale, the paper's key, axis label)."""
+    return (('exec_success_rate', None, 100.0, 'exec_success', 'goal reached [%]'),
+            ('exec_time_mean_s', 'exec_time_se_s', 1.0, 'exec_time_s',
+             'execution time [s]\n(runs that reached the goal)'),
+            ('force_kN_mean', 'force_kN_se', 1.0, 'force_kN',
+             f'cumulative force [kN]{force_note}\n(runs that reached the goal)'))
+
+
 def save_closed_loop_figure(path: str | Path, summary: dict) -> None:
     """
     Bars per method, ours beside the paper's Table I: success, time and force.
@@ -304,16 +319,8 @@ def save_closed_loop_figure(path: str | Path, summary: dict) -> None:
     labels = [n.upper() for n in names]
     fig, axes = plt.subplots(1, 3, figsize=(11.5, 3.6), dpi=110)
 
-    def val(r, key):
-        v = r.get(key)
-        return 0.0 if v is None or not np.isfinite(v) else v
-
-    panels = (('exec_success_rate', None, 100.0, 'exec_success', 'goal reached [%]'),
-              ('exec_time_mean_s', 'exec_time_se_s', 1.0, 'exec_time_s',
-               'execution time [s]\n(runs that reached the goal)'),
-              ('force_kN_mean', 'force_kN_se', 1.0, 'force_kN',
-               'cumulative force [kN]\n(runs that reached the goal)'))
-    for ax, (key, se, scale, paper_key, label) in zip(axes, panels):
+    val = _value
+    for ax, (key, se, scale, paper_key, label) in zip(axes, _table_i_panels('')):
         ours = [scale * val(r, key) for r in rows]
         errors = [val(r, se) for r in rows] if se else None
         bars = ax.bar(x - width / 2, ours, width, yerr=errors, capsize=3, color='tab:blue',
@@ -354,16 +361,8 @@ def save_protocols_figure(path: str | Path, summaries: list[dict]) -> None:
     colours = {'physical': 'tab:blue', 'paper': 'tab:orange'}
     fig, axes = plt.subplots(1, 3, figsize=(12, 3.8), dpi=110)
 
-    def val(r, key):
-        v = None if r is None else r.get(key)
-        return 0.0 if v is None or not np.isfinite(v) else v
-
-    panels = (('exec_success_rate', None, 100.0, 'exec_success', 'goal reached [%]'),
-              ('exec_time_mean_s', 'exec_time_se_s', 1.0, 'exec_time_s',
-               'execution time [s]\n(runs that reached the goal)'),
-              ('force_kN_mean', 'force_kN_se', 1.0, 'force_kN',
-               "cumulative force [kN], each protocol's\n(runs that reached the goal)"))
-    for ax, (key, se, scale, paper_key, label) in zip(axes, panels):
+    val = _value
+    for ax, (key, se, scale, paper_key, label) in zip(axes, _table_i_panels(", each protocol's")):
         for g, summary in enumerate(summaries):
             rows = [summary['methods'].get(n) for n in names]
             offset = (g - (groups - 1) / 2) * width
