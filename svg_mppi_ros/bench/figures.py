@@ -290,7 +290,7 @@ def save_run_figure(path: str | Path, world: World, result, settings: PlannerSet
 
 
 def _value(row: dict | None, key: str | None) -> float:
-    """A summary figure for a bar: 0 where there is none (no row, no run that reached)."""
+    """Return a summary figure for a bar: 0 where there is none (no row, no successful run)."""
     v = None if row is None or key is None else row.get(key)
     return 0.0 if v is None or not np.isfinite(v) else v
 
