@@ -43,9 +43,15 @@ def _git(*args: str) -> str | None:
 
 
 def provenance(argv: Sequence[str]) -> dict:
-    """Return the command, the commit (``-dirty`` with local changes) and the versions."""
+    """
+    Return the command, the commit and the versions.
+
+    The commit is ``-dirty`` with local changes to tracked files outside ``docs/``: a
+    resumed benchmark's own rows (and the docs) do not change what it computes.
+    """
     commit = _git('rev-parse', 'HEAD')
-    if commit is not None and _git('status', '--porcelain', '--untracked-files=no'):
+    if commit is not None and _git('status', '--porcelain', '--untracked-files=no', '--',
+                                   '.', ':(exclude)docs'):
         commit += '-dirty'
     versions = {}
     for name in PACKAGES:

@@ -312,3 +312,28 @@ def test_protocol_table_and_the_paired_force_by_hand(tmp_path):
     assert '| SVG-MPPI | paper, Table I (GPU) | 98.2 | 0.196 | 54.5 | 120.0 | 97.0 |' in table
     with pytest.raises(ValueError, match='no finished runs'):
         folder_summary(tmp_path)
+
+
+def test_a_commit_is_dirty_only_for_changes_outside_docs(tmp_path):
+    # A resumed benchmark rewrites its own tracked results.csv: that is no local change
+    # to what it computes. A change to the code is.
+    if subprocess.run(['git', '-C', str(REPO), 'rev-parse', 'HEAD'],
+                      capture_output=True).returncode != 0:
+        pytest.skip('not a git checkout')
+    clone = tmp_path / 'clone'
+    subprocess.run(['git', 'clone', '-q', '--depth', '1', f'file://{REPO}', str(clone)],
+                   check=True)
+    probe = ('import sys; sys.path.insert(0, "."); '
+             'from svg_mppi_ros.bench.provenance import provenance; '
+             'print(provenance(["x"])["commit"])')
+
+    def commit():
+        return subprocess.run([sys.executable, '-c', probe], cwd=clone, check=True,
+                              capture_output=True, text=True).stdout.strip()
+    assert not commit().endswith('-dirty')
+    with open(clone / 'docs' / 'benchmarks.md', 'a', encoding='utf-8') as stream:
+        stream.write('\nrows written by a running benchmark\n')
+    assert not commit().endswith('-dirty')
+    with open(clone / 'svg_mppi_ros' / 'text.py', 'a', encoding='utf-8') as stream:
+        stream.write('\n# a local change to the code\n')
+    assert commit().endswith('-dirty')
