@@ -129,17 +129,19 @@ def test_the_readme_is_a_manual():
         assert section in readme, section
 
 
-def test_the_readme_table_is_generated_from_its_folder():
-    # The README's Table I is comparison_table() of the stored folder, recomputed from
-    # its rows, and the folder records the commit and versions it came from.
+def test_the_readme_table_is_generated_from_its_folders():
+    # The README's Table I is protocols_table() of the two stored 55-room folders,
+    # recomputed from their rows, and each folder records the commits and versions it
+    # came from.
     import json
-    from svg_mppi_ros.bench.closed_loop import comparison_table, read_results, summarise
-    folder = REPO / 'docs' / 'bench' / 'table1_50'
-    rows = read_results(folder / 'results.csv')
-    methods = list(json.loads((folder / 'summary.json').read_text())['methods'])
-    table = comparison_table(summarise(rows, methods))
-    assert table in (REPO / 'README.md').read_text(encoding='utf-8')
-    provenance = json.loads((folder / 'provenance.json').read_text())
-    # This folder predates the record; a run since writes one entry per resume.
-    assert all(r['commit'] and r['versions'].get('pybullet') for r in provenance['runs'])
-    assert provenance['runs'] or 'before svg-mppi recorded provenance' in provenance['note']
+    from svg_mppi_ros.bench.closed_loop import folder_summary, protocols_table
+    folders = [REPO / 'docs' / 'bench' / name
+               for name in ('table1_55_physical', 'table1_55_paper')]
+    summaries = [folder_summary(folder) for folder in folders]
+    assert [s['protocol'] for s in summaries] == ['physical', 'paper']
+    assert all(s['rooms'] == 55 for s in summaries)
+    assert protocols_table(summaries) in (REPO / 'README.md').read_text(encoding='utf-8')
+    for folder in folders:
+        provenance = json.loads((folder / 'provenance.json').read_text())
+        assert provenance['runs']
+        assert all(r['commit'] and r['versions'].get('pybullet') for r in provenance['runs'])
