@@ -50,11 +50,16 @@ def main() -> None:
     parser.add_argument('--seed', type=int, default=0)
     parser.add_argument('--out', type=Path, default=None)
     args = parser.parse_args()
-    # With keep_off (``--keep-off``): the planner these oracles were built to check.
+    # With keep_off (``--keep-off``): the planner these oracles were built to check; and
+    # the default (keep_off off), alone and as ``run`` plans (with the margin fallback).
     planners = {'svg': make_planner('svg', PlannerSettings(keep_off=True)),
                 f'svg+fallback@{FALLBACK_MARGIN:g}':
                     make_planner('svg', PlannerSettings(fallback_margin=FALLBACK_MARGIN,
-                                                        keep_off=True))}
+                                                        keep_off=True)),
+                'svg-default': make_planner('svg', PlannerSettings(keep_off=False)),
+                f'svg-default+fallback@{FALLBACK_MARGIN:g}':
+                    make_planner('svg', PlannerSettings(fallback_margin=FALLBACK_MARGIN,
+                                                        keep_off=False))}
     for planner in planners.values():
         planner.plan(random_room(args.seed))          # warm-up
     rows = []
