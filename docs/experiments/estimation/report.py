@@ -43,6 +43,34 @@ def main(arguments):
                  for label, rows in folders.items()}
     print(f'{len(common)} rooms finished in every folder\n')
     print(estimation_table(summaries))
+    print()
+    print(paired_table(folders, common))
+
+
+def paired_table(folders, common):
+    """
+    Return time and force on the rooms every folder reached, and time over all rooms.
+
+    Table I averages each folder over its own successes, which compares different rooms
+    when the successes differ; here the rooms are the same. "time, all rooms" counts a
+    failed run at the time it ended (the 300 s limit for a timeout).
+    """
+    by_label = {label: {r['world']: r for r in rows if r['world'] in common}
+                for label, rows in folders.items()}
+    reached = set.intersection(*({w for w, r in rows.items() if r['reached']}
+                                 for rows in by_label.values()))
+    lines = [f'| rooms | time, the {len(reached)} rooms all reach (s) | force there (kN) | '
+             f'time, all {len(common)} rooms, a failure at its end (s) |',
+             '| --- | --- | --- | --- |']
+    for label, rows in by_label.items():
+        def mean(values):
+            values = list(values)
+            return sum(values) / len(values) if values else float('nan')
+        lines.append(
+            f'| {label} | {mean(rows[w]["exec_time_s"] for w in reached):.1f} | '
+            f'{mean(rows[w]["cumulative_force_kN"] for w in reached):.1f} | '
+            f'{mean(r["exec_time_s"] for r in rows.values()):.1f} |')
+    return '\n'.join(lines)
 
 
 if __name__ == '__main__':
