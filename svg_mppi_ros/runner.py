@@ -42,7 +42,8 @@ from svg_mppi_ros.scenario import with_wrong_beliefs
 from svg_mppi_ros.sim import SimSettings, Simulator
 from svg_mppi_ros.world import GOAL_TOLERANCE, Movability, Pose2D, World
 
-__all__ = ['METHODS', 'PROTOCOLS', 'RunResult', 'RunSettings', 'run_closed_loop']
+__all__ = ['METHODS', 'PROTOCOLS', 'RunResult', 'RunSettings', 'believed_world',
+           'run_closed_loop']
 
 PROTOCOLS = ('physical', 'paper')
 
@@ -228,6 +229,22 @@ def _plan(world: World, name: str, settings: PlannerSettings, seed: int,
     return plan, time.perf_counter() - t0
 
 
+def believed_world(world: World, settings: RunSettings) -> World:
+    """
+    Return ``world`` as a run with ``settings`` believes it.
+
+    With ``belief_noise`` or ``immovable_fraction`` the beliefs are made wrong
+    (:func:`svg_mppi_ros.scenario.with_wrong_beliefs`), drawn from the run's seed and the
+    world's name, so that every run of a room with the same settings believes the same;
+    otherwise ``world`` itself.
+    """
+    if settings.belief_noise > 0.0 or settings.immovable_fraction > 0.0:
+        return with_wrong_beliefs(world, settings.belief_noise, settings.immovable_fraction,
+                                  seed=zlib.crc32(f'{world.name}/{settings.seed}'.encode()),
+                                  mass_threshold=settings.planner.mass_threshold)
+    return world
+
+
 def run_closed_loop(world: World, settings: RunSettings = RunSettings(),
                     engine: RolloutEngine | None = None) -> RunResult:
     """
@@ -247,11 +264,7 @@ def run_closed_loop(world: World, settings: RunSettings = RunSettings(),
     With ``belief_noise`` or ``immovable_fraction`` the world's beliefs are made wrong
     first, drawn from the run's seed and the world's name.
     """
-    if settings.belief_noise > 0.0 or settings.immovable_fraction > 0.0:
-        world = with_wrong_beliefs(world, settings.belief_noise, settings.immovable_fraction,
-                                   seed=zlib.crc32(f'{world.name}/{settings.seed}'.encode()),
-                                   mass_threshold=settings.planner.mass_threshold)
-    loop = _ClosedLoop(world, settings)
+    loop = _ClosedLoop(believed_world(world, settings), settings)
     if not loop.first_plan():
         return loop.no_path()
     loop.start(engine)

@@ -52,14 +52,11 @@ def main() -> None:
     args = parser.parse_args()
     # With keep_off (``--keep-off``): the planner these oracles were built to check; and
     # the default (keep_off off), alone and as ``run`` plans (with the margin fallback).
-    planners = {'svg': make_planner('svg', PlannerSettings(keep_off=True)),
-                f'svg+fallback@{FALLBACK_MARGIN:g}':
-                    make_planner('svg', PlannerSettings(fallback_margin=FALLBACK_MARGIN,
-                                                        keep_off=True)),
-                'svg-default': make_planner('svg', PlannerSettings(keep_off=False)),
-                f'svg-default+fallback@{FALLBACK_MARGIN:g}':
-                    make_planner('svg', PlannerSettings(fallback_margin=FALLBACK_MARGIN,
-                                                        keep_off=False))}
+    planners = {}
+    for keep_off, name in ((True, 'svg'), (False, 'svg-default')):
+        for margin, suffix in ((None, ''), (FALLBACK_MARGIN, f'+fallback@{FALLBACK_MARGIN:g}')):
+            planners[name + suffix] = make_planner(
+                'svg', PlannerSettings(fallback_margin=margin, keep_off=keep_off))
     for planner in planners.values():
         planner.plan(random_room(args.seed))          # warm-up
     rows = []

@@ -47,6 +47,12 @@ def main(arguments):
     print(paired_table(folders, common))
 
 
+def mean(values):
+    """Return the mean of ``values``, NaN if there are none."""
+    values = list(values)
+    return sum(values) / len(values) if values else float('nan')
+
+
 def paired_table(folders, common):
     """
     Return time and force on the rooms every folder reached, and time over all rooms.
@@ -63,9 +69,6 @@ def paired_table(folders, common):
              f'time, all {len(common)} rooms, a failure at its end (s) |',
              '| --- | --- | --- | --- |']
     for label, rows in by_label.items():
-        def mean(values):
-            values = list(values)
-            return sum(values) / len(values) if values else float('nan')
         lines.append(
             f'| {label} | {mean(rows[w]["exec_time_s"] for w in reached):.1f} | '
             f'{mean(rows[w]["cumulative_force_kN"] for w in reached):.1f} | '

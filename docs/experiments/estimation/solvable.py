@@ -17,7 +17,7 @@ How many wrong-belief rooms can any method solve: plan on the truth, not the bel
     .venv/bin/python docs/experiments/estimation/solvable.py --rooms 55
 
 For rooms 0..N-1 with the beliefs of ``bench closed-loop --belief-noise S
---immovable-fraction F`` (the same draws, run seed 0), SVG plans once with every box at
+--immovable-fraction F`` (the same draws: :func:`svg_mppi_ros.runner.believed_world`), SVG plans once with every box at
 its true mass (a 400 kg box is then immovable), with the margin fallback ``run`` uses;
 and the ceiling oracle of test/oracle.py (every truly movable box removed, the robot's
 half-width + 1 cm from the rest) says whether the robot fits at all. A room neither
@@ -29,14 +29,14 @@ import argparse
 from dataclasses import replace
 from pathlib import Path
 import sys
-import zlib
 
 REPO = Path(__file__).resolve().parents[3]
 sys.path.insert(0, str(REPO / 'test'))
 
 from oracle import robot_fits_without_movables  # noqa: E402
 from svg_mppi_ros.planning import FALLBACK_MARGIN, make_planner, PlannerSettings  # noqa: E402
-from svg_mppi_ros.scenario import random_room, with_wrong_beliefs  # noqa: E402
+from svg_mppi_ros.runner import believed_world, RunSettings  # noqa: E402
+from svg_mppi_ros.scenario import random_room  # noqa: E402
 
 
 def truth(world):
@@ -53,11 +53,12 @@ def main() -> None:
     parser.add_argument('--immovable-fraction', type=float, default=0.2)
     args = parser.parse_args()
     planner = make_planner('svg', PlannerSettings(fallback_margin=FALLBACK_MARGIN))
+    settings = RunSettings(belief_noise=args.belief_noise,
+                           immovable_fraction=args.immovable_fraction)
     counts = {'believed': 0, 'truth': 0, 'fits': 0}
     for k in range(args.rooms):
         room = random_room(k)
-        wrong = with_wrong_beliefs(room, args.belief_noise, args.immovable_fraction,
-                                   seed=zlib.crc32(f'{room.name}/0'.encode()))
+        wrong = believed_world(room, settings)
         real = truth(wrong)
         believed = planner.plan(wrong) is not None
         on_truth = planner.plan(real) is not None
