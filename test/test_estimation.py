@@ -68,6 +68,22 @@ def test_update_is_bayes_rule():
         b.update(np.array([0.0, math.nan, 0.0]))
 
 
+def test_stalled_compares_the_last_stall_time_of_pushes_with_a_box_at_the_threshold():
+    b = MassBelief('box', 10.0, EstimationSettings(stall_time=0.8, stall_ratio=0.5))
+    for _ in range(9):                        # 0.72 s of pushing: too short to judge
+        b.pushed(0.08, 0.001, 0.02)
+    assert not b.stalled()
+    b.pushed(0.08, 0.001, 0.02)               # 0.8 s: moved 1 cm where 20 cm was due
+    assert b.stalled()
+    for _ in range(5):                        # the box gives way: of the last 10 pushes,
+        b.pushed(0.08, 0.015, 0.02)           # 5 x 1 mm + 5 x 15 mm = 8 cm of 20 cm
+    assert b.stalled()
+    b.pushed(0.08, 0.015, 0.02)               # 4 mm + 90 mm = 9.4 cm of 20 cm
+    assert b.stalled()
+    b.pushed(0.08, 0.015, 0.02)               # 3 mm + 105 mm = 10.8 cm: over half
+    assert not b.stalled()
+
+
 def test_bad_settings_say_which_field():
     with pytest.raises(ValueError, match='position_noise'):
         EstimationSettings(position_noise=0.0)
@@ -103,7 +119,8 @@ def push(world, settings=EstimationSettings(), cycles=60, noise=VICON, seed=0):
             estimator.observe(s.t, s.robot + noise * rng.standard_normal(3),
                               s.obstacles + noise * rng.standard_normal(s.obstacles.shape),
                               command)
-            times.append((s.t, estimator.beliefs['box'].p_above(30.0)))
+            times.append((s.t, estimator.beliefs['box'].p_above(30.0),
+                          'box' in estimator.immovable()))
         return estimator.beliefs['box'], times
     finally:
         estimator.close()
@@ -131,11 +148,28 @@ def test_a_box_heavier_than_believed_is_found_so_and_stays_movable(seed):
 
 def test_an_immovable_box_believed_light_is_called_immovable_within_two_seconds():
     belief, times = push(push_world(TRULY_IMMOVABLE_MASS, 10.0))
-    first = next(t for t, p in times if p >= 0.95)
+    first = next(t for t, p, _ in times if p >= 0.95)
+    called = next(t for t, _, immovable in times if immovable)
     assert belief.first_contact is not None
     assert first - belief.first_contact < 2.0
+    # Called once it has also stood up to the stall window's pushing.
+    stall = EstimationSettings().stall_time
+    assert first <= called and stall <= called - belief.first_contact < stall + 2.0
+    assert belief.stalled()
     lo, hi = belief.interval()
     assert lo <= TRULY_IMMOVABLE_MASS <= hi
+
+
+def test_a_box_over_the_threshold_that_the_robot_moves_is_not_called_immovable():
+    # 34 kg is over the planner's 30 kg and within what the Dingo's 150 N pushes: the
+    # posterior finds it heavy, but the box gives way, so it is no dead end.
+    belief, times = push(push_world(34.0, 20.0))
+    lo, hi = belief.interval()
+    assert 30.0 < lo <= 34.0 <= hi
+    assert belief.p_above(30.0) >= 0.95
+    assert belief.contact_s > EstimationSettings().stall_time
+    assert not belief.stalled()
+    assert not any(immovable for _, _, immovable in times)
 
 
 def test_a_right_belief_stays_movable():
@@ -236,16 +270,19 @@ def barrier_world():
 
 
 def test_closed_loop_calls_the_heavy_door_immovable_at_once_and_goes_round():
-    # Measured: the mark 0.32 s after the first touch, the goal at 23.1 s; with the
-    # monitor alone (no progress, 25 s) the mark after 24.1 s and the goal at 45.1 s.
+    # Measured: the mark 0.88 s after the first touch (0.8 s of it the stall window), the
+    # goal at 21.6 s; with the monitor alone (no progress, 25 s) the mark after 24.1 s
+    # and the goal at 45.1 s. Before the mark the estimates raise the door to just under
+    # the threshold, which changes the route's cost: a replan of its own.
     from svg_mppi_ros.mppi.optimizer import MPPISettings
-    from svg_mppi_ros.runner import ESTIMATED, run_closed_loop, RunSettings
+    from svg_mppi_ros.runner import ESTIMATED, ESTIMATES_CHANGED, run_closed_loop, RunSettings
     settings = RunSettings(timeout_s=80.0, stuck_s=30.0, mass_estimation=True,
                            mppi=MPPISettings(samples=32, seed=0))
     result = run_closed_loop(barrier_world(), settings)
     assert result.reached
-    assert [e.condition for e in result.events] == [ESTIMATED]
-    assert result.events[0].obstacle == 'door'
+    assert {e.condition for e in result.events[:-1]} <= {ESTIMATES_CHANGED}
+    assert result.events[-1].condition == ESTIMATED
+    assert result.events[-1].obstacle == 'door'
     assert result.recognised_s['door'] < 5.0       # the monitor needs 25-30 s
     assert result.pushes['door'] < 0.05
     assert result.trajectory[:, 1].max() > 1.8     # through the opening in the north

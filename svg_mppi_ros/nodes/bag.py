@@ -432,7 +432,7 @@ class BagBeliefs:
     :param replayed: per box, (t, estimate) after every cycle that changed it; ``t`` in
         seconds of the bag's clock (receipt), from its first message.
     :param recorded: (t, estimates) of every ``svg_mppi/mass_beliefs`` message in the bag.
-    :param marks: per box, when the replay first found it probably immovable.
+    :param marks: per box, when the replay first called it immovable (probably heavy, and stalled).
     """
 
     replayed: dict[str, list]
@@ -489,8 +489,8 @@ def beliefs_from_bag(bag: str | Path, world, settings=None, rate: float = 12.5,
         for name in estimator.observe(robot[0], robot[1], poses, command_since):
             e = estimator.beliefs[name].summary()
             replayed.setdefault(name, []).append((now - t0, e))
-            if e.p_immovable >= settings.immovable_probability:
-                marks.setdefault(name, now - t0)
+        for name in estimator.immovable():
+            marks.setdefault(name, now - t0)
         command_since = desired
 
     try:

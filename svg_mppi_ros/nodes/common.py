@@ -423,10 +423,17 @@ class EstimateInput:
             self.on_change(known)
 
     def probably_immovable(self) -> set[str]:
-        """Return the boxes the estimator finds probably immovable (marks it keeps)."""
+        """
+        Return the boxes named immovable that the estimator finds probably heavy.
+
+        The marks a replan keeps (:func:`svg_mppi_ros.monitor.replan_after_mark`). A box
+        probably heavy but never named is one the robot moves (the estimator names only
+        stalled boxes): it stays movable.
+        """
         with self.lock:
             return {n for n, e in self.estimates.items()
-                    if e.updates and e.p_immovable >= self.immovable_probability}
+                    if e.updates and e.p_immovable >= self.immovable_probability
+                    and n in self.named}
 
     def apply(self, beliefs: World) -> World:
         """Return ``beliefs`` with the estimated masses."""

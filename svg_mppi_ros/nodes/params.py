@@ -264,7 +264,14 @@ MONITOR: tuple[Param, ...] = (
           read_only=True),
     Param('estimation_immovable_probability', _E.immovable_probability, 'A box whose '
           'probability of weighing at least mass_threshold passes this is marked '
-          'immovable.', 0.5, 0.9999, read_only=True),
+          'immovable, once it is stalled too.', 0.5, 0.9999, read_only=True),
+    Param('estimation_stall_time', _E.stall_time, 'Only a stalled box is marked '
+          'immovable (one the robot moves is movable, whatever it weighs): over this '
+          'many seconds of pushes that would have moved a box at mass_threshold, it '
+          'moved less than estimation_stall_ratio times as far as that box would have '
+          '[s].', 0.08, 60.0, read_only=True),
+    Param('estimation_stall_ratio', _E.stall_ratio, 'See estimation_stall_time.', 0.01,
+          1.0, read_only=True),
     Param('beliefs_period', 0.5, 'Mass beliefs go out on svg_mppi/mass_beliefs, '
           '/diagnostics and svg_mppi/mass_markers this often [s].', 0.05, 60.0),
 )
@@ -278,6 +285,8 @@ def estimation_settings(values: Mapping[str, Value]) -> EstimationSettings:
                               yaw_noise=float(values['estimation_yaw_noise']),
                               immovable_probability=float(
                                   values['estimation_immovable_probability']),
+                              stall_time=float(values['estimation_stall_time']),
+                              stall_ratio=float(values['estimation_stall_ratio']),
                               mass_threshold=float(values['mass_threshold']))
 
 
