@@ -102,8 +102,8 @@
     estimation_position_noise: 0.005  # m
     estimation_yaw_noise: 0.02  # rad
     estimation_immovable_probability: 0.95
-    estimation_stall_time: 0.8  # s of pushing a heavy box that does not give way
-    estimation_stall_ratio: 0.5  # it moved less than this share of a box at the threshold
+    estimation_stall_time: 2.0  # s: window in which the pushes must favour immovable
+    estimation_stall_evidence: 3.0  # log likelihood ratio, immovable : at the threshold
     beliefs_period: 0.5  # s
 /**/mock_vicon:
   ros__parameters:

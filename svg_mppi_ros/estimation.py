@@ -84,17 +84,18 @@ class EstimationSettings:
         are in the replay too (a box pushed into a wall, or into another box) [m].
     :param immovable_probability: a box whose probability of weighing at least
         ``mass_threshold`` passes this is reported immovable, if it is stalled too.
-    :param stall_time: a box is stalled when, over the last ``stall_time`` seconds of
-        pushes that would have moved a box at the threshold (the replay's heaviest
-        candidate below ``mass_threshold`` moved by ``motion_threshold`` or more), it
-        moved less than ``stall_ratio`` times as far as that candidate did. A box the
-        robot moves is movable, whatever the posterior says it weighs: the random rooms
-        hold boxes of 30-35 kg, over the planner's 30 kg threshold and light enough for
-        the Dingo's 150 N to push, and calling them immovable closed the ways the robot
-        was pushing open (rooms random_1 and random_21 with wrong beliefs,
-        docs/experiments/estimation.md). Only pushes count: a robot that rests against a
-        box without pushing it moves it no more than a wall [s].
-    :param stall_ratio: see ``stall_time``.
+    :param stall_time: a box is stalled when, over the cycles replayed in the last
+        ``stall_time`` seconds, it behaved more like the heaviest candidate than like the
+        heaviest candidate below ``mass_threshold`` by ``stall_evidence`` (the log
+        likelihood ratio of the two, summed over those cycles). Only a stalled box is
+        called immovable: a box the robot moves is movable, whatever the posterior says
+        it weighs. The random rooms hold boxes of 30-35 kg, over the planner's 30 kg
+        threshold and light enough for the Dingo's 150 N to push, and calling them
+        immovable closed the ways the robot was pushing open (rooms random_1 and
+        random_21 with wrong beliefs, docs/experiments/estimation.md). A robot resting
+        against a box without pushing it tells the two apart no more than it does
+        against a wall, so the ratio stays near 0 [s].
+    :param stall_evidence: see ``stall_time`` (3.0: 20 to 1).
     :param mass_threshold: the planner's movability threshold [kg].
     :param interval: probability mass of the reported interval (0.9: 5 % to 95 %).
     :param max_dt: a gap between observations longer than this is not replayed [s].
@@ -111,8 +112,8 @@ class EstimationSettings:
     motion_threshold: float = 0.005
     neighbour_distance: float = 0.6
     immovable_probability: float = 0.95
-    stall_time: float = 0.8
-    stall_ratio: float = 0.5
+    stall_time: float = 2.0
+    stall_evidence: float = 3.0
     mass_threshold: float = MASS_THRESHOLD
     interval: float = 0.9
     max_dt: float = 0.25
@@ -120,7 +121,7 @@ class EstimationSettings:
     def __post_init__(self) -> None:
         for name in ('mass_min', 'mass_max', 'prior_sigma', 'position_noise', 'yaw_noise',
                      'contact_distance', 'motion_threshold', 'neighbour_distance',
-                     'stall_time', 'stall_ratio', 'mass_threshold', 'max_dt'):
+                     'stall_time', 'stall_evidence', 'mass_threshold', 'max_dt'):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
                 raise ValueError(f'EstimationSettings.{name} must be a positive number, '
@@ -196,8 +197,8 @@ class MassBelief:
         self.updates = 0            # cycles replayed
         self.contact_s = 0.0        # time in contact with the robot [s]
         self.first_contact: float | None = None
-        # (dt, moved, threshold_moved) of each push, the last stall_time seconds' worth
-        self._pushes: deque[tuple[float, float, float]] = deque()
+        # (t, log likelihood ratio heaviest : threshold) of the cycles replayed lately
+        self._stall: deque[tuple[float, float]] = deque()
 
     @property
     def masses(self) -> FloatArray:
@@ -219,32 +220,26 @@ class MassBelief:
         self.log_weights = w - _logsumexp(w)
         self.updates += 1
 
-    def pushed(self, dt: float, moved: float, threshold_moved: float) -> None:
+    def weigh_stall(self, t: float, ratio: float) -> None:
         """
-        Count one push that would have moved a box at the threshold mass.
+        Add one replayed cycle's evidence that the box stands up to the robot.
 
-        Over ``dt`` seconds the box moved ``moved`` metres, where a box at the threshold
-        would have moved ``threshold_moved`` (the replay's prediction).
+        :param t: time of the cycle [s].
+        :param ratio: its log likelihood of the heaviest candidate minus that of the
+            heaviest candidate below the threshold.
         """
-        pushes = self._pushes
-        pushes.append((dt, moved, threshold_moved))
-        total = sum(p[0] for p in pushes)
-        while len(pushes) > 1 and total - pushes[0][0] >= self.settings.stall_time - 1e-9:
-            total -= pushes.popleft()[0]
+        stall = self._stall
+        stall.append((t, ratio))
+        while stall and stall[0][0] <= t - self.settings.stall_time:
+            stall.popleft()
+
+    def stall_evidence(self) -> float:
+        """Return the log likelihood ratio heaviest : threshold over the stall window."""
+        return float(sum(r for _, r in self._stall))
 
     def stalled(self) -> bool:
-        """
-        Tell whether the box stood up to the robot's last ``stall_time`` of pushing.
-
-        That is, over pushes that would have moved a box at the threshold (see
-        :meth:`pushed`) lasting at least ``stall_time`` in all, it moved less than
-        ``stall_ratio`` times as far as that box would have.
-        """
-        s = self.settings
-        pushes = self._pushes
-        if sum(p[0] for p in pushes) < s.stall_time - 1e-9:
-            return False
-        return sum(p[1] for p in pushes) < s.stall_ratio * sum(p[2] for p in pushes)
+        """Tell whether the last ``stall_time`` of replays favour immovable enough."""
+        return self.stall_evidence() >= self.settings.stall_evidence
 
     def most_probable(self) -> float:
         """Return the MAP mass [kg] (the highest density in log mass)."""
@@ -465,12 +460,8 @@ class MassEstimator:
             ll = -0.5 * (err_pos / s.position_noise ** 2 + err_yaw / s.yaw_noise ** 2)
             belief.update(ll)
             at_threshold = int(np.searchsorted(masses, s.mass_threshold)) - 1
-            if at_threshold >= 0:
-                threshold_moved = float(np.linalg.norm(box_predicted[at_threshold, :2]
-                                                       - poses0[j, :2]))
-                if threshold_moved >= s.motion_threshold:
-                    belief.pushed(dt, float(np.linalg.norm(poses1[j, :2] - poses0[j, :2])),
-                                  threshold_moved)
+            if 0 <= at_threshold < len(masses) - 1:
+                belief.weigh_stall(t_start, float(ll[-1] - ll[at_threshold]))
             if footprint.distance(shapes[j]) <= s.contact_distance:
                 belief.contact_s += dt
                 if belief.first_contact is None:

@@ -14,6 +14,7 @@
 """The mass estimator: its posterior arithmetic, and what it learns from simulated pushes."""
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -22,8 +23,9 @@ from svg_mppi_ros.estimation import (apply_estimates, EstimationSettings, MassBe
                                      route_push_cost)
 from svg_mppi_ros.scenario import random_room, TRULY_IMMOVABLE_MASS, with_wrong_beliefs
 from svg_mppi_ros.sim import Simulator
-from svg_mppi_ros.world import Bounds, BoxObstacle, Pose2D, Robot, World
+from svg_mppi_ros.world import Bounds, BoxObstacle, load_world, Pose2D, Robot, World
 
+WORLDS = Path(__file__).resolve().parents[1] / 'config' / 'worlds'
 VICON = np.array([0.001, 0.001, 0.004])     # the noise the runner adds (RunSettings)
 
 
@@ -68,20 +70,45 @@ def test_update_is_bayes_rule():
         b.update(np.array([0.0, math.nan, 0.0]))
 
 
-def test_stalled_compares_the_last_stall_time_of_pushes_with_a_box_at_the_threshold():
-    b = MassBelief('box', 10.0, EstimationSettings(stall_time=0.8, stall_ratio=0.5))
-    for _ in range(9):                        # 0.72 s of pushing: too short to judge
-        b.pushed(0.08, 0.001, 0.02)
+def test_stalled_sums_the_evidence_of_the_last_stall_time_seconds():
+    b = MassBelief('box', 10.0, EstimationSettings(stall_time=2.0, stall_evidence=3.0))
+    for k in range(5):                        # 5 cycles at 1.0: 5 nats for immovable
+        b.weigh_stall(0.1 * k, 1.0)
+    assert b.stall_evidence() == pytest.approx(5.0) and b.stalled()
+    b.weigh_stall(0.5, -2.5)                  # the box gave way once: 2.5 < 3
     assert not b.stalled()
-    b.pushed(0.08, 0.001, 0.02)               # 0.8 s: moved 1 cm where 20 cm was due
-    assert b.stalled()
-    for _ in range(5):                        # the box gives way: of the last 10 pushes,
-        b.pushed(0.08, 0.015, 0.02)           # 5 x 1 mm + 5 x 15 mm = 8 cm of 20 cm
-    assert b.stalled()
-    b.pushed(0.08, 0.015, 0.02)               # 4 mm + 90 mm = 9.4 cm of 20 cm
-    assert b.stalled()
-    b.pushed(0.08, 0.015, 0.02)               # 3 mm + 105 mm = 10.8 cm: over half
-    assert not b.stalled()
+    b.weigh_stall(2.35, 0.0)                  # 0.0-0.3 fall out of the 2 s window,
+    assert b.stall_evidence() == pytest.approx(1.0 - 2.5)           # 0.4 and 0.5 stay
+    b.weigh_stall(2.6, 4.0)                   # only 2.6 (and 2.35) within 2 s now
+    assert b.stall_evidence() == pytest.approx(4.0) and b.stalled()
+
+
+def test_a_robot_at_rest_against_an_immovable_box_gets_it_called_immovable():
+    # Pressed against it from rest, a box at the threshold would only creep (a few mm a
+    # cycle): the evidence still adds up within the stall window.
+    world = load_world(WORLDS / 'replan.yaml')
+    sim = Simulator(world)
+    estimator = MassEstimator(world)
+    rng = np.random.default_rng(0)
+    try:
+        s = sim.state
+        estimator.observe(s.t, s.robot, s.obstacles, np.zeros(3))
+        called = None
+        for k in range(250):
+            command = np.array([0.0, 0.3, 0.0]) if k * 0.08 < 3.4 else np.array([0.3, 0, 0])
+            s = sim.step(command)        # up into the upper corridor, then into upper_box
+            estimator.observe(s.t, s.robot + VICON * rng.standard_normal(3),
+                              s.obstacles + VICON * rng.standard_normal(s.obstacles.shape),
+                              command)
+            if 'upper_box' in estimator.immovable():
+                called = s.t
+                break
+        belief = estimator.beliefs['upper_box']
+        assert called is not None and belief.first_contact is not None
+        assert called - belief.first_contact < 2.0
+    finally:
+        estimator.close()
+        sim.close()
 
 
 def test_bad_settings_say_which_field():
@@ -152,9 +179,8 @@ def test_an_immovable_box_believed_light_is_called_immovable_within_two_seconds(
     called = next(t for t, _, immovable in times if immovable)
     assert belief.first_contact is not None
     assert first - belief.first_contact < 2.0
-    # Called once it has also stood up to the stall window's pushing.
-    stall = EstimationSettings().stall_time
-    assert first <= called and stall <= called - belief.first_contact < stall + 2.0
+    # Called once the pushes also favour immovable over the threshold (stalled).
+    assert first <= called and called - belief.first_contact < 2.0
     assert belief.stalled()
     lo, hi = belief.interval()
     assert lo <= TRULY_IMMOVABLE_MASS <= hi
@@ -168,7 +194,7 @@ def test_a_box_over_the_threshold_that_the_robot_moves_is_not_called_immovable()
     assert 30.0 < lo <= 34.0 <= hi
     assert belief.p_above(30.0) >= 0.95
     assert belief.contact_s > EstimationSettings().stall_time
-    assert not belief.stalled()
+    assert belief.stall_evidence() < 0.0 and not belief.stalled()
     assert not any(immovable for _, _, immovable in times)
 
 
@@ -270,19 +296,16 @@ def barrier_world():
 
 
 def test_closed_loop_calls_the_heavy_door_immovable_at_once_and_goes_round():
-    # Measured: the mark 0.88 s after the first touch (0.8 s of it the stall window), the
-    # goal at 21.6 s; with the monitor alone (no progress, 25 s) the mark after 24.1 s
-    # and the goal at 45.1 s. Before the mark the estimates raise the door to just under
-    # the threshold, which changes the route's cost: a replan of its own.
+    # Measured: the mark 0.32 s after the first touch, the goal at 20.6 s; with the
+    # monitor alone (no progress, 25 s) the mark after 24.1 s and the goal at 45.1 s.
     from svg_mppi_ros.mppi.optimizer import MPPISettings
-    from svg_mppi_ros.runner import ESTIMATED, ESTIMATES_CHANGED, run_closed_loop, RunSettings
+    from svg_mppi_ros.runner import ESTIMATED, run_closed_loop, RunSettings
     settings = RunSettings(timeout_s=80.0, stuck_s=30.0, mass_estimation=True,
                            mppi=MPPISettings(samples=32, seed=0))
     result = run_closed_loop(barrier_world(), settings)
     assert result.reached
-    assert {e.condition for e in result.events[:-1]} <= {ESTIMATES_CHANGED}
-    assert result.events[-1].condition == ESTIMATED
-    assert result.events[-1].obstacle == 'door'
+    assert [e.condition for e in result.events] == [ESTIMATED]
+    assert result.events[0].obstacle == 'door'
     assert result.recognised_s['door'] < 5.0       # the monitor needs 25-30 s
     assert result.pushes['door'] < 0.05
     assert result.trajectory[:, 1].max() > 1.8     # through the opening in the north

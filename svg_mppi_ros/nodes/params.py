@@ -266,12 +266,12 @@ MONITOR: tuple[Param, ...] = (
           'probability of weighing at least mass_threshold passes this is marked '
           'immovable, once it is stalled too.', 0.5, 0.9999, read_only=True),
     Param('estimation_stall_time', _E.stall_time, 'Only a stalled box is marked '
-          'immovable (one the robot moves is movable, whatever it weighs): over this '
-          'many seconds of pushes that would have moved a box at mass_threshold, it '
-          'moved less than estimation_stall_ratio times as far as that box would have '
-          '[s].', 0.08, 60.0, read_only=True),
-    Param('estimation_stall_ratio', _E.stall_ratio, 'See estimation_stall_time.', 0.01,
-          1.0, read_only=True),
+          'immovable (one the robot moves is movable, whatever it weighs): the cycles '
+          'replayed in the last this many seconds favour the heaviest candidate mass over '
+          'the heaviest one below mass_threshold by estimation_stall_evidence [s].', 0.08,
+          60.0, read_only=True),
+    Param('estimation_stall_evidence', _E.stall_evidence, 'See estimation_stall_time: '
+          'their log likelihood ratio (3: 20 to 1).', 0.1, 100.0, read_only=True),
     Param('beliefs_period', 0.5, 'Mass beliefs go out on svg_mppi/mass_beliefs, '
           '/diagnostics and svg_mppi/mass_markers this often [s].', 0.05, 60.0),
 )
@@ -286,7 +286,7 @@ def estimation_settings(values: Mapping[str, Value]) -> EstimationSettings:
                               immovable_probability=float(
                                   values['estimation_immovable_probability']),
                               stall_time=float(values['estimation_stall_time']),
-                              stall_ratio=float(values['estimation_stall_ratio']),
+                              stall_evidence=float(values['estimation_stall_evidence']),
                               mass_threshold=float(values['mass_threshold']))
 
 

@@ -14,6 +14,7 @@
 """The whole graph in separate processes over DDS: mock_vicon, planner, controller, monitor."""
 
 from pathlib import Path
+import time
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
@@ -129,9 +130,58 @@ def test_monitor_retries_an_absent_planner_without_blocking(graph, probe):
     assert graph.processes['movability_monitor'].poll() is None
 
 
-def test_mass_estimation_marks_the_heavy_box_within_seconds_and_the_robot_arrives(graph,
-                                                                                  probe):
-    """upper_box is believed 5 kg and weighs 300: the estimator says so after a push."""
+def test_mass_estimation_marks_a_heavy_box_that_stands_up_to_the_push(graph, probe):
+    """
+    The test plays the controller: up into the upper corridor, then +x into upper_box.
+
+    The box is believed 5 kg and weighs 300. The monitor's estimator must mark it, with
+    its reason, after the stall window of pushing (0.8 s), long before the paper's 30 s
+    or the 25 s no-progress window; the planner is absent (the monitor retries it).
+    """
+    from svg_mppi_ros.nodes import qos
+    from svg_mppi_ros.nodes.conversions import path_message
+    from geometry_msgs.msg import Twist
+    probe.subscribe(String, '/svg_mppi/non_movable', qos.LATCHED_NAMES)
+    probe.subscribe(DiagnosticArray, '/diagnostics')
+    world = WORLDS / 'replan.yaml'
+    graph.start('mock_vicon', f'world_file:={world}')
+    graph.start('movability_monitor', f'world_file:={world}', 'mass_estimation:=true')
+    cmd = probe.node.create_publisher(Twist, '/cmd_vel', qos.COMMAND)
+    path = probe.node.create_publisher(PathMsg, '/svg_mppi/path', qos.LATCHED_PATH)
+    path.publish(path_message(np.array([[-3.5, 0.0], [-3.5, 1.0], [3.5, 1.0]]), 'map',
+                              probe.node.get_clock().now().to_msg()))
+    graph.wait_log('movability_monitor', 'receiving', 60)
+    start = time.monotonic()
+
+    def drive() -> None:
+        twist = Twist()
+        if time.monotonic() - start < 3.4:
+            twist.linear.y = 0.3                     # from y = 0 to the corridor, y = 1
+        else:
+            twist.linear.x = 0.3                     # then east, into upper_box at x = 0
+        cmd.publish(twist)
+    probe.node.create_timer(0.08, drive)
+    names = probe.wait_for(lambda: probe.messages('/svg_mppi/non_movable'), 60,
+                           'a non-movable obstacle')
+    assert names[0][1].data == 'upper_box'
+    explained = wait_for_explanation(probe, 'the mark explained on /diagnostics')
+    values = {kv.key: kv.value for kv in explained[0].values}
+    assert values['condition'] == 'estimated immovable'
+    assert float(values['held_s']) < 5.0                  # seconds of pushing it
+    assert 'upper_box' in explained[0].message and 'kg likely' in explained[0].message
+
+
+def test_mass_estimation_turns_the_robot_from_the_heavy_box_and_it_arrives(graph, probe):
+    """
+    upper_box is believed 5 kg and weighs 300: the estimator says so after a push.
+
+    Then either the estimator marks the box, once the pushes favour immovable over the
+    threshold (in the simulator, 0.24 s into the push), or the planner takes the lower
+    corridor first, because the estimates raised the upper route's Eq. 2 cost (they do
+    within a second; over DDS the two race). Either way no condition of the paper's
+    monitor (30 s) nor the no-progress window (25 s) has to fire: without the estimator
+    the mark is theirs.
+    """
     from svg_mppi_ros.nodes import qos
     from svg_mppi_ros.nodes.conversions import estimates_from_message
     from visualization_msgs.msg import MarkerArray
@@ -147,30 +197,31 @@ def test_mass_estimation_marks_the_heavy_box_within_seconds_and_the_robot_arrive
         '/vicon/dingo', '/vicon/upper_box', '/vicon/lower_box', '/cmd_vel',
         '/svg_mppi/mass_beliefs'))
     graph.wait_log('record', 'recording into', 30)
-    # tau_replan and the no-progress window as on the robot (30 s, 25 s): the mark
-    # must come from the estimator.
+    # tau_replan and the no-progress window as on the robot (30 s, 25 s).
     start_all(graph, world, 'mass_estimation:=true')
-    names = probe.wait_for(lambda: probe.messages('/svg_mppi/non_movable'), 120,
-                           'a non-movable obstacle')
-    assert names[0][1].data == 'upper_box'
-    explained = wait_for_explanation(probe, 'the mark explained on /diagnostics')
-    values = {kv.key: kv.value for kv in explained[0].values}
-    assert values['condition'] == 'estimated immovable'
-    assert float(values['held_s']) < 5.0                  # seconds of pushing it
-    assert 'upper_box' in explained[0].message and 'kg likely' in explained[0].message
     beliefs = probe.wait_for(lambda: [
         m for _, m in probe.messages('/svg_mppi/mass_beliefs')
         if estimates_from_message(m)[0].get('upper_box')
-        and estimates_from_message(m)[0]['upper_box'].p_immovable >= 0.95], 10,
-        'the belief of upper_box')
+        and estimates_from_message(m)[0]['upper_box'].p_immovable >= 0.95], 120,
+        'the belief that upper_box is heavy')
     upper = estimates_from_message(beliefs[-1])[0]['upper_box']
     assert upper.low <= 300.0 <= upper.high
+    assert upper.pushed_s < 5.0                      # seconds of pushing it
     texts = probe.wait_for(lambda: [mk.text for _, m in probe.messages('/svg_mppi/mass_markers')
                                     for mk in m.markers if mk.text.startswith('upper_box')],
                            10, 'a text marker over upper_box')
     assert 'kg' in texts[-1]
-    graph.wait_log('movability_monitor', 'planner answered', 20)
     probe.wait_for(distance_to((3.5, 0.0), probe, '/vicon/dingo'), 150, 'the goal')
+    marks = [m.data for _, m in probe.messages('/svg_mppi/non_movable')]
+    rerouted = 'mass estimates changed the route' in graph.log('global_planner')
+    assert rerouted or 'upper_box' in marks
+    for status in [d.status[0] for _, d in probe.messages('/diagnostics')
+                   if d.status and d.status[0].name == 'svg_mppi: movability monitor']:
+        values = {kv.key: kv.value for kv in status.values}
+        if 'condition' in values:                    # a mark, explained: the estimator's
+            assert values['condition'] == 'estimated immovable', status.message
+            assert 'kg likely' in status.message
+    assert 'lower_box' not in marks
     # The bag replayed into the estimator gives the beliefs the monitor published.
     assert recorder.wait(60) == 0
     from svg_mppi_ros.nodes.bag import beliefs_from_bag
@@ -186,8 +237,10 @@ def test_mass_estimation_marks_the_heavy_box_within_seconds_and_the_robot_arrive
     # can push, every mass explains a box that does not move, and the flat posterior's
     # mode falls anywhere on it (300.8 and 49.6 kg in the first run).
     cell = 1000.0 ** (1.0 / 23.0)
-    assert abs(replayed.updates - published.updates) <= 3
+    # The time in contact agrees to a few cycles; the cycles replayed (contact or motion,
+    # judged on the sampled poses) less well: 16 against 12 in one run.
+    assert abs(replayed.pushed_s - published.pushed_s) <= 0.25
+    assert abs(replayed.updates - published.updates) <= max(3, 0.3 * published.updates)
     assert 1.0 / cell <= replayed.low / published.low <= cell
     assert 1.0 / cell <= replayed.high / published.high <= cell
     assert replayed.p_immovable >= 0.95 and published.p_immovable >= 0.95
-    assert 'upper_box' in out.marks
