@@ -14,7 +14,6 @@
 """The whole graph in separate processes over DDS: mock_vicon, planner, controller, monitor."""
 
 from pathlib import Path
-import time
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
@@ -143,6 +142,7 @@ def test_mass_estimation_marks_a_heavy_box_that_stands_up_to_the_push(graph, pro
     from geometry_msgs.msg import Twist
     probe.subscribe(String, '/svg_mppi/non_movable', qos.LATCHED_NAMES)
     probe.subscribe(DiagnosticArray, '/diagnostics')
+    probe.subscribe(PoseStamped, '/vicon/dingo', qos.POSES)
     world = WORLDS / 'replan.yaml'
     graph.start('mock_vicon', f'world_file:={world}')
     graph.start('movability_monitor', f'world_file:={world}', 'mass_estimation:=true')
@@ -150,15 +150,17 @@ def test_mass_estimation_marks_a_heavy_box_that_stands_up_to_the_push(graph, pro
     path = probe.node.create_publisher(PathMsg, '/svg_mppi/path', qos.LATCHED_PATH)
     path.publish(path_message(np.array([[-3.5, 0.0], [-3.5, 1.0], [3.5, 1.0]]), 'map',
                               probe.node.get_clock().now().to_msg()))
-    graph.wait_log('movability_monitor', 'receiving', 60)
-    start = time.monotonic()
+    in_corridor = []
 
     def drive() -> None:
+        # Steered by the poses, not the clock: a loaded machine slows the simulation.
+        poses = probe.messages('/vicon/dingo')
         twist = Twist()
-        if time.monotonic() - start < 3.4:
+        if poses and (in_corridor or poses[-1][1].pose.position.y >= 1.0):
+            in_corridor.append(True)
+            twist.linear.x = 0.3                     # east, into upper_box at x = 0
+        elif poses:
             twist.linear.y = 0.3                     # from y = 0 to the corridor, y = 1
-        else:
-            twist.linear.x = 0.3                     # then east, into upper_box at x = 0
         cmd.publish(twist)
     probe.node.create_timer(0.08, drive)
     names = probe.wait_for(lambda: probe.messages('/svg_mppi/non_movable'), 60,
