@@ -197,8 +197,11 @@ class MassBelief:
         self.updates = 0            # cycles replayed
         self.contact_s = 0.0        # time in contact with the robot [s]
         self.first_contact: float | None = None
-        # (t, log likelihood ratio heaviest : threshold) of the cycles replayed lately
+        # (t, log likelihood ratio heaviest : threshold) of the cycles replayed lately,
+        # against the heaviest candidate below the threshold (-1: none, no stall test)
         self._stall: deque[tuple[float, float]] = deque()
+        below = int(np.searchsorted(logs, math.log(s.mass_threshold))) - 1
+        self.threshold_index = below if below < len(logs) - 1 else -1
 
     @property
     def masses(self) -> FloatArray:
@@ -459,9 +462,8 @@ class MassEstimator:
                        + _wrap(box_predicted[:, 2] - poses1[j, 2]) ** 2)
             ll = -0.5 * (err_pos / s.position_noise ** 2 + err_yaw / s.yaw_noise ** 2)
             belief.update(ll)
-            at_threshold = int(np.searchsorted(masses, s.mass_threshold)) - 1
-            if 0 <= at_threshold < len(masses) - 1:
-                belief.weigh_stall(t_start, float(ll[-1] - ll[at_threshold]))
+            if belief.threshold_index >= 0:
+                belief.weigh_stall(t_start, float(ll[-1] - ll[belief.threshold_index]))
             if footprint.distance(shapes[j]) <= s.contact_distance:
                 belief.contact_s += dt
                 if belief.first_contact is None:
