@@ -110,7 +110,8 @@ def _run_settings(args: argparse.Namespace, seed: int):
     settings = replace(with_tau(settings, args.tau_replan), clones=args.clones or '',
                        protocol=args.protocol, mass_estimation=args.mass_estimation == 'on',
                        belief_noise=args.belief_noise,
-                       immovable_fraction=args.immovable_fraction)
+                       immovable_fraction=args.immovable_fraction,
+                       believe_truth=args.believe_truth)
     return replace(settings, monitor=replace(
         settings.monitor, progress_window=args.progress_window,
         progress_radius=args.progress_radius,
@@ -179,6 +180,10 @@ def _add_run_settings(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--immovable-fraction', type=float, default=0.0, metavar='F',
                         help='wrong beliefs: this fraction of the boxes believed movable '
                         'truly weigh 400 kg (default %(default)s)')
+    parser.add_argument('--believe-truth', action='store_true',
+                        help='an oracle: after --belief-noise and --immovable-fraction, the '
+                        'planner and the clones are told the true masses (what a perfect '
+                        'mass estimator could reach)')
     from svg_mppi_ros.mppi.optimizer import CostWeights
     parser.add_argument('--weights', default='',
                         help="MPPI cost weights NAME=VALUE,... with the controller's "
@@ -397,7 +402,7 @@ def _cmd_bench_closed_loop(args: argparse.Namespace) -> int:
         if not files:
             raise SystemExit(f'{args.worlds}: no *.yaml world files in this folder')
         worlds = [(load_world(f).name, None, str(f)) for f in files]
-    settings = _run_settings(args, 0)
+    settings = _run_settings(args, args.run_seed)
     summary = benchmark_closed_loop(jobs_for(worlds, methods), settings, args.out,
                                     workers=args.workers)
     save_closed_loop_figure(Path(args.out) / 'summary.png', summary)
@@ -581,6 +586,10 @@ def build_parser() -> argparse.ArgumentParser:
     loop.add_argument('--methods', default=','.join(METHODS),
                       help=f'comma separated, of {",".join(METHODS)}')
     loop.add_argument('--workers', type=int, default=2, help='runs in parallel')
+    loop.add_argument('--run-seed', type=int, default=0,
+                      help="seed of every run's MPPI sampler and wrong-belief draws (not of "
+                      'the rooms: that is --seed); another value measures how much the '
+                      'results owe to chance (default %(default)s)')
     _add_run_settings(loop)
     loop.add_argument('--out', required=True, help='output folder (resumable)')
     loop.set_defaults(func=_cmd_bench_closed_loop)

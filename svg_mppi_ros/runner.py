@@ -106,6 +106,9 @@ class RunSettings:
         mass times lognormal(0, S) (:func:`svg_mppi_ros.scenario.with_wrong_beliefs`).
     :param immovable_fraction: and this fraction of the boxes believed movable truly
         weigh 400 kg.
+    :param believe_truth: after the beliefs are made wrong, tell the planner and the
+        clones the true masses: the ceiling a perfect estimator could reach (an oracle for
+        benchmarks; the monitor still runs, for boxes that jam).
     """
 
     method: str = 'svg-mppi'
@@ -128,6 +131,7 @@ class RunSettings:
     replan_hysteresis: float = 0.25
     belief_noise: float = 0.0
     immovable_fraction: float = 0.0
+    believe_truth: bool = False
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.replan_hysteresis) and self.replan_hysteresis >= 0):
@@ -236,12 +240,16 @@ def believed_world(world: World, settings: RunSettings) -> World:
     With ``belief_noise`` or ``immovable_fraction`` the beliefs are made wrong
     (:func:`svg_mppi_ros.scenario.with_wrong_beliefs`), drawn from the run's seed and the
     world's name, so that every run of a room with the same settings believes the same;
-    otherwise ``world`` itself.
+    otherwise ``world`` itself. With ``believe_truth`` every belief is then the true mass.
     """
     if settings.belief_noise > 0.0 or settings.immovable_fraction > 0.0:
-        return with_wrong_beliefs(world, settings.belief_noise, settings.immovable_fraction,
-                                  seed=zlib.crc32(f'{world.name}/{settings.seed}'.encode()),
-                                  mass_threshold=settings.planner.mass_threshold)
+        world = with_wrong_beliefs(world, settings.belief_noise, settings.immovable_fraction,
+                                   seed=zlib.crc32(f'{world.name}/{settings.seed}'.encode()),
+                                   mass_threshold=settings.planner.mass_threshold)
+    if settings.believe_truth:
+        world = replace(world, obstacles=tuple(
+            o if o.static or o.mass is None else replace(o, mass=o.simulated_mass)
+            for o in world.obstacles))
     return world
 
 

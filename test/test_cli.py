@@ -207,3 +207,22 @@ def test_every_option_says_what_it_does_and_its_default():
     from svg_mppi_ros.cli import METHODS
     from svg_mppi_ros.runner import METHODS as RUNNER_METHODS
     assert set(METHODS) == set(RUNNER_METHODS)
+
+
+def test_run_seed_and_oracle_reach_the_benchmark_settings(tmp_path):
+    # --run-seed reseeds the runs (MPPI sampler, wrong-belief draws), not the rooms; a
+    # folder computed with either records it and refuses to resume without it.
+    from svg_mppi_ros.bench.closed_loop import _check_settings
+    from svg_mppi_ros.cli import _run_settings, build_parser
+    parse = build_parser().parse_args
+    plain = parse(['bench', 'closed-loop', '--random', '2', '--seed', '5', '--out', 'o'])
+    other = parse(['bench', 'closed-loop', '--random', '2', '--seed', '5', '--run-seed', '1',
+                   '--belief-noise', '0.5', '--believe-truth', '--out', 'o'])
+    assert (plain.run_seed, plain.believe_truth) == (0, False)
+    settings = _run_settings(other, other.run_seed)
+    assert (settings.seed, settings.mppi.seed, settings.believe_truth) == (1, 1, True)
+    stored = tmp_path / 'settings.json'
+    _check_settings(stored, settings)
+    assert json.loads(stored.read_text())['believe_truth'] is True
+    with pytest.raises(ValueError, match='other settings'):
+        _check_settings(stored, _run_settings(plain, plain.run_seed))

@@ -278,6 +278,23 @@ def test_wrong_beliefs_are_reproducible_and_as_asked():
     assert abs(np.mean(ratios)) < 0.1
 
 
+def test_the_oracle_believes_the_true_masses_of_the_wrong_room():
+    from svg_mppi_ros.runner import believed_world, RunSettings
+    world = random_room(3)
+    wrong = believed_world(world, RunSettings(belief_noise=0.5, immovable_fraction=0.2))
+    oracle = believed_world(world, RunSettings(belief_noise=0.5, immovable_fraction=0.2,
+                                               believe_truth=True))
+    assert [o.simulated_mass for o in oracle.obstacles] == \
+        [o.simulated_mass for o in wrong.obstacles]
+    heavy = [o.name for o in wrong.obstacles
+             if o.is_movable(30.0) and o.true_mass == TRULY_IMMOVABLE_MASS]
+    assert heavy
+    for o in oracle.obstacles:
+        assert o.mass == (None if o.static else o.simulated_mass)
+        assert o.is_movable(30.0) == (not o.static and o.name not in heavy
+                                      and o.simulated_mass < 30.0)
+
+
 def barrier_world():
     """
     Return a wall across the room with two ways through it.
