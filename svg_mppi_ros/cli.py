@@ -402,7 +402,8 @@ def _cmd_bench_closed_loop(args: argparse.Namespace) -> int:
         if not files:
             raise SystemExit(f'{args.worlds}: no *.yaml world files in this folder')
         worlds = [(load_world(f).name, None, str(f)) for f in files]
-    settings = _run_settings(args, args.run_seed)
+    settings = _run_settings(args, 0)
+    settings = replace(settings, mppi=replace(settings.mppi, seed=args.mppi_seed))
     summary = benchmark_closed_loop(jobs_for(worlds, methods), settings, args.out,
                                     workers=args.workers)
     save_closed_loop_figure(Path(args.out) / 'summary.png', summary)
@@ -586,10 +587,10 @@ def build_parser() -> argparse.ArgumentParser:
     loop.add_argument('--methods', default=','.join(METHODS),
                       help=f'comma separated, of {",".join(METHODS)}')
     loop.add_argument('--workers', type=int, default=2, help='runs in parallel')
-    loop.add_argument('--run-seed', type=int, default=0,
-                      help="seed of every run's MPPI sampler and wrong-belief draws (not of "
-                      'the rooms: that is --seed); another value measures how much the '
-                      'results owe to chance (default %(default)s)')
+    loop.add_argument('--mppi-seed', type=int, default=0,
+                      help="seed of every run's MPPI sampler (the rooms, --seed, and their "
+                      'wrong beliefs stay); another value measures how much the results '
+                      'owe to chance (default %(default)s)')
     _add_run_settings(loop)
     loop.add_argument('--out', required=True, help='output folder (resumable)')
     loop.set_defaults(func=_cmd_bench_closed_loop)

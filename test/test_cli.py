@@ -13,6 +13,7 @@
 # limitations under the License.
 """The svg-mppi command as a user runs it."""
 
+from dataclasses import replace
 import json
 import os
 from pathlib import Path
@@ -209,20 +210,30 @@ def test_every_option_says_what_it_does_and_its_default():
     assert set(METHODS) == set(RUNNER_METHODS)
 
 
-def test_run_seed_and_oracle_reach_the_benchmark_settings(tmp_path):
-    # --run-seed reseeds the runs (MPPI sampler, wrong-belief draws), not the rooms; a
-    # folder computed with either records it and refuses to resume without it.
+def test_mppi_seed_and_oracle_reach_the_benchmark_settings(tmp_path, monkeypatch):
+    # --mppi-seed reseeds the MPPI sampler only (the rooms and their wrong beliefs stay);
+    # a folder computed with it or the oracle records them and refuses to resume without.
+    import svg_mppi_ros.bench.closed_loop as closed_loop
     from svg_mppi_ros.bench.closed_loop import _check_settings
-    from svg_mppi_ros.cli import _run_settings, build_parser
-    parse = build_parser().parse_args
-    plain = parse(['bench', 'closed-loop', '--random', '2', '--seed', '5', '--out', 'o'])
-    other = parse(['bench', 'closed-loop', '--random', '2', '--seed', '5', '--run-seed', '1',
-                   '--belief-noise', '0.5', '--believe-truth', '--out', 'o'])
-    assert (plain.run_seed, plain.believe_truth) == (0, False)
-    settings = _run_settings(other, other.run_seed)
-    assert (settings.seed, settings.mppi.seed, settings.believe_truth) == (1, 1, True)
+    from svg_mppi_ros.runner import believed_world
+    from svg_mppi_ros.scenario import random_room
+    seen = {}
+
+    def record(jobs, settings, out, workers):
+        seen['settings'] = settings
+        raise SystemExit(0)
+    monkeypatch.setattr(closed_loop, 'benchmark_closed_loop', record)
+    with pytest.raises(SystemExit):
+        main(['bench', 'closed-loop', '--random', '2', '--seed', '5', '--mppi-seed', '3',
+              '--belief-noise', '0.5', '--believe-truth', '--out', str(tmp_path / 'o')])
+    settings = seen['settings']
+    assert (settings.seed, settings.mppi.seed, settings.believe_truth) == (0, 3, True)
+    plain = replace(settings, mppi=replace(settings.mppi, seed=0), believe_truth=False)
+    world = random_room(5)
+    assert believed_world(world, plain) == believed_world(
+        world, replace(plain, mppi=settings.mppi))           # the same wrong beliefs
     stored = tmp_path / 'settings.json'
     _check_settings(stored, settings)
     assert json.loads(stored.read_text())['believe_truth'] is True
     with pytest.raises(ValueError, match='other settings'):
-        _check_settings(stored, _run_settings(plain, plain.run_seed))
+        _check_settings(stored, plain)

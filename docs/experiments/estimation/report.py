@@ -45,6 +45,8 @@ def main(arguments):
     print(estimation_table(summaries))
     print()
     print(paired_table(folders, common))
+    print()
+    print(differences(folders, common))
 
 
 def mean(values):
@@ -73,6 +75,21 @@ def paired_table(folders, common):
             f'| {label} | {mean(rows[w]["exec_time_s"] for w in reached):.1f} | '
             f'{mean(rows[w]["cumulative_force_kN"] for w in reached):.1f} | '
             f'{mean(r["exec_time_s"] for r in rows.values()):.1f} |')
+    return '\n'.join(lines)
+
+
+def differences(folders, common):
+    """Return, for every folder after the first, the rooms only it or only the first reaches."""
+    reached = {label: {r['world'] for r in rows if r['world'] in common and r['reached']}
+               for label, rows in folders.items()}
+    labels = list(reached)
+    order = sorted(common, key=lambda w: (len(w), w))
+    lines = []
+    for label in labels[1:]:
+        gain = [w for w in order if w in reached[labels[0]] and w not in reached[label]]
+        loss = [w for w in order if w in reached[label] and w not in reached[labels[0]]]
+        lines.append(f'- only {labels[0]}: {", ".join(gain) or "none"}; '
+                     f'only {label}: {", ".join(loss) or "none"}')
     return '\n'.join(lines)
 
 
