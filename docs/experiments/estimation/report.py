@@ -90,6 +90,11 @@ def differences(folders, common):
         loss = [w for w in order if w in reached[label] and w not in reached[labels[0]]]
         lines.append(f'- only {labels[0]}: {", ".join(gain) or "none"}; '
                      f'only {label}: {", ".join(loss) or "none"}')
+    for label, rows in folders.items():
+        none = [r['world'] for r in sorted(rows, key=lambda r: (len(r['world']), r['world']))
+                if r['world'] in common and r['reason'] == 'no path']
+        lines.append(f'- {label}: no path at the start in {len(none)} rooms '
+                     f'({", ".join(none) or "none"})')
     return '\n'.join(lines)
 
 
