@@ -104,6 +104,8 @@ def _run_settings(args: argparse.Namespace, seed: int):
                                              sampler=args.sampler))
     if not (math.isfinite(args.belief_noise) and args.belief_noise >= 0.0):
         raise SystemExit(f'--belief-noise: expected a number >= 0, got {args.belief_noise}')
+    if not (0.0 <= args.explore <= 1.0):
+        raise SystemExit(f'--explore: expected a probability in [0, 1], got {args.explore}')
     if not (0.0 <= args.immovable_fraction <= 1.0):
         raise SystemExit('--immovable-fraction: expected a fraction in [0, 1], got '
                          f'{args.immovable_fraction}')
@@ -111,7 +113,8 @@ def _run_settings(args: argparse.Namespace, seed: int):
                        protocol=args.protocol, mass_estimation=args.mass_estimation == 'on',
                        belief_noise=args.belief_noise,
                        immovable_fraction=args.immovable_fraction,
-                       believe_truth=args.believe_truth)
+                       believe_truth=args.believe_truth,
+                       explore_probability=args.explore)
     return replace(settings, monitor=replace(
         settings.monitor, progress_window=args.progress_window,
         progress_radius=args.progress_radius,
@@ -180,6 +183,10 @@ def _add_run_settings(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--immovable-fraction', type=float, default=0.0, metavar='F',
                         help='wrong beliefs: this fraction of the boxes believed movable '
                         'truly weigh 400 kg (default %(default)s)')
+    parser.add_argument('--explore', type=float, default=0.0, metavar='P',
+                        help='with --mass-estimation on: when no path is found, offer the '
+                        'planner the boxes believed immovable that are light with '
+                        'probability >= P, and plan again (default %(default)s: off)')
     parser.add_argument('--believe-truth', action='store_true',
                         help='an oracle: after --belief-noise and --immovable-fraction, the '
                         'planner and the clones are told the true masses (what a perfect '

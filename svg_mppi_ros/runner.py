@@ -106,6 +106,12 @@ class RunSettings:
         mass times lognormal(0, S) (:func:`svg_mppi_ros.scenario.with_wrong_beliefs`).
     :param immovable_fraction: and this fraction of the boxes believed movable truly
         weigh 400 kg.
+    :param explore_probability: beyond the paper, with ``mass_estimation``: when no path
+        is found (at the start, or after a mark), offer the planner the boxes the world
+        file believes immovable whose posterior probability of weighing less than the
+        threshold is at least this, priced just under the threshold, and plan again (0:
+        off). A box offered so that the estimator then finds stalling is marked like any
+        other.
     :param believe_truth: after the beliefs are made wrong, tell the planner and the
         clones the true masses: the ceiling a perfect estimator could reach (an oracle for
         benchmarks; the monitor still runs, for boxes that jam).
@@ -132,8 +138,12 @@ class RunSettings:
     belief_noise: float = 0.0
     immovable_fraction: float = 0.0
     believe_truth: bool = False
+    explore_probability: float = 0.0
 
     def __post_init__(self) -> None:
+        if not (0.0 <= self.explore_probability <= 1.0):
+            raise ValueError('RunSettings.explore_probability must be in [0, 1], got '
+                             f'{self.explore_probability!r}')
         if not (math.isfinite(self.replan_hysteresis) and self.replan_hysteresis >= 0):
             raise ValueError('RunSettings.replan_hysteresis must be a number >= 0, got '
                              f'{self.replan_hysteresis!r}')
@@ -326,6 +336,7 @@ class _ClosedLoop:
                 RobotModel(mass=world.robot.mass, size=world.robot.size))
         self.rng = np.random.default_rng(settings.seed + 1)
         self.declared: set[str] = set()       # boxes the estimator called immovable
+        self.explored: set[str] = set()       # boxes believed immovable offered as movable
         self.plan_masses: dict[str, float] = {}
         self.estimation_ms: list[float] = []
         self.belief_history: list[tuple[float, str, float, float, float]] = []
@@ -343,19 +354,79 @@ class _ClosedLoop:
 
     def first_plan(self) -> bool:
         """Plan from the start; tell whether there is a path."""
-        self.plan = self._plan(self.belief, self.state.robot[None, :2])
+        self.plan = self._attempt(self.belief, self.state.robot[None, :2])
         if self.plan is not None:
             self.paths.append(self.plan.path)
             self.plan_masses = self._movable_masses(self.belief)
         return self.plan is not None
 
+    def _attempt(self, belief: World, trail: FloatArray) -> Plan | None:
+        """
+        Plan with ``belief`` as estimated; if no path, explore (``explore_probability``).
+
+        Exploring offers the boxes :meth:`_explorable` names as movable, just under the
+        threshold, and plans again; they stay offered if that finds a path.
+        """
+        plan = self._plan(self._estimated(belief), trail)
+        if plan is not None or self.settings.explore_probability <= 0.0:
+            return plan
+        offer = self._explorable(belief)
+        if not offer:
+            return None
+        self.explored |= set(offer)
+        plan = self._plan(self._estimated(belief), trail)
+        if plan is None:
+            self.explored -= set(offer)
+            return None
+        log.info('t=%.1f s: no path with these beliefs; trying boxes that may be light: %s',
+                 self.state.t, ', '.join(f'{n} ({offer[n]:.0f} kg, p = {p:.2f} of under '
+                                         f'{self.threshold:.0f} kg)'
+                                         for n, p in self._light_odds(offer)))
+        return plan
+
+    def _light_odds(self, names) -> list[tuple[str, float]]:
+        return [(n, 1.0 - self.estimator.beliefs[n].p_above(self.threshold)) for n in names]
+
+    def _explorable(self, belief: World) -> dict[str, float]:
+        """
+        Return the boxes to offer the planner, with their believed masses [kg].
+
+        Those the world file believes immovable that no mark has touched (their belief
+        is the world file's), the estimator has not called immovable, and whose posterior
+        probability of weighing less than the threshold is at least
+        ``explore_probability``.
+        """
+        if self.estimator is None:
+            return {}
+        offer = {}
+        for o in belief.obstacles:
+            if (o.static or o.mass is None or o.name in self.explored
+                    or o.name in self.declared or o.mass < self.threshold
+                    or o.mass != self.original_mass.get(o.name)):
+                continue
+            light = 1.0 - self.estimator.beliefs[o.name].p_above(self.threshold)
+            if light >= self.settings.explore_probability:
+                offer[o.name] = float(o.mass)
+        return offer
+
     def _estimated(self, belief: World) -> World:
-        """Return ``belief`` with the estimator's masses (:func:`apply_estimates`)."""
+        """
+        Return ``belief`` with the estimator's masses (:func:`apply_estimates`).
+
+        A box offered by exploring (:meth:`_attempt`) and not marked since weighs just
+        under the threshold, unless the estimator has found it probably light.
+        """
         if self.estimator is None:
             return belief
-        return apply_estimates(belief, self.original_mass, self.estimator.summaries(),
-                               self.declared, self.threshold,
-                               self.estimator.settings.immovable_probability)
+        world = apply_estimates(belief, self.original_mass, self.estimator.summaries(),
+                                self.declared, self.threshold,
+                                self.estimator.settings.immovable_probability)
+        for name in self.explored:
+            o = world.obstacle(name)
+            if name not in self.declared and o.mass is not None and o.mass >= self.threshold \
+                    and belief.obstacle(name).mass == self.original_mass.get(name):
+                world = world.with_obstacle_mass(name, 0.99 * self.threshold)
+        return world
 
     def _clone_world(self) -> World:
         """
@@ -514,8 +585,7 @@ class _ClosedLoop:
         trail = np.array(self.trajectory)[:, :2]
         self.belief, plan, marks = replan_after_mark(
             marked, before, self.world, event.obstacle, self.marks,
-            lambda belief, why, last: self._plan(
-                self._estimated(belief).with_obstacle_poses(poses), trail),
+            lambda belief, why, last: self._attempt(belief.with_obstacle_poses(poses), trail),
             tell=lambda why: log.info('t=%.1f s: no path; %s', t, why), kept=self.declared)
         if plan is None:
             self.reason = 'no path after replanning'

@@ -13,6 +13,7 @@
 # limitations under the License.
 """The mass estimator: its posterior arithmetic, and what it learns from simulated pushes."""
 
+from dataclasses import replace
 import math
 from pathlib import Path
 
@@ -328,3 +329,47 @@ def test_closed_loop_calls_the_heavy_door_immovable_at_once_and_goes_round():
     assert result.trajectory[:, 1].max() > 1.8     # through the opening in the north
     true, _, low, high, p, pushed_s = result.beliefs['door']
     assert low <= true <= high and p >= 0.95 and pushed_s > 0.0
+
+
+def closed_door_world(believed: float, true: float) -> World:
+    """Return the barrier with its north opening shut: the door is the only way through."""
+    world = barrier_world()
+    door = replace(world.obstacle('door'), mass=believed, true_mass=true)
+    north = BoxObstacle('north', (0.3, 2.62, 0.5), Pose2D(0.0, 1.69, 0.0), None,
+                        '/vicon/north', static=True)
+    return replace(world, name='closed_door',
+                   obstacles=(door, world.obstacle('south'), north))
+
+
+def test_exploring_tries_a_box_believed_heavy_when_it_is_the_only_way():
+    # The door is believed 35 kg (immovable: no path at all) but truly weighs 8 kg. With
+    # exploring, its prior (lognormal about 35 kg, sigma 0.5) gives p = 0.38 of under
+    # 30 kg (0.39 on the grid): it is offered, pushed aside, and the robot arrives.
+    from svg_mppi_ros.mppi.optimizer import MPPISettings
+    from svg_mppi_ros.runner import run_closed_loop, RunSettings
+    settings = RunSettings(timeout_s=60.0, stuck_s=30.0, mass_estimation=True,
+                           mppi=MPPISettings(samples=32, seed=0))
+    world = closed_door_world(35.0, 8.0)
+    assert run_closed_loop(world, settings).reason == 'no path'
+    result = run_closed_loop(world, replace(settings, explore_probability=0.2))
+    assert result.reached
+    assert result.pushes['door'] > 0.2
+    true, _, low, high, p, pushed_s = result.beliefs['door']
+    assert high < 30.0 and p < 0.05             # found light while pushing it
+    # A box far more likely heavy is not offered.
+    far = replace(settings, explore_probability=0.5)
+    assert run_closed_loop(world, far).reason == 'no path'
+
+
+def test_an_explored_box_that_is_truly_heavy_is_marked_at_once_and_the_run_ends():
+    # Believed 35 kg, truly 400: offered, pushed, called immovable within seconds (the
+    # estimator's mark, not the monitor's 25 s), and with no other way the run ends.
+    from svg_mppi_ros.mppi.optimizer import MPPISettings
+    from svg_mppi_ros.runner import ESTIMATED, run_closed_loop, RunSettings
+    settings = RunSettings(timeout_s=60.0, stuck_s=30.0, mass_estimation=True,
+                           explore_probability=0.2, mppi=MPPISettings(samples=32, seed=0))
+    result = run_closed_loop(closed_door_world(35.0, TRULY_IMMOVABLE_MASS), settings)
+    assert result.reason == 'no path after replanning'
+    assert [e.condition for e in result.events] == [ESTIMATED]
+    assert result.events[0].obstacle == 'door'
+    assert result.exec_time_s < 20.0

@@ -299,9 +299,9 @@ def _benchmark(jobs: Sequence[Job], settings: RunSettings, out: Path, workers: i
 
 # RunSettings fields added after results were stored, with the value all those had.
 _ADDED_FIELDS = {'mass_estimation': False, 'belief_noise': 0.0, 'immovable_fraction': 0.0,
-                 'believe_truth': False}
+                 'believe_truth': False, 'explore_probability': 0.0}
 # Fields that change nothing without the mass estimator.
-_ESTIMATOR_ONLY = ('estimation', 'vicon_noise', 'replan_hysteresis')
+_ESTIMATOR_ONLY = ('estimation', 'vicon_noise', 'replan_hysteresis', 'explore_probability')
 
 
 def _comparable(record: dict[str, object]) -> dict[str, object]:
