@@ -18,7 +18,8 @@ The wrong-belief comparison of issue 23 as one markdown table, from benchmark fo
         'wrong beliefs, estimator on=docs/bench/estimation/wrong_on' \\
         'wrong beliefs, monitor only=docs/bench/estimation/wrong_off' ...
 
-Each argument is LABEL=FOLDER, a folder of ``svg-mppi bench closed-loop``; rows are
+Each argument is LABEL=FOLDER, a folder of ``svg-mppi bench closed-loop`` (or several
+joined by ``+``: one benchmark run in parts, each part its own rooms); rows are
 compared over the rooms every folder has finished (pairs, so a half-run folder does not
 compare other rooms). Prints the table of
 :func:`svg_mppi_ros.bench.closed_loop.estimation_table`.
@@ -36,7 +37,8 @@ def main(arguments):
         if not sep:
             raise SystemExit(f'{item!r}: expected LABEL=FOLDER')
         # Table I's folders hold every method: only SVG-MPPI's rows are compared.
-        folders[label] = [r for r in read_results(f'{folder}/results.csv')
+        folders[label] = [r for part in folder.split('+')
+                          for r in read_results(f'{part}/results.csv')
                           if r['method'] == 'svg-mppi']
     common = set.intersection(*({r['world'] for r in rows} for rows in folders.values()))
     summaries = {label: summarise([r for r in rows if r['world'] in common], ['svg-mppi'])
