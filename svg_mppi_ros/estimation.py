@@ -490,7 +490,10 @@ class MassEstimator:
         specs.update(wanted)
         clones.sync_bodies(list(specs.values()))
         self._kept = specs
-        for name in self._staged - set(wanted):
+        # In the order the bodies were added, not a set's: a set of names iterates in an
+        # order that changes with every process (string hashing), and so would the
+        # clones' physics, by the last bit, and a run with it.
+        for name in [n for n in specs if n in self._staged and n not in wanted]:
             if not clones.specs[name].fixed:
                 clones.park(name)
         self._staged = set(wanted)
@@ -604,7 +607,7 @@ def route_cost_change(path: FloatArray, obstacles: Sequence[BoxObstacle], margin
     :param before: mass per movable box name the route was planned with [kg].
     :param after: the same now (a box missing from one side weighs 0 there).
     """
-    moved = {n: after.get(n, 0.0) - before.get(n, 0.0) for n in set(before) | set(after)
+    moved = {n: after.get(n, 0.0) - before.get(n, 0.0) for n in sorted({*before, *after})
              if after.get(n, 0.0) != before.get(n, 0.0)}
     if not moved:
         return None
