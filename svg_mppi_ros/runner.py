@@ -379,17 +379,14 @@ class _ClosedLoop:
             self.explored -= set(offer)
             return None
         log.info('t=%.1f s: no path with these beliefs; trying boxes that may be light: %s',
-                 self.state.t, ', '.join(f'{n} ({offer[n]:.0f} kg, p = {p:.2f} of under '
+                 self.state.t, ', '.join(f'{n} ({mass:.0f} kg, p = {light:.2f} of under '
                                          f'{self.threshold:.0f} kg)'
-                                         for n, p in self._light_odds(offer)))
+                                         for n, (mass, light) in offer.items()))
         return plan
 
-    def _light_odds(self, names) -> list[tuple[str, float]]:
-        return [(n, 1.0 - self.estimator.beliefs[n].p_above(self.threshold)) for n in names]
-
-    def _explorable(self, belief: World) -> dict[str, float]:
+    def _explorable(self, belief: World) -> dict[str, tuple[float, float]]:
         """
-        Return the boxes to offer the planner, with their believed masses [kg].
+        Return the boxes to offer the planner: believed mass [kg] and p(lighter), by name.
 
         Those the world file believes immovable that no mark has touched (their belief
         is the world file's), the estimator has not called immovable, and whose posterior
@@ -406,7 +403,7 @@ class _ClosedLoop:
                 continue
             light = 1.0 - self.estimator.beliefs[o.name].p_above(self.threshold)
             if light >= self.settings.explore_probability:
-                offer[o.name] = float(o.mass)
+                offer[o.name] = (float(o.mass), light)
         return offer
 
     def _estimated(self, belief: World) -> World:
