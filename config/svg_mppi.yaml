@@ -24,6 +24,9 @@
     rrt_seed: 0
     markers_period: 1.0  # s
     replan_hysteresis: 0.25  # share of the route's cost the mass estimates must change it by
+    explore_probability: 0.0  # with mass_estimation: no path? try boxes this likely light
+    estimation_prior_sigma: 0.5  # as the monitor's: the prior of a box never pushed
+    estimation_prior_outlier: 0.1
 /**/controller:
   ros__parameters:
     world_file: hallway.yaml

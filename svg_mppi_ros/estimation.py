@@ -48,8 +48,9 @@ from svg_mppi_ros.planning.passage import segment_box_distance
 from svg_mppi_ros.planning.waypoints import path_length
 from svg_mppi_ros.world import BoxObstacle, MASS_THRESHOLD, World
 
-__all__ = ['apply_estimates', 'EstimationSettings', 'MassBelief', 'MassEstimate', 'MassEstimator',
-           'remaining_path', 'route_cost_change', 'route_push_cost']
+__all__ = ['apply_estimates', 'EstimationSettings', 'explorable', 'MassBelief', 'MassEstimate',
+           'MassEstimator', 'remaining_path', 'route_cost_change', 'route_push_cost',
+           'with_explored']
 
 
 @dataclass(frozen=True, slots=True)
@@ -591,6 +592,48 @@ def apply_estimates(belief: World, original: Mapping[str, float | None],
         else:
             obstacles.append(o)
     return replace(belief, obstacles=tuple(obstacles))
+
+
+def explorable(belief: World, original: Mapping[str, float | None],
+               p_light: Mapping[str, float], skip: Collection[str], threshold: float,
+               probability: float) -> dict[str, tuple[float, float]]:
+    """
+    Return the boxes exploring offers the planner: believed mass [kg] and p(light), by name.
+
+    Beyond the paper (``explore_probability``), for when no path is found: a box the
+    world file believes immovable (its belief is still the world file's: no mark has
+    touched it), not in ``skip`` (offered already, or called immovable), whose
+    probability ``p_light`` of weighing less than ``threshold`` (the estimator's
+    posterior, or its prior for a box never pushed) is at least ``probability``.
+    """
+    offer = {}
+    for o in belief.obstacles:
+        if (o.static or o.mass is None or o.name in skip or o.mass < threshold
+                or o.mass != original.get(o.name) or o.name not in p_light):
+            continue
+        light = float(p_light[o.name])
+        if light >= probability:
+            offer[o.name] = (float(o.mass), light)
+    return offer
+
+
+def with_explored(world: World, belief: World, original: Mapping[str, float | None],
+                  explored: Collection[str], declared: Collection[str],
+                  threshold: float) -> World:
+    """
+    Return ``world`` with the boxes exploring offered (:func:`explorable`) just movable.
+
+    ``world`` is ``belief`` with the estimates applied (:func:`apply_estimates`). An
+    offered box weighs just under ``threshold`` (0.99 of it) unless it has been called
+    immovable since (``declared``), marked (its ``belief`` is no longer the world
+    file's), or the estimates already make it lighter.
+    """
+    for name in sorted(explored):
+        o = world.obstacle(name)
+        if name not in declared and o.mass is not None and o.mass >= threshold \
+                and belief.obstacle(name).mass == original.get(name):
+            world = world.with_obstacle_mass(name, 0.99 * threshold)
+    return world
 
 
 def route_cost_change(path: FloatArray, obstacles: Sequence[BoxObstacle], margin: float,

@@ -25,8 +25,8 @@ import numpy as np
 from shapely.geometry import Polygon
 
 from svg_mppi_ros.controller import Controller, ControllerSettings, make_engine
-from svg_mppi_ros.estimation import apply_estimates, EstimationSettings, MassEstimator, \
-    remaining_path, route_cost_change
+from svg_mppi_ros.estimation import apply_estimates, EstimationSettings, explorable, \
+    MassEstimator, remaining_path, route_cost_change, with_explored
 from svg_mppi_ros.geometry import box_corners, FloatArray
 from svg_mppi_ros.monitor import MonitorEvent, MonitorSettings, MovabilityMonitor, \
     replan_after_mark
@@ -395,16 +395,10 @@ class _ClosedLoop:
         """
         if self.estimator is None:
             return {}
-        offer = {}
-        for o in belief.obstacles:
-            if (o.static or o.mass is None or o.name in self.explored
-                    or o.name in self.declared or o.mass < self.threshold
-                    or o.mass != self.original_mass.get(o.name)):
-                continue
-            light = 1.0 - self.estimator.beliefs[o.name].p_above(self.threshold)
-            if light >= self.settings.explore_probability:
-                offer[o.name] = (float(o.mass), light)
-        return offer
+        p_light = {n: 1.0 - b.p_above(self.threshold)
+                   for n, b in self.estimator.beliefs.items()}
+        return explorable(belief, self.original_mass, p_light, self.explored | self.declared,
+                          self.threshold, self.settings.explore_probability)
 
     def _estimated(self, belief: World) -> World:
         """
@@ -418,12 +412,8 @@ class _ClosedLoop:
         world = apply_estimates(belief, self.original_mass, self.estimator.summaries(),
                                 self.declared, self.threshold,
                                 self.estimator.settings.immovable_probability)
-        for name in self.explored:
-            o = world.obstacle(name)
-            if name not in self.declared and o.mass is not None and o.mass >= self.threshold \
-                    and belief.obstacle(name).mass == self.original_mass.get(name):
-                world = world.with_obstacle_mass(name, 0.99 * self.threshold)
-        return world
+        return with_explored(world, belief, self.original_mass, self.explored, self.declared,
+                             self.threshold)
 
     def _clone_world(self) -> World:
         """

@@ -19,9 +19,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from svg_mppi_ros.estimation import (apply_estimates, EstimationSettings, MassBelief,
-                                     MassEstimate, MassEstimator, route_cost_change,
-                                     route_push_cost)
+from svg_mppi_ros.estimation import (apply_estimates, EstimationSettings, explorable,
+                                     MassBelief, MassEstimate, MassEstimator,
+                                     route_cost_change, route_push_cost, with_explored)
 from svg_mppi_ros.scenario import random_room, TRULY_IMMOVABLE_MASS, with_wrong_beliefs
 from svg_mppi_ros.sim import Simulator
 from svg_mppi_ros.world import Bounds, BoxObstacle, load_world, Pose2D, Robot, World
@@ -373,3 +373,52 @@ def test_an_explored_box_that_is_truly_heavy_is_marked_at_once_and_the_run_ends(
     assert [e.condition for e in result.events] == [ESTIMATED]
     assert result.events[0].obstacle == 'door'
     assert result.exec_time_s < 20.0
+
+
+def four_boxes_world() -> World:
+    """Boxes believed 35, 60 and 10 kg, and a wall: what exploring may offer."""
+    def box(name, x, mass):
+        return BoxObstacle(name, (0.4, 0.4, 0.5), Pose2D(x, 0.0, 0.0), mass, f'/vicon/{name}')
+    wall = BoxObstacle('wall', (0.3, 1.0, 0.5), Pose2D(2.0, 1.5, 0.0), None, '/vicon/wall',
+                       static=True)
+    return World('four', Bounds(-3, 3, -3, 3), (2.5, 0.0), Robot(start=Pose2D(-2.5, 0.0)),
+                 (box('b35', -1.0, 35.0), box('b60', 0.0, 60.0), box('b10', 1.0, 10.0), wall))
+
+
+def test_exploring_offers_boxes_believed_heavy_that_are_likely_enough_light():
+    # The priors (lognormal about the world file's mass, sigma 0.5, 10 % log-uniform):
+    # p(under 30 kg) = 0.39 for 35 kg and 0.12 for 60 kg, read off the grid's cells.
+    world = four_boxes_world()
+    original = {o.name: o.mass for o in world.obstacles}
+    p_light = {o.name: 1.0 - MassBelief(o.name, o.mass).p_above(30.0)
+               for o in world.obstacles if o.mass is not None}
+    assert p_light['b35'] == pytest.approx(0.391, abs=0.002)
+    assert p_light['b60'] == pytest.approx(0.125, abs=0.002)
+    offer = explorable(world, original, p_light, (), 30.0, 0.2)
+    assert offer == {'b35': (35.0, pytest.approx(p_light['b35']))}
+    # A laxer probability takes the 60 kg box too; never the 10 kg one (movable already)
+    # nor the wall.
+    assert set(explorable(world, original, p_light, (), 30.0, 0.1)) == {'b35', 'b60'}
+    # Not a box offered already or called immovable (skip), nor one a mark has touched.
+    assert explorable(world, original, p_light, {'b35'}, 30.0, 0.1).keys() == {'b60'}
+    marked = world.with_obstacle_mass('b35', 1000.0)
+    assert explorable(marked, original, p_light, (), 30.0, 0.2) == {}
+
+
+def test_an_explored_box_weighs_just_under_the_threshold_until_it_is_marked():
+    world = four_boxes_world()
+    original = {o.name: o.mass for o in world.obstacles}
+    out = with_explored(world, world, original, {'b35', 'b60'}, (), 30.0)
+    assert out.obstacle('b35').mass == pytest.approx(29.7)
+    assert out.obstacle('b60').mass == pytest.approx(29.7)
+    assert out.obstacle('b10').mass == 10.0
+    # Called immovable since, or marked (the belief is not the world file's): as it was.
+    assert with_explored(world, world, original, {'b35'}, {'b35'}, 30.0).obstacle(
+        'b35').mass == 35.0
+    marked = world.with_obstacle_mass('b35', 1000.0)
+    assert with_explored(marked, marked, original, {'b35'}, (), 30.0).obstacle(
+        'b35').mass == 1000.0
+    # Estimates that made it lighter already stand.
+    light = world.with_obstacle_mass('b35', 12.0)
+    assert with_explored(light, world, original, {'b35'}, (), 30.0).obstacle(
+        'b35').mass == 12.0

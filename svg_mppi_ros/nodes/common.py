@@ -34,11 +34,12 @@ from rclpy.node import Node
 from rclpy.serialization import deserialize_message
 from rclpy.signals import (get_current_signal_handlers_options, install_signal_handlers,
                            uninstall_signal_handlers)
-
-from svg_mppi_ros.estimation import apply_estimates, EstimationSettings, MassEstimate
+from std_msgs.msg import String
+from svg_mppi_ros.estimation import apply_estimates, EstimationSettings, MassEstimate, \
+    with_explored
 from svg_mppi_ros.nodes import qos, topics
-from svg_mppi_ros.nodes.conversions import estimates_from_message, stamp_seconds, \
-    waypoints_from_path
+from svg_mppi_ros.nodes.conversions import estimates_from_message, explored_names, \
+    stamp_seconds, waypoints_from_path
 from svg_mppi_ros.poses import (MAX_PATH_POSES, measured_pose, observed_world, ObservedWorld,
                                 path_problem, PoseBook)
 from svg_mppi_ros.share import package_share, resolve_world_file
@@ -388,12 +389,18 @@ class EstimateInput:
     ``svg_mppi/non_movable`` keep their marks, or the world file's mass once a mark is
     given back. Without a publisher (``mass_estimation`` off) nothing changes.
 
+    The boxes the planner offers by exploring (``explore_probability``, on
+    ``svg_mppi/explored``) weigh just under the threshold
+    (:func:`svg_mppi_ros.estimation.with_explored`) until marked.
+
     :param on_change: called after each accepted message, with the estimates.
+    :param explored_topic: subscribe to ``svg_mppi/explored`` (false: the planner, which
+        publishes it, sets :attr:`explored` itself).
     """
 
     def __init__(self, node: Node, world: World, mass_threshold: Callable[[], float],
                  on_change: Callable[[dict[str, MassEstimate]], None] | None = None,
-                 lock: threading.Lock | None = None) -> None:
+                 lock: threading.Lock | None = None, explored_topic: bool = True) -> None:
         self.node = node
         self.world = world
         self.original = {o.name: o.mass for o in world.obstacles}
@@ -402,9 +409,14 @@ class EstimateInput:
         self.lock = lock or threading.Lock()
         self.estimates: dict[str, MassEstimate] = {}
         self.named: set[str] = set()
+        self.explored: frozenset[str] = frozenset()
+        self.heard = False            # a message from the estimator has arrived
         self.immovable_probability = EstimationSettings().immovable_probability
         node.create_subscription(DiagnosticArray, topics.MASS_BELIEFS, self._on_beliefs,
                                  qos.latched(1))
+        if explored_topic:
+            node.create_subscription(String, topics.EXPLORED, self._on_explored,
+                                     qos.latched(1))
 
     def note_named(self, name: str) -> None:
         """Remember a box named on ``svg_mppi/non_movable``."""
@@ -419,8 +431,23 @@ class EstimateInput:
         known = {n: e for n, e in estimates.items() if n in self.original}
         with self.lock:
             self.estimates = known
+            self.heard = True
         if self.on_change is not None:
             self.on_change(known)
+
+    def _on_explored(self, msg: String) -> None:
+        names = explored_names(msg)
+        unknown = sorted(names - set(self.original))
+        if unknown:
+            self.node.get_logger().warning(
+                f'{topics.EXPLORED}: no obstacle named {short(", ".join(unknown))} in the '
+                'world file; ignored', throttle_duration_sec=5.0)
+        self.set_explored(names & set(self.original))
+
+    def set_explored(self, names) -> None:
+        """Take ``names`` as the boxes exploring offers."""
+        with self.lock:
+            self.explored = frozenset(names)
 
     def probably_immovable(self) -> set[str]:
         """
@@ -439,7 +466,9 @@ class EstimateInput:
         """Return ``beliefs`` with the estimated masses."""
         with self.lock:
             estimates, named = dict(self.estimates), set(self.named)
-        if not estimates:
+            explored = self.explored
+        if not estimates and not explored:
             return beliefs
-        return apply_estimates(beliefs, self.original, estimates, named, self.threshold(),
-                               self.immovable_probability)
+        world = apply_estimates(beliefs, self.original, estimates, named, self.threshold(),
+                                self.immovable_probability)
+        return with_explored(world, beliefs, self.original, explored, named, self.threshold())

@@ -23,7 +23,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Point, PoseStamped, Quaternion, Twist
 from nav_msgs.msg import Odometry, Path
 import numpy as np
-from std_msgs.msg import ColorRGBA, Header
+from std_msgs.msg import ColorRGBA, Header, String
 from svg_mppi_ros.estimation import MassEstimate
 from svg_mppi_ros.geometry import FloatArray, yaw_of_quaternion
 from svg_mppi_ros.planning import NodeKind, RoadMap
@@ -32,7 +32,8 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 __all__ = [
     'command_from_twist', 'estimate_markers', 'estimates_from_message', 'estimates_message',
-    'graph_markers', 'obstacle_markers', 'odometry', 'path_message',
+    'explored_message', 'explored_names', 'graph_markers', 'obstacle_markers', 'odometry',
+    'path_message',
     'pose_from_message', 'pose_message', 'quaternion_from_yaw', 'rollout_markers',
     'stamp_seconds', 'time_message', 'twist', 'waypoints_from_path', 'yaw_from_quaternion',
 ]
@@ -244,6 +245,16 @@ def estimates_message(estimates: Sequence[MassEstimate], stamp: Time,
                          for k, v in zip(ESTIMATE_KEYS, values)]
         msg.status.append(status)
     return msg
+
+
+def explored_message(names) -> String:
+    """Return the boxes exploring offers as ``svg_mppi/explored``: names, one a line."""
+    return String(data='\n'.join(sorted(names)))
+
+
+def explored_names(msg: String) -> set[str]:
+    """Return the names of an :func:`explored_message` (world file names are printable)."""
+    return {line for line in msg.data.split('\n') if line}
 
 
 def estimates_from_message(msg: DiagnosticArray) -> tuple[dict[str, MassEstimate], list[str]]:

@@ -26,13 +26,14 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
-from svg_mppi_ros.estimation import remaining_path, route_cost_change
+from svg_mppi_ros.estimation import EstimationSettings, explorable, MassBelief, \
+    remaining_path, route_cost_change
 from svg_mppi_ros.monitor import replan_after_mark
 from svg_mppi_ros.nodes import params, qos, topics
 from svg_mppi_ros.nodes.common import EstimateInput, load_world_parameter, mark_non_movable, \
     now_seconds, PoseInput, Repeats, run_node
-from svg_mppi_ros.nodes.conversions import graph_markers, obstacle_markers, path_message, \
-    pose_from_message
+from svg_mppi_ros.nodes.conversions import explored_message, graph_markers, \
+    obstacle_markers, path_message, pose_from_message
 from svg_mppi_ros.planning import make_planner, Planner
 from svg_mppi_ros.planning.retreat import plan_with_retreat
 from svg_mppi_ros.poses import BodyState
@@ -80,7 +81,12 @@ class GlobalPlanner(Node):
         # replan when they change the route's cost by replan_hysteresis.
         self.estimates = EstimateInput(self, self.world,
                                        lambda: float(self.values['mass_threshold']),
-                                       on_change=self._on_estimates)
+                                       on_change=self._on_estimates, explored_topic=False)
+        # Exploring (explore_probability): the boxes offered, for the controller's clones
+        # and the monitor's estimator; the estimator's prior for a box never pushed.
+        self.explored_pub = self.create_publisher(String, topics.EXPLORED, qos.latched(1))
+        self.priors: dict[str, MassBelief] = {}
+        self.explore_warned = False
         self.route: np.ndarray | None = None          # the path last published
         self.route_masses: dict[str, float] = {}      # the masses it was planned with
         self.create_service(Trigger, topics.REPLAN, self._on_replan)
@@ -220,7 +226,9 @@ class GlobalPlanner(Node):
                                    float(self.values['replan_hysteresis']),
                                    float(self.values['node_cost_scale']))
         if change is not None:
-            self.plan(f"mass estimates changed the route's push cost by {change:+.1f}")
+            # As the closed-loop runner does: with no other path the route stays.
+            self.plan(f"mass estimates changed the route's push cost by {change:+.1f}",
+                      publish_failure=False, explore=False)
 
     def _on_replan(self, request: Trigger.Request, response: Trigger.Response
                    ) -> Trigger.Response:
@@ -250,12 +258,14 @@ class GlobalPlanner(Node):
         """Return the beliefs (mass estimates applied) at the latest measured poses."""
         return self.estimates.apply(self.current().world)
 
-    def plan(self, why: str, publish_failure: bool = True) -> tuple[bool, str]:
+    def plan(self, why: str, publish_failure: bool = True,
+             explore: bool = True) -> tuple[bool, str]:
         """
         Plan from the robot's latest pose; publish the path.
 
-        With no path, publish an empty one (the controller stops), unless
-        ``publish_failure`` is false (the caller has another try).
+        With no path, explore (:meth:`_explore`) if ``explore``; then, with none still,
+        publish an empty path (the controller stops), unless ``publish_failure`` is false
+        (the caller has another try, or keeps the route it has).
         """
         if self.waiting:
             missing = ', '.join(self.poses.book.missing())
@@ -275,6 +285,10 @@ class GlobalPlanner(Node):
         trail = np.array([*self.trail, np.array(robot.pose[:2], float)])
         plan = plan_with_retreat(self.planner, world, trail, goal=self.goal,
                                  cancelled=lambda: not self.context.ok())
+        if plan is None and explore and self.context.ok():
+            explored, explored_world = self._explore(trail)
+            if explored is not None:
+                plan, world = explored, explored_world
         elapsed = time.perf_counter() - t0
         if not self.context.ok():
             return False, 'not planned: shutting down'
@@ -286,6 +300,7 @@ class GlobalPlanner(Node):
                 self.get_logger().info(message)
                 return False, message
             self.path_pub.publish(path_message(np.zeros((0, 2)), self.world.frame_id, stamp))
+            self.route = None               # no route for the estimates to reprice
             message += '; published an empty path, the robot stops'
             self.get_logger().error(message)
             return False, message
@@ -304,6 +319,71 @@ class GlobalPlanner(Node):
                    f'{elapsed * 1e3:.0f} ms')
         self.get_logger().info(message)
         return True, message
+
+    def _explore(self, trail: np.ndarray):
+        """
+        With no path: offer the boxes that may be light as movable, and plan again.
+
+        Beyond the paper (``explore_probability``), as the closed-loop runner's
+        ``--explore``: :func:`svg_mppi_ros.estimation.explorable` names the boxes, from the
+        monitor's estimates or, for a box never pushed, the estimator's prior. They stay
+        offered (on ``svg_mppi/explored``) if that finds a path; a truly heavy one is then
+        marked by the estimator. Only with an estimator publishing (``mass_estimation`` on
+        the monitor): otherwise the 30 s monitor alone would find it out.
+
+        :return: the plan or ``None``, and the beliefs planned with.
+        """
+        probability = float(self.values['explore_probability'])
+        if probability <= 0.0:
+            return None, None
+        if not self.estimates.heard:
+            if not self.explore_warned:
+                self.explore_warned = True
+                self.get_logger().warning(
+                    f'explore_probability is {probability:g} but no estimates have come on '
+                    f'{self.resolve_topic_name(topics.MASS_BELIEFS)} (mass_estimation on the '
+                    'monitor): not exploring')
+            return None, None
+        threshold = float(self.values['mass_threshold'])
+        with self.estimates.lock:
+            estimates, named = dict(self.estimates.estimates), set(self.estimates.named)
+            explored = set(self.estimates.explored)
+        p_light = {}
+        for o in self.world.obstacles:
+            if o.static or o.mass is None:
+                continue
+            e = estimates.get(o.name)
+            if e is not None and e.updates:
+                p_light[o.name] = 1.0 - e.p_immovable
+            else:
+                p_light[o.name] = 1.0 - self._prior(o.name, o.mass).p_above(threshold)
+        offer = explorable(self.current().world, self.estimates.original, p_light,
+                           explored | named, threshold, probability)
+        if not offer:
+            return None, None
+        self.estimates.set_explored(explored | set(offer))
+        world = self.current_world()
+        plan = plan_with_retreat(self.planner, world, trail, goal=self.goal,
+                                 cancelled=lambda: not self.context.ok())
+        if plan is None:
+            self.estimates.set_explored(explored)
+            return None, None
+        self.explored_pub.publish(explored_message(explored | set(offer)))
+        self.get_logger().info('no path with these beliefs; trying boxes that may be light: '
+                               + ', '.join(f'{n} ({mass:.0f} kg, p = {light:.2f} of under '
+                                           f'{threshold:.0f} kg)'
+                                           for n, (mass, light) in sorted(offer.items())))
+        return plan, world
+
+    def _prior(self, name: str, mass: float) -> MassBelief:
+        """Return the estimator's prior for ``name`` (the monitor's, by the same params)."""
+        if name not in self.priors:
+            settings = EstimationSettings(
+                prior_sigma=float(self.values['estimation_prior_sigma']),
+                prior_outlier=float(self.values['estimation_prior_outlier']),
+                mass_threshold=float(self.values['mass_threshold']))
+            self.priors[name] = MassBelief(name, mass, settings)
+        return self.priors[name]
 
     def _publish_obstacles(self) -> None:
         if self.obstacles_pub.get_subscription_count() == 0 or self.waiting:

@@ -22,13 +22,13 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
-from svg_mppi_ros.estimation import apply_estimates, MassEstimator
+from svg_mppi_ros.estimation import apply_estimates, MassEstimator, with_explored
 from svg_mppi_ros.monitor import MonitorEvent, MovabilityMonitor
 from svg_mppi_ros.nodes import params, qos, topics
 from svg_mppi_ros.nodes.commands import CommandSubscriber
 from svg_mppi_ros.nodes.common import checked_waypoints, load_world_parameter, \
     mark_non_movable, now_seconds, PATH_BYTES, PoseInput, run_node, subscribe_bounded
-from svg_mppi_ros.nodes.conversions import estimate_markers, estimates_message
+from svg_mppi_ros.nodes.conversions import estimate_markers, estimates_message, explored_names
 from svg_mppi_ros.world import World
 from visualization_msgs.msg import MarkerArray
 
@@ -103,6 +103,10 @@ class MovabilityMonitorNode(Node):
             self.markers_pub = self.create_publisher(MarkerArray, topics.MASS_MARKERS,
                                                      qos.MARKERS)
             self.create_timer(float(self.values['beliefs_period']), self._publish_beliefs)
+            # The boxes the planner offers by exploring: movable for the estimator's marks.
+            self.explored: set[str] = set()
+            self.create_subscription(String, topics.EXPLORED, self._on_explored,
+                                     qos.latched(1))
         self.get_logger().info(f'world {self.world.name}; tau_replan '
                                f'{self.core.settings.tau_replan:g} s, no-progress window '
                                f'{self.core.settings.progress_window:g} s; wheel odometry '
@@ -186,6 +190,9 @@ class MovabilityMonitorNode(Node):
         if self.estimator is not None:
             self._estimate(robot.stamp, robot.pose, observed.world, desired)
 
+    def _on_explored(self, msg: String) -> None:
+        self.explored = explored_names(msg) & {o.name for o in self.world.obstacles}
+
     def _estimate(self, t: float, robot: np.ndarray, observed: World,
                   desired: np.ndarray) -> None:
         """Replay the last cycle; mark a box that now probably is immovable."""
@@ -195,9 +202,12 @@ class MovabilityMonitorNode(Node):
         if not changed:
             return
         threshold = float(self.values['mass_threshold'])
-        believed = apply_estimates(self.beliefs, {o.name: o.mass for o in self.world.obstacles},
-                                   self.estimator.summaries(), self.declared, threshold,
+        original = {o.name: o.mass for o in self.world.obstacles}
+        believed = apply_estimates(self.beliefs, original, self.estimator.summaries(),
+                                   self.declared, threshold,
                                    self.estimator.settings.immovable_probability)
+        believed = with_explored(believed, self.beliefs, original, self.explored,
+                                 self.declared, threshold)
         for name in self.estimator.immovable():
             if name not in self.declared and believed.obstacle(name).is_movable(threshold):
                 self.declared.add(name)

@@ -115,6 +115,17 @@ MASS_THRESHOLD = Param('mass_threshold', PlannerSettings().mass_threshold, 'Max 
 GOAL_TOLERANCE = Param('goal_tolerance', ControllerSettings().goal_tolerance, 'Distance to '
                        'the goal that counts as arrived [m].', 0.01, 2.0)
 
+_E = EstimationSettings()
+# The mass estimator's prior: the monitor's (mass_estimation), and the planner's for
+# exploring (explore_probability) a box never pushed; give both nodes the same values.
+PRIOR = (
+    Param('estimation_prior_sigma', _E.prior_sigma, "Spread of the world file's mass: "
+          'standard deviation of log mass.', 0.01, 10.0, read_only=True),
+    Param('estimation_prior_outlier', _E.prior_outlier, 'Chance that the world file is '
+          'wrong about a box altogether (a log-uniform share of the prior).', 0.0, 1.0,
+          read_only=True),
+)
+
 _P = PlannerSettings()
 PLANNER: tuple[Param, ...] = (
     WORLD_FILE, *POSES, NON_MOVABLE_MASS, MASS_THRESHOLD,
@@ -142,6 +153,13 @@ PLANNER: tuple[Param, ...] = (
     Param('replan_hysteresis', 0.25, 'Beyond the paper: plan again when the mass '
           'estimates on svg_mppi/mass_beliefs change the Eq. 2 cost of the rest of the '
           'route by this share of its cost (length plus Eq. 2).', 0.0, 100.0),
+    Param('explore_probability', 0.0, "Beyond the paper, with the monitor's "
+          'mass_estimation: when no path is found, offer as movable (just under '
+          'mass_threshold) the boxes the world file believes immovable whose probability '
+          'of weighing less is at least this (the estimates, or the prior for a box never '
+          'pushed; 0.2: a box believed up to about 48 kg), and tell the controller and the '
+          'monitor on svg_mppi/explored; 0 = never.', 0.0, 1.0),
+    *PRIOR,
 )
 
 _M = MPPISettings()
@@ -217,7 +235,6 @@ CONTROLLER: tuple[Param, ...] = (
 )
 
 _S = MonitorSettings()
-_E = EstimationSettings()
 MONITOR: tuple[Param, ...] = (
     WORLD_FILE, *POSES, NON_MOVABLE_MASS, GOAL_TOLERANCE, MASS_THRESHOLD,
     Param('odom_timeout', 2.0, 'No odometry for this long: said once, and the conditions '
@@ -252,11 +269,7 @@ MONITOR: tuple[Param, ...] = (
           'svg_mppi/mass_beliefs for the planner and the controller, and mark a box '
           'immovable as soon as it probably is; the conditions above stay as they are.',
           read_only=True),
-    Param('estimation_prior_sigma', _E.prior_sigma, "Spread of the world file's mass: "
-          'standard deviation of log mass.', 0.01, 10.0, read_only=True),
-    Param('estimation_prior_outlier', _E.prior_outlier, 'Chance that the world file is '
-          'wrong about a box altogether (a log-uniform share of the prior).', 0.0, 1.0,
-          read_only=True),
+    *PRIOR,
     Param('estimation_position_noise', _E.position_noise, "One cycle's predicted against "
           'measured position, standard deviation [m] (Vicon noise and model error).',
           1e-5, 1.0, read_only=True),

@@ -13,8 +13,9 @@
 # limitations under the License.
 """Every topic and service name of the graph: relative, so a namespace moves them all."""
 
-__all__ = ['CANCEL', 'CLOCK', 'CMD_VEL', 'DIAGNOSTICS', 'GOAL', 'GRAPH', 'MASS_BELIEFS',
-           'MASS_MARKERS', 'NON_MOVABLE', 'OBSTACLES', 'ODOM', 'PATH', 'REPLAN', 'ROLLOUTS']
+__all__ = ['CANCEL', 'CLOCK', 'CMD_VEL', 'DIAGNOSTICS', 'EXPLORED', 'GOAL', 'GRAPH',
+           'MASS_BELIEFS', 'MASS_MARKERS', 'NON_MOVABLE', 'OBSTACLES', 'ODOM', 'PATH', 'REPLAN',
+           'ROLLOUTS']
 
 # Relative: resolved in the node's namespace (-r __ns:=/r1, launch argument namespace:=r1).
 CMD_VEL = 'cmd_vel'                        # Clearpath: twist_mux's external input
@@ -27,6 +28,7 @@ ROLLOUTS = 'svg_mppi/rollouts'
 NON_MOVABLE = 'svg_mppi/non_movable'
 MASS_BELIEFS = 'svg_mppi/mass_beliefs'      # diagnostic_msgs/DiagnosticArray, latched
 MASS_MARKERS = 'svg_mppi/mass_markers'      # visualization_msgs/MarkerArray, text per box
+EXPLORED = 'svg_mppi/explored'              # std_msgs/String, latched: names, one a line
 REPLAN = 'svg_mppi/replan'                 # service, std_srvs/Trigger
 CANCEL = 'svg_mppi/cancel'                 # service, std_srvs/Trigger
 # Absolute: one per ROS graph, whatever the namespace.

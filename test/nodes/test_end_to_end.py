@@ -246,3 +246,41 @@ def test_mass_estimation_turns_the_robot_from_the_heavy_box_and_it_arrives(graph
     assert 1.0 / cell <= replayed.low / published.low <= cell
     assert 1.0 / cell <= replayed.high / published.high <= cell
     assert replayed.p_immovable >= 0.95 and published.p_immovable >= 0.95
+
+
+def test_exploring_finds_the_way_the_world_file_believes_shut(graph, probe, tmp_path):
+    """
+    A wall with one door, believed 35 kg (immovable) and truly 8 kg: no path believed.
+
+    With explore_probability 0.2 and mass_estimation on, the planner offers the door
+    (its prior: p = 0.39 of under 30 kg) and names it on svg_mppi/explored; the
+    controller's clones take it as movable and push it, the estimator learns it is light
+    and the robot arrives (as test_estimation's closed-loop run does).
+    """
+    from svg_mppi_ros.nodes import qos
+    from svg_mppi_ros.world import Bounds, BoxObstacle, Pose2D, Robot, save_world, World
+    door = BoxObstacle('door', (0.4, 0.76, 0.5), Pose2D(0.0, 0.0, 0.0), 35.0, '/vicon/door',
+                       true_mass=8.0)
+    south = BoxObstacle('south', (0.3, 2.6, 0.5), Pose2D(0.0, -1.7, 0.0), None,
+                        '/vicon/south', static=True)
+    north = BoxObstacle('north', (0.3, 2.62, 0.5), Pose2D(0.0, 1.69, 0.0), None,
+                        '/vicon/north', static=True)
+    world = tmp_path / 'door.yaml'
+    save_world(World('closed_door', Bounds(-3, 3, -3, 3), (2.5, 0.0),
+                     Robot(start=Pose2D(-2.5, 0.0)), (door, south, north)), world)
+    probe.subscribe(PoseStamped, '/vicon/dingo', qos.POSES)
+    probe.subscribe(PoseStamped, '/vicon/door', qos.POSES)
+    probe.subscribe(String, '/svg_mppi/non_movable', qos.LATCHED_NAMES)
+    probe.subscribe(String, '/svg_mppi/explored', qos.latched(1))
+    graph.start('mock_vicon', f'world_file:={world}')
+    graph.start('movability_monitor', f'world_file:={world}', 'mass_estimation:=true')
+    graph.wait_log('movability_monitor', 'tau_replan', 30)
+    graph.start('controller', f'world_file:={world}')
+    graph.start('global_planner', f'world_file:={world}', 'plan_on_start:=true',
+                'explore_probability:=0.2')
+    explored = probe.wait_for(lambda: probe.messages('/svg_mppi/explored'), 60, 'exploring')
+    assert explored[-1][1].data == 'door'
+    probe.wait_for(distance_to((2.5, 0.0), probe, '/vicon/dingo'), 150, 'the goal')
+    door_at = probe.messages('/vicon/door')[-1][1].pose.position
+    assert np.hypot(door_at.x, door_at.y) > 0.2                  # pushed out of the way
+    assert probe.messages('/svg_mppi/non_movable') == []

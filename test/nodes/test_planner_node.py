@@ -192,3 +192,53 @@ def test_planner_replans_when_the_mass_estimates_change_the_routes_cost(graph, p
     second = path_points(probe.messages('/svg_mppi/path')[-1][1])
     assert second[:, 1].min() < -0.5                   # the lower corridor (15 kg box)
     graph.wait_log('global_planner', "mass estimates changed the route's push cost", 5)
+
+
+def test_planner_explores_a_box_believed_heavy_when_there_is_no_path(graph, probe, tmp_path):
+    """
+    replan.yaml with upper_box believed 35 kg and lower_box 60 kg: no way believed.
+
+    With explore_probability 0.2 and an estimator publishing, the planner offers the box
+    whose prior gives p = 0.39 of under 30 kg (upper_box; lower_box's 0.12 is too little),
+    plans over it and names it on svg_mppi/explored; once it is marked non-movable it is
+    not offered again and, with lower_box unlikely light, the robot is stopped.
+    """
+    from diagnostic_msgs.msg import DiagnosticArray
+    from svg_mppi_ros.nodes.conversions import estimates_message
+    doc = yaml.safe_load((REPO / 'config' / 'worlds' / 'replan.yaml').read_text())
+    for o in doc['obstacles']:
+        o['mass'] = {'upper_box': 35.0, 'lower_box': 60.0}.get(o['name'], o.get('mass'))
+    world = tmp_path / 'shut.yaml'
+    world.write_text(yaml.safe_dump(doc))
+    probe.subscribe(PathMsg, '/svg_mppi/path', latched())
+    probe.subscribe(String, '/svg_mppi/explored', latched())
+    graph.start('mock_vicon', f'world_file:={world}')
+    graph.start('global_planner', f'world_file:={world}', 'plan_on_start:=true',
+                'explore_probability:=0.2')
+    # No estimator yet: no exploring, no path (an empty one).
+    probe.wait_for(lambda: probe.messages('/svg_mppi/path'), 60, 'a first (empty) path')
+    assert len(probe.messages('/svg_mppi/path')[-1][1].poses) == 0
+    graph.wait_log('global_planner', 'no estimates have come on /svg_mppi/mass_beliefs', 5)
+    beliefs = probe.node.create_publisher(DiagnosticArray, '/svg_mppi/mass_beliefs',
+                                          latched())
+    beliefs.publish(estimates_message([], probe.node.get_clock().now().to_msg()))
+    time.sleep(1.0)
+    goals = probe.node.create_publisher(PoseStamped, '/goal_pose', 10)
+    probe.wait_for(lambda: goals.get_subscription_count() > 0, 10, 'the planner on /goal_pose')
+    goal = PoseStamped()
+    goal.header.frame_id = 'map'
+    goal.pose.position.x, goal.pose.position.y = doc['goal']
+    goal.pose.orientation.w = 1.0
+    goals.publish(goal)
+    probe.wait_for(lambda: len(probe.messages('/svg_mppi/path')) >= 2, 30, 'a second path')
+    over = path_points(probe.messages('/svg_mppi/path')[-1][1])
+    assert len(over) and over[:, 1].max() > 0.5          # over upper_box
+    explored = probe.wait_for(lambda: probe.messages('/svg_mppi/explored'), 10, 'explored')
+    assert explored[-1][1].data == 'upper_box'
+    graph.wait_log('global_planner', 'trying boxes that may be light: upper_box (35 kg, '
+                   'p = 0.39 of under 30 kg)', 5)
+    names = probe.node.create_publisher(String, '/svg_mppi/non_movable', latched(100))
+    names.publish(String(data='upper_box'))
+    probe.wait_for(lambda: len(probe.messages('/svg_mppi/path')) >= 3, 30, 'a third path')
+    assert len(probe.messages('/svg_mppi/path')[-1][1].poses) == 0
+    assert 'lower_box (' not in graph.log('global_planner')
