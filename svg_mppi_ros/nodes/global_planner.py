@@ -87,6 +87,7 @@ class GlobalPlanner(Node):
         self.explored_pub = self.create_publisher(String, topics.EXPLORED, qos.latched(1))
         self.priors: dict[str, MassBelief] = {}
         self.explore_warned = False
+        self.planned_failed_unexplored = False   # no path, and no estimator to explore yet
         self.route: np.ndarray | None = None          # the path last published
         self.route_masses: dict[str, float] = {}      # the masses it was planned with
         self.create_service(Trigger, topics.REPLAN, self._on_replan)
@@ -212,8 +213,19 @@ class GlobalPlanner(Node):
             stop=lambda: not self.context.ok(), kept=self.estimates.probably_immovable())
 
     def _on_estimates(self, estimates) -> None:
-        """Plan again if the estimates changed the rest of the route's cost enough."""
-        if self.route is None or self.waiting or self.goal is None:
+        """
+        Plan again if the estimates changed the rest of the route's cost enough.
+
+        Or, with no route and ``explore_probability`` set, at the estimator's first
+        message: the plan that found no path could not explore without it.
+        """
+        if self.waiting or self.goal is None:
+            return
+        if self.route is None:
+            if (self.planned_failed_unexplored and
+                    float(self.values['explore_probability']) > 0.0):
+                self.planned_failed_unexplored = False
+                self.plan('the mass estimator is up, exploring is possible')
             return
         robot = self.poses.book.latest(self.world.robot.name)
         if robot is None:
@@ -337,12 +349,13 @@ class GlobalPlanner(Node):
         if probability <= 0.0:
             return None, None
         if not self.estimates.heard:
+            self.planned_failed_unexplored = True      # plan again when they come
             if not self.explore_warned:
                 self.explore_warned = True
                 self.get_logger().warning(
                     f'explore_probability is {probability:g} but no estimates have come on '
                     f'{self.resolve_topic_name(topics.MASS_BELIEFS)} (mass_estimation on the '
-                    'monitor): not exploring')
+                    'monitor): not exploring until they do')
             return None, None
         threshold = float(self.values['mass_threshold'])
         with self.estimates.lock:

@@ -284,3 +284,49 @@ def test_exploring_finds_the_way_the_world_file_believes_shut(graph, probe, tmp_
     door_at = probe.messages('/vicon/door')[-1][1].pose.position
     assert np.hypot(door_at.x, door_at.y) > 0.2                  # pushed out of the way
     assert probe.messages('/svg_mppi/non_movable') == []
+
+
+def test_an_explored_box_that_is_heavy_is_marked_by_the_estimator(graph, probe, tmp_path):
+    """
+    replan.yaml believed shut: upper_box 35 kg (truly 300), lower_box 40 kg (truly 15).
+
+    Both offered (p = 0.39 and 0.30 of under 30 kg); the planner takes the upper way
+    first (measured in the runner: the same), the monitor's estimator, told it is
+    offered, marks it after a push (not the 25 s window), and the robot pushes the lower
+    box through instead, learnt light (the runner: 10-17 kg, truly 15).
+    """
+    import yaml
+    from diagnostic_msgs.msg import DiagnosticArray
+    from svg_mppi_ros.nodes import qos
+    from svg_mppi_ros.nodes.conversions import estimates_from_message
+    doc = yaml.safe_load((WORLDS / 'replan.yaml').read_text())
+    for o in doc['obstacles']:
+        if o['name'] == 'upper_box':
+            o['mass'] = 35.0
+        elif o['name'] == 'lower_box':
+            o['mass'], o['true_mass'] = 40.0, 15.0
+    world = tmp_path / 'shut.yaml'
+    world.write_text(yaml.safe_dump(doc))
+    probe.subscribe(PoseStamped, '/vicon/dingo', qos.POSES)
+    probe.subscribe(String, '/svg_mppi/non_movable', qos.LATCHED_NAMES)
+    probe.subscribe(String, '/svg_mppi/explored', qos.latched(1))
+    probe.subscribe(DiagnosticArray, '/svg_mppi/mass_beliefs', qos.latched(1))
+    graph.start('mock_vicon', f'world_file:={world}')
+    graph.start('movability_monitor', f'world_file:={world}', 'mass_estimation:=true')
+    graph.wait_log('movability_monitor', 'tau_replan', 30)
+    graph.start('controller', f'world_file:={world}')
+    graph.start('global_planner', f'world_file:={world}', 'plan_on_start:=true',
+                'explore_probability:=0.2')
+    explored = probe.wait_for(lambda: probe.messages('/svg_mppi/explored'), 60, 'exploring')
+    assert set(explored[-1][1].data.split('\n')) == {'upper_box', 'lower_box'}
+    probe.wait_for(distance_to((3.5, 0.0), probe, '/vicon/dingo'), 150, 'the goal')
+    marks = [m.data for _, m in probe.messages('/svg_mppi/non_movable')]
+    assert 'lower_box' not in marks
+    if 'upper_box' in marks:                # it went the upper way first
+        assert 'upper_box: ' in graph.log('movability_monitor')
+        assert 'kg likely' in graph.log('movability_monitor')
+        assert 'no progress' not in graph.log('movability_monitor')
+    lower = [estimates_from_message(m)[0].get('lower_box')
+             for _, m in probe.messages('/svg_mppi/mass_beliefs')]
+    lower = [e for e in lower if e is not None]
+    assert lower and lower[-1].p_immovable < 0.05 and lower[-1].high < 30.0, lower[-1]

@@ -200,7 +200,8 @@ def test_planner_explores_a_box_believed_heavy_when_there_is_no_path(graph, prob
 
     With explore_probability 0.2 and an estimator publishing, the planner offers the box
     whose prior gives p = 0.39 of under 30 kg (upper_box; lower_box's 0.12 is too little),
-    plans over it and names it on svg_mppi/explored; once it is marked non-movable it is
+    plans over it (at the estimator's first message: the plan before it could not explore)
+    and names it on svg_mppi/explored; once it is marked non-movable it is
     not offered again and, with lower_box unlikely light, the robot is stopped.
     """
     from diagnostic_msgs.msg import DiagnosticArray
@@ -221,15 +222,8 @@ def test_planner_explores_a_box_believed_heavy_when_there_is_no_path(graph, prob
     graph.wait_log('global_planner', 'no estimates have come on /svg_mppi/mass_beliefs', 5)
     beliefs = probe.node.create_publisher(DiagnosticArray, '/svg_mppi/mass_beliefs',
                                           latched())
+    # The estimator's first message: the planner plans again, now exploring.
     beliefs.publish(estimates_message([], probe.node.get_clock().now().to_msg()))
-    time.sleep(1.0)
-    goals = probe.node.create_publisher(PoseStamped, '/goal_pose', 10)
-    probe.wait_for(lambda: goals.get_subscription_count() > 0, 10, 'the planner on /goal_pose')
-    goal = PoseStamped()
-    goal.header.frame_id = 'map'
-    goal.pose.position.x, goal.pose.position.y = doc['goal']
-    goal.pose.orientation.w = 1.0
-    goals.publish(goal)
     probe.wait_for(lambda: len(probe.messages('/svg_mppi/path')) >= 2, 30, 'a second path')
     over = path_points(probe.messages('/svg_mppi/path')[-1][1])
     assert len(over) and over[:, 1].max() > 0.5          # over upper_box
@@ -237,8 +231,11 @@ def test_planner_explores_a_box_believed_heavy_when_there_is_no_path(graph, prob
     assert explored[-1][1].data == 'upper_box'
     graph.wait_log('global_planner', 'trying boxes that may be light: upper_box (35 kg, '
                    'p = 0.39 of under 30 kg)', 5)
+    graph.wait_log('global_planner', 'the mass estimator is up, exploring is possible: svg '
+                   'path', 5)
+    count = len(probe.messages('/svg_mppi/path'))
     names = probe.node.create_publisher(String, '/svg_mppi/non_movable', latched(100))
     names.publish(String(data='upper_box'))
-    probe.wait_for(lambda: len(probe.messages('/svg_mppi/path')) >= 3, 30, 'a third path')
+    probe.wait_for(lambda: len(probe.messages('/svg_mppi/path')) > count, 30, 'a third path')
     assert len(probe.messages('/svg_mppi/path')[-1][1].poses) == 0
     assert 'lower_box (' not in graph.log('global_planner')
