@@ -19,6 +19,7 @@ import collections
 import math
 import time
 
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Path
 import numpy as np
@@ -85,6 +86,7 @@ class GlobalPlanner(Node):
         # Exploring (explore_probability): the boxes offered, for the controller's clones
         # and the monitor's estimator; the estimator's prior for a box never pushed.
         self.explored_pub = self.create_publisher(String, topics.EXPLORED, qos.latched(1))
+        self.diag_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, 10)
         self.priors: dict[str, MassBelief] = {}
         self.explore_warned = False
         self.planned_failed_unexplored = False   # no path, and no estimator to explore yet
@@ -382,10 +384,19 @@ class GlobalPlanner(Node):
             self.estimates.set_explored(explored)
             return None, None
         self.explored_pub.publish(explored_message(explored | set(offer)))
-        self.get_logger().info('no path with these beliefs; trying boxes that may be light: '
-                               + ', '.join(f'{n} ({mass:.0f} kg, p = {light:.2f} of under '
-                                           f'{threshold:.0f} kg)'
-                                           for n, (mass, light) in sorted(offer.items())))
+        text = ('no path with these beliefs; trying boxes that may be light: '
+                + ', '.join(f'{n} ({mass:.0f} kg, p = {light:.2f} of under {threshold:.0f} kg)'
+                            for n, (mass, light) in sorted(offer.items())))
+        self.get_logger().info(text)
+        # An operator should know the robot is sent to push what the world file calls
+        # immovable.
+        status = DiagnosticStatus(level=DiagnosticStatus.WARN, name='svg_mppi: global planner',
+                                  message=text, hardware_id=self.world.robot.name)
+        status.values = [KeyValue(key='exploring', value=','.join(sorted(offer))),
+                         KeyValue(key='explored', value=','.join(sorted(explored | set(offer))))]
+        diag = DiagnosticArray(status=[status])
+        diag.header.stamp = self.get_clock().now().to_msg()
+        self.diag_pub.publish(diag)
         return plan, world
 
     def _prior(self, name: str, mass: float) -> MassBelief:

@@ -213,6 +213,7 @@ def test_planner_explores_a_box_believed_heavy_when_there_is_no_path(graph, prob
     world.write_text(yaml.safe_dump(doc))
     probe.subscribe(PathMsg, '/svg_mppi/path', latched())
     probe.subscribe(String, '/svg_mppi/explored', latched())
+    probe.subscribe(DiagnosticArray, '/diagnostics')
     graph.start('mock_vicon', f'world_file:={world}')
     graph.start('global_planner', f'world_file:={world}', 'plan_on_start:=true',
                 'explore_probability:=0.2')
@@ -233,6 +234,11 @@ def test_planner_explores_a_box_believed_heavy_when_there_is_no_path(graph, prob
                    'p = 0.39 of under 30 kg)', 5)
     graph.wait_log('global_planner', 'the mass estimator is up, exploring is possible: svg '
                    'path', 5)
+    told = probe.wait_for(lambda: [d.status[0] for _, d in probe.messages('/diagnostics')
+                                   if d.status[0].name == 'svg_mppi: global planner'], 5,
+                          'exploring on /diagnostics')
+    assert 'upper_box (35 kg, p = 0.39' in told[0].message
+    assert {kv.key: kv.value for kv in told[0].values}['exploring'] == 'upper_box'
     count = len(probe.messages('/svg_mppi/path'))
     names = probe.node.create_publisher(String, '/svg_mppi/non_movable', latched(100))
     names.publish(String(data='upper_box'))
