@@ -14,10 +14,10 @@
 """
 How far the rooms alone let two benchmark arms' success and time differ: paired bootstrap.
 
-    .venv/bin/python docs/experiments/estimation/intervals.py A B [--draws 20000]
+    .venv/bin/python docs/experiments/estimation/intervals.py A B [--draws 20000] [--method M]
 
 A and B are benchmark folders (``folder+folder`` joins a run stored in parts). Over the
-rooms both finished: the success difference A - B in points and the change of mean
+rooms both finished (rows of ``--method``, svg-mppi by default): the success difference A - B in points and the change of mean
 execution time where both reach the goal (A / B - 1), each with the 95 % interval of
 20000 resamplings of the rooms (with replacement, pairs kept together). An interval that
 holds a bar's value cannot say whether the bar is met.
@@ -30,12 +30,12 @@ from pathlib import Path
 import numpy as np
 
 
-def load(spec: str) -> dict[str, dict[str, str]]:
-    """Return the rows of a folder, or of ``a+b`` folders, by room."""
+def load(spec: str, method: str) -> dict[str, dict[str, str]]:
+    """Return the rows of ``method`` in a folder, or in ``a+b`` folders, by room."""
     rows = {}
     for folder in spec.split('+'):
         with open(Path(folder) / 'results.csv', newline='', encoding='utf-8') as f:
-            rows.update({r['world']: r for r in csv.DictReader(f)})
+            rows.update({r['world']: r for r in csv.DictReader(f) if r['method'] == method})
     return rows
 
 
@@ -45,8 +45,9 @@ def main() -> None:
     parser.add_argument('a')
     parser.add_argument('b')
     parser.add_argument('--draws', type=int, default=20000)
+    parser.add_argument('--method', default='svg-mppi')
     args = parser.parse_args()
-    a, b = load(args.a), load(args.b)
+    a, b = load(args.a, args.method), load(args.b, args.method)
     rooms = sorted(set(a) & set(b))
     rng = np.random.default_rng(0)
     won = np.array([a[r]['reached'] == 'True' for r in rooms], float)
