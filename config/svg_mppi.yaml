@@ -24,7 +24,7 @@
     rrt_seed: 0
     markers_period: 1.0  # s
     replan_hysteresis: 0.25  # share of the route's cost the mass estimates must change it by
-    explore_probability: 0.0  # with mass_estimation: no path? try boxes this likely light
+    explore_probability: 0.2  # with mass_estimation: no path? try boxes this likely light; 0 = never
     estimation_prior_sigma: 0.5  # as the monitor's: the prior of a box never pushed
     estimation_prior_outlier: 0.1
 /**/controller:
@@ -99,7 +99,7 @@
     progress_needs_command: false
     rate: 12.5  # Hz
     retry_period: 1.0  # s
-    mass_estimation: false  # beyond the paper: learn box masses from the pushes
+    mass_estimation: true  # beyond the paper: learn box masses from the pushes (false: the paper's monitor)
     estimation_prior_sigma: 0.5  # std of log mass about the world file's
     estimation_prior_outlier: 0.1  # chance the world file is wrong about a box altogether
     estimation_position_noise: 0.005  # m

@@ -173,20 +173,21 @@ def _add_run_settings(parser: argparse.ArgumentParser) -> None:
                         default=MonitorSettings().progress_name_distance,
                         help='a no-progress replan marks the nearest movable obstacle '
                         'within this distance of the robot [m] (default %(default)s)')
-    parser.add_argument('--mass-estimation', choices=('on', 'off'), default='off',
+    parser.add_argument('--mass-estimation', choices=('on', 'off'), default='on',
                         help='beyond the paper: learn each box mass from the pushes, use '
                         'the estimates in the clones and the planner, mark a box immovable '
-                        'when it probably is (default %(default)s: the monitor alone)')
+                        "when it probably is (default %(default)s; off: the paper's "
+                        'monitor alone, as Table I)')
     parser.add_argument('--belief-noise', type=float, default=0.0, metavar='S',
                         help='wrong beliefs: each movable box believed at its true mass '
                         'times lognormal(0, S) (default %(default)s: the world file)')
     parser.add_argument('--immovable-fraction', type=float, default=0.0, metavar='F',
                         help='wrong beliefs: this fraction of the boxes believed movable '
                         'truly weigh 400 kg (default %(default)s)')
-    parser.add_argument('--explore', type=float, default=0.0, metavar='P',
+    parser.add_argument('--explore', type=float, default=0.2, metavar='P',
                         help='with --mass-estimation on: when no path is found, offer the '
                         'planner the boxes believed immovable that are light with '
-                        'probability >= P, and plan again (default %(default)s: off)')
+                        'probability >= P, and plan again (default %(default)s; 0: never)')
     parser.add_argument('--believe-truth', action='store_true',
                         help='an oracle: after --belief-noise and --immovable-fraction, the '
                         'planner and the clones are told the true masses (what a perfect '
@@ -646,8 +647,9 @@ def build_parser() -> argparse.ArgumentParser:
                        help='controller start/stop cycles per signal (0: none)')
     graph.add_argument('--signals', nargs='+', choices=('sigint', 'sigterm'),
                        default=['sigint', 'sigterm'], help='signals the shutdown cycles send')
-    graph.add_argument('--mass-estimation', choices=('on', 'off'), default='off',
-                       help='the monitor runs the mass estimator (default %(default)s)')
+    graph.add_argument('--mass-estimation', choices=('on', 'off'), default='on',
+                       help='the monitor runs the mass estimator (default %(default)s, as '
+                       'the node does)')
     graph.add_argument('--out', default='out/bench_graph', help='folder for graph.json')
     graph.set_defaults(func=_cmd_bench_graph)
 

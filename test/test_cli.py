@@ -111,20 +111,26 @@ def test_readme_names_the_two_commands():
 
 def test_readme_table_command_resumes_the_stored_table(tmp_path):
     # The README's Table I command must find its stored settings equal to what it would
-    # run now: a setting added later has to be recorded there at the value it had.
+    # run now: a setting added later has to be recorded there at the value it had. Table I
+    # ran the paper's monitor alone: with the default (estimation on) it is refused.
     from svg_mppi_ros.bench.closed_loop import _check_settings
     from svg_mppi_ros.cli import _run_settings, build_parser
     stored = REPO / 'docs' / 'bench' / 'table1_50' / 'settings.json'
     shutil.copy(stored, tmp_path / 'settings.json')
     args = build_parser().parse_args(['bench', 'closed-loop', '--random', '50', '--seed', '0',
                                       '--workers', '2', '--no-rrt-connect',
-                                      '--out', str(tmp_path)])
+                                      '--mass-estimation', 'off', '--out', str(tmp_path)])
     _check_settings(tmp_path / 'settings.json', _run_settings(args, 0))
     changed = build_parser().parse_args(['bench', 'closed-loop', '--random', '50',
-                                         '--weights', 'contact_force.eps=1000', '--out',
-                                         str(tmp_path)])
+                                         '--weights', 'contact_force.eps=1000',
+                                         '--mass-estimation', 'off', '--out', str(tmp_path)])
     with pytest.raises(ValueError, match='other settings'):
         _check_settings(tmp_path / 'settings.json', _run_settings(changed, 0))
+    default = build_parser().parse_args(['bench', 'closed-loop', '--random', '50', '--seed',
+                                         '0', '--workers', '2', '--no-rrt-connect', '--out',
+                                         str(tmp_path)])
+    with pytest.raises(ValueError, match='other settings'):
+        _check_settings(tmp_path / 'settings.json', _run_settings(default, 0))
 
 
 @pytest.mark.parametrize('text, message', [
@@ -237,3 +243,17 @@ def test_mppi_seed_and_oracle_reach_the_benchmark_settings(tmp_path, monkeypatch
     assert json.loads(stored.read_text())['believe_truth'] is True
     with pytest.raises(ValueError, match='other settings'):
         _check_settings(stored, plain)
+
+
+def test_run_and_bench_learn_masses_and_explore_unless_told_off():
+    # Measured better (docs/experiments/estimation.md): on by default; off is the
+    # paper's monitor alone, as Table I ran, and RunSettings() stays the paper's method.
+    from svg_mppi_ros.cli import _run_settings, build_parser
+    from svg_mppi_ros.runner import RunSettings
+    parse = build_parser().parse_args
+    for argv in (['run', 'w.yaml'], ['bench', 'closed-loop', '--random', '1', '--out', 'o']):
+        on = _run_settings(parse(argv), 0)
+        assert (on.mass_estimation, on.explore_probability) == (True, 0.2)
+        off = _run_settings(parse([*argv, '--mass-estimation', 'off', '--explore', '0']), 0)
+        assert (off.mass_estimation, off.explore_probability) == (False, 0.0)
+    assert (RunSettings().mass_estimation, RunSettings().explore_probability) == (False, 0.0)

@@ -153,7 +153,7 @@ PLANNER: tuple[Param, ...] = (
     Param('replan_hysteresis', 0.25, 'Beyond the paper: plan again when the mass '
           'estimates on svg_mppi/mass_beliefs change the Eq. 2 cost of the rest of the '
           'route by this share of its cost (length plus Eq. 2).', 0.0, 100.0),
-    Param('explore_probability', 0.0, "Beyond the paper, with the monitor's "
+    Param('explore_probability', 0.2, "Beyond the paper, with the monitor's "
           'mass_estimation: when no path is found, offer as movable (just under '
           'mass_threshold) the boxes the world file believes immovable whose probability '
           'of weighing less is at least this (the estimates, or the prior for a box never '
@@ -264,11 +264,11 @@ MONITOR: tuple[Param, ...] = (
           read_only=True),
     Param('retry_period', 1.0, 'An unanswered or absent /svg_mppi/replan is retried this '
           'often [s].', 0.05, 60.0),
-    Param('mass_estimation', False, "Beyond the paper: learn every movable box's mass "
+    Param('mass_estimation', True, "Beyond the paper: learn every movable box's mass "
           'from the pushes (pybullet replays of each cycle), publish the beliefs on '
           'svg_mppi/mass_beliefs for the planner and the controller, and mark a box '
-          'immovable as soon as it probably is; the conditions above stay as they are.',
-          read_only=True),
+          'immovable as soon as it probably is; the conditions above stay as they are '
+          "(false: the paper's monitor alone).", read_only=True),
     *PRIOR,
     Param('estimation_position_noise', _E.position_noise, "One cycle's predicted against "
           'measured position, standard deviation [m] (Vicon noise and model error).',

@@ -89,7 +89,7 @@ def test_replan_world_monitor_names_the_box_and_the_robot_arrives(graph, probe):
     probe.subscribe(String, '/svg_mppi/non_movable', qos.LATCHED_NAMES)
     probe.subscribe(DiagnosticArray, '/diagnostics')
     world = WORLDS / 'replan.yaml'
-    start_all(graph, world, 'tau_replan:=3.0')
+    start_all(graph, world, 'tau_replan:=3.0', 'mass_estimation:=false')   # the paper's
     names = probe.wait_for(lambda: probe.messages('/svg_mppi/non_movable'), 120,
                            'a non-movable obstacle')
     assert names[0][1].data == 'upper_box'
@@ -115,7 +115,7 @@ def test_monitor_retries_an_absent_planner_without_blocking(graph, probe):
     world = WORLDS / 'replan.yaml'
     graph.start('mock_vicon', f'world_file:={world}')
     graph.start('movability_monitor', f'world_file:={world}', 'tau_replan:=1.0',
-                'retry_period:=0.2')
+                'retry_period:=0.2', 'mass_estimation:=false')
     # The test plays the controller: drive +x into the static divider at 0.3 m/s.
     from geometry_msgs.msg import Twist
     cmd = probe.node.create_publisher(Twist, '/cmd_vel', qos.COMMAND)

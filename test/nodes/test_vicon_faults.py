@@ -189,7 +189,7 @@ def test_without_odometry_the_monitor_says_so_and_still_judges_deviation(graph, 
     from svg_mppi_ros.nodes import qos
     probe.subscribe(DiagnosticArray, '/diagnostics')
     graph.start('movability_monitor', f'world_file:={HALLWAY}', 'tau_replan:=1.0',
-                'odom_timeout:=1.0')
+                'odom_timeout:=1.0', 'mass_estimation:=false')
     # The test plays the controller: asks for 0.3 m/s; the fake Vicon's robot never moves.
     cmd = probe.node.create_publisher(Twist, '/cmd_vel', qos.COMMAND)
     forward = Twist()
