@@ -323,9 +323,10 @@ def test_an_explored_box_that_is_heavy_is_marked_by_the_estimator(graph, probe, 
     marks = [m.data for _, m in probe.messages('/svg_mppi/non_movable')]
     assert 'lower_box' not in marks
     if 'upper_box' in marks:                # it went the upper way first
-        assert 'upper_box: ' in graph.log('movability_monitor')
-        assert 'kg likely' in graph.log('movability_monitor')
-        assert 'no progress' not in graph.log('movability_monitor')
+        # marked by the estimator ("upper_box: 58 kg likely ..."), not by a window
+        lines = graph.log('movability_monitor').splitlines()
+        assert any('upper_box: ' in line and 'kg likely' in line for line in lines)
+        assert not any('no progress' in line and 'upper_box' in line for line in lines)
     lower = [estimates_from_message(m)[0].get('lower_box')
              for _, m in probe.messages('/svg_mppi/mass_beliefs')]
     lower = [e for e in lower if e is not None]
