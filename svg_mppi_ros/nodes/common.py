@@ -462,11 +462,14 @@ class EstimateInput:
                     if e.updates and e.p_immovable >= self.immovable_probability
                     and n in self.named}
 
+    def snapshot(self) -> tuple[dict[str, MassEstimate], set[str], frozenset[str]]:
+        """Return copies of the estimates, the names marked and the boxes explored."""
+        with self.lock:
+            return dict(self.estimates), set(self.named), self.explored
+
     def apply(self, beliefs: World) -> World:
         """Return ``beliefs`` with the estimated masses."""
-        with self.lock:
-            estimates, named = dict(self.estimates), set(self.named)
-            explored = self.explored
+        estimates, named, explored = self.snapshot()
         if not estimates and not explored:
             return beliefs
         world = apply_estimates(beliefs, self.original, estimates, named, self.threshold(),

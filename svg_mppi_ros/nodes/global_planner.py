@@ -360,9 +360,7 @@ class GlobalPlanner(Node):
                     'monitor): not exploring until they do')
             return None, None
         threshold = float(self.values['mass_threshold'])
-        with self.estimates.lock:
-            estimates, named = dict(self.estimates.estimates), set(self.estimates.named)
-            explored = set(self.estimates.explored)
+        estimates, named, explored = self.estimates.snapshot()
         p_light = {}
         for o in self.world.obstacles:
             if o.static or o.mass is None:
@@ -376,14 +374,15 @@ class GlobalPlanner(Node):
                            explored | named, threshold, probability)
         if not offer:
             return None, None
-        self.estimates.set_explored(explored | set(offer))
+        offered = explored | set(offer)
+        self.estimates.set_explored(offered)
         world = self.current_world()
         plan = plan_with_retreat(self.planner, world, trail, goal=self.goal,
                                  cancelled=lambda: not self.context.ok())
         if plan is None:
             self.estimates.set_explored(explored)
             return None, None
-        self.explored_pub.publish(explored_message(explored | set(offer)))
+        self.explored_pub.publish(explored_message(offered))
         text = ('no path with these beliefs; trying boxes that may be light: '
                 + ', '.join(f'{n} ({mass:.0f} kg, p = {light:.2f} of under {threshold:.0f} kg)'
                             for n, (mass, light) in sorted(offer.items())))
@@ -393,7 +392,7 @@ class GlobalPlanner(Node):
         status = DiagnosticStatus(level=DiagnosticStatus.WARN, name='svg_mppi: global planner',
                                   message=text, hardware_id=self.world.robot.name)
         status.values = [KeyValue(key='exploring', value=','.join(sorted(offer))),
-                         KeyValue(key='explored', value=','.join(sorted(explored | set(offer))))]
+                         KeyValue(key='explored', value=','.join(sorted(offered)))]
         diag = DiagnosticArray(status=[status])
         diag.header.stamp = self.get_clock().now().to_msg()
         self.diag_pub.publish(diag)

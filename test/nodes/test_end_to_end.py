@@ -248,6 +248,19 @@ def test_mass_estimation_turns_the_robot_from_the_heavy_box_and_it_arrives(graph
     assert replayed.p_immovable >= 0.95 and published.p_immovable >= 0.95
 
 
+def start_exploring(graph, probe, world):
+    """Start the graph, the estimator first, the planner exploring; return what it offers."""
+    from svg_mppi_ros.nodes.conversions import explored_names
+    graph.start('mock_vicon', f'world_file:={world}')
+    graph.start('movability_monitor', f'world_file:={world}', 'mass_estimation:=true')
+    graph.wait_log('movability_monitor', 'tau_replan', 30)
+    graph.start('controller', f'world_file:={world}')
+    graph.start('global_planner', f'world_file:={world}', 'plan_on_start:=true',
+                'explore_probability:=0.2')
+    explored = probe.wait_for(lambda: probe.messages('/svg_mppi/explored'), 60, 'exploring')
+    return explored_names(explored[-1][1])
+
+
 def test_exploring_finds_the_way_the_world_file_believes_shut(graph, probe, tmp_path):
     """
     A wall with one door, believed 35 kg (immovable) and truly 8 kg: no path believed.
@@ -272,14 +285,8 @@ def test_exploring_finds_the_way_the_world_file_believes_shut(graph, probe, tmp_
     probe.subscribe(PoseStamped, '/vicon/door', qos.POSES)
     probe.subscribe(String, '/svg_mppi/non_movable', qos.LATCHED_NAMES)
     probe.subscribe(String, '/svg_mppi/explored', qos.latched(1))
-    graph.start('mock_vicon', f'world_file:={world}')
-    graph.start('movability_monitor', f'world_file:={world}', 'mass_estimation:=true')
-    graph.wait_log('movability_monitor', 'tau_replan', 30)
-    graph.start('controller', f'world_file:={world}')
-    graph.start('global_planner', f'world_file:={world}', 'plan_on_start:=true',
-                'explore_probability:=0.2')
-    explored = probe.wait_for(lambda: probe.messages('/svg_mppi/explored'), 60, 'exploring')
-    assert explored[-1][1].data == 'door'
+    explored = start_exploring(graph, probe, world)
+    assert explored == {'door'}
     probe.wait_for(distance_to((2.5, 0.0), probe, '/vicon/dingo'), 150, 'the goal')
     door_at = probe.messages('/vicon/door')[-1][1].pose.position
     assert np.hypot(door_at.x, door_at.y) > 0.2                  # pushed out of the way
@@ -311,14 +318,8 @@ def test_an_explored_box_that_is_heavy_is_marked_by_the_estimator(graph, probe, 
     probe.subscribe(String, '/svg_mppi/non_movable', qos.LATCHED_NAMES)
     probe.subscribe(String, '/svg_mppi/explored', qos.latched(1))
     probe.subscribe(DiagnosticArray, '/svg_mppi/mass_beliefs', qos.latched(1))
-    graph.start('mock_vicon', f'world_file:={world}')
-    graph.start('movability_monitor', f'world_file:={world}', 'mass_estimation:=true')
-    graph.wait_log('movability_monitor', 'tau_replan', 30)
-    graph.start('controller', f'world_file:={world}')
-    graph.start('global_planner', f'world_file:={world}', 'plan_on_start:=true',
-                'explore_probability:=0.2')
-    explored = probe.wait_for(lambda: probe.messages('/svg_mppi/explored'), 60, 'exploring')
-    assert set(explored[-1][1].data.split('\n')) == {'upper_box', 'lower_box'}
+    explored = start_exploring(graph, probe, world)
+    assert explored == {'upper_box', 'lower_box'}
     probe.wait_for(distance_to((3.5, 0.0), probe, '/vicon/dingo'), 150, 'the goal')
     marks = [m.data for _, m in probe.messages('/svg_mppi/non_movable')]
     assert 'lower_box' not in marks
