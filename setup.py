@@ -40,10 +40,12 @@ setup(
     entry_points={
         'console_scripts': [
             'svg-mppi = svg_mppi_ros.cli:main',
-            'global_planner = svg_mppi_ros.nodes.global_planner:main',
-            'controller = svg_mppi_ros.nodes.controller:main',
-            'movability_monitor = svg_mppi_ros.nodes.movability_monitor:main',
-            'mock_vicon = svg_mppi_ros.nodes.mock_vicon:main',
+            # Each node's entry point takes over SIGINT and SIGTERM before importing it
+            # (svg_mppi_ros/nodes/process.py), then runs the module's main().
+            'global_planner = svg_mppi_ros.nodes.process:global_planner',
+            'controller = svg_mppi_ros.nodes.process:controller',
+            'movability_monitor = svg_mppi_ros.nodes.process:movability_monitor',
+            'mock_vicon = svg_mppi_ros.nodes.process:mock_vicon',
         ],
     },
 )

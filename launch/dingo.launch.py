@@ -29,6 +29,7 @@ import os
 from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument, GroupAction
+from launch_ros.actions import Node
 
 
 def robot_launch():
@@ -52,4 +53,7 @@ def generate_launch_description():
     ]
     rest = [a for a in robot.arguments(odom_topic='platform/odom', command_rate='25.0')
             if a.name not in ('namespace', 'world_file')]
-    return LaunchDescription(required + rest + [GroupAction(robot.nodes())])
+    actions = robot.nodes()
+    return LaunchDescription(required + rest + [GroupAction(actions)]
+                             + robot.InterruptOnShutdown(
+                                 [a for a in actions if isinstance(a, Node)]).entities())

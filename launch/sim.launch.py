@@ -53,5 +53,7 @@ def generate_launch_description():
                     # It makes the clock, so it never follows one.
                     'publish_clock': ParameterValue(config('use_sim_time'), value_type=bool),
                 }])
-    return LaunchDescription(robot.arguments(plan_on_start='true')
-                             + [GroupAction(robot.nodes() + [mock])])
+    actions = robot.nodes() + [mock]
+    return LaunchDescription(robot.arguments(plan_on_start='true') + [GroupAction(actions)]
+                             + robot.InterruptOnShutdown(
+                                 [a for a in actions if isinstance(a, Node)]).entities())

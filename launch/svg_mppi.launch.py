@@ -22,11 +22,15 @@ Dingo-O use dingo.launch.py, for simulation sim.launch.py.
 """
 
 import os
+import signal
 
 from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument, GroupAction
+from launch.actions import DeclareLaunchArgument, EmitEvent, GroupAction, \
+    RegisterEventHandler
 from launch.conditions import IfCondition
+from launch.event_handlers import OnProcessExit, OnProcessStart, OnShutdown
+from launch.events.process import SignalProcess
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node, PushROSNamespace
 from launch_ros.parameter_descriptions import ParameterValue
@@ -89,6 +93,56 @@ def nodes():
     return actions
 
 
+class InterruptOnShutdown:
+    """
+    Send SIGINT to every running process of ``actions`` when the launch shuts down.
+
+    The launch service, when SIGINT reaches it alone (``kill -INT`` of its PID, a
+    supervisor, a robot service), assumes a terminal sent the signal to the whole
+    process group and sends none itself: each node would only get SIGTERM 5 s later.
+    Here every node is interrupted at once, however the shutdown came (a node already
+    interrupted by the terminal takes the second signal as the same request). A
+    process not yet started when the shutdown comes is interrupted as it starts.
+    """
+
+    def __init__(self, actions) -> None:
+        self.actions = list(actions)
+        self.running = set()
+        self.shutting_down = False
+
+    def entities(self):
+        """Return the event handlers to put in the launch description."""
+        handlers = []
+        for action in self.actions:
+            handlers.append(RegisterEventHandler(OnProcessStart(
+                target_action=action, on_start=self._started)))
+            handlers.append(RegisterEventHandler(OnProcessExit(
+                target_action=action, on_exit=self._exited)))
+        handlers.append(RegisterEventHandler(OnShutdown(on_shutdown=self._shutdown)))
+        return handlers
+
+    @staticmethod
+    def _interrupt(action):
+        return EmitEvent(event=SignalProcess(signal_number=signal.SIGINT,
+                                             process_matcher=lambda p: p is action))
+
+    def _started(self, event, context):
+        self.running.add(event.action)
+        if self.shutting_down:
+            return [self._interrupt(event.action)]
+        return None
+
+    def _exited(self, event, context):
+        self.running.discard(event.action)
+
+    def _shutdown(self, event, context):
+        self.shutting_down = True
+        return [self._interrupt(a) for a in self.actions if a in self.running]
+
+
 def generate_launch_description():
     """Planner, controller, monitor: the Vicon bridge and the base come from the robot."""
-    return LaunchDescription(arguments() + [GroupAction(nodes())])
+    actions = nodes()
+    return LaunchDescription(arguments() + [GroupAction(actions)]
+                             + InterruptOnShutdown(
+                                 [a for a in actions if isinstance(a, Node)]).entities())

@@ -483,10 +483,13 @@ def _worker(conn, names: dict, samples: int, horizon: int, dt: float, robot: Rob
     Worker loop: owns ``count`` clones; simulates the rollouts it is sent.
 
     Ctrl-C in a terminal reaches the whole process group: the worker ignores it and is
-    stopped by its parent, which frees the shared memory. If the parent dies without
-    stopping it (SIGKILL), the worker notices within a second and ends.
+    stopped by its parent, which frees the shared memory (a node starts it with SIGINT
+    blocked, so one that came while it was importing is dropped here, never raised).
+    If the parent dies without stopping it (SIGKILL), the worker notices within a second
+    and ends.
     """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
     threading.Thread(target=_watch_parent, args=(parent,), daemon=True).start()
     shared = _Shared(samples, horizon, create=False, names=names)
     engine = PhysicsRollouts(count, horizon, dt, robot, iterations)

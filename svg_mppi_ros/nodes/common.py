@@ -15,9 +15,7 @@
 
 from __future__ import annotations
 
-import contextlib
 import math
-import signal
 import sys
 import threading
 import time
@@ -32,21 +30,21 @@ from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedE
 from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.node import Node
 from rclpy.serialization import deserialize_message
-from rclpy.signals import (get_current_signal_handlers_options, install_signal_handlers,
-                           uninstall_signal_handlers)
+from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import String
 from svg_mppi_ros.estimation import apply_estimates, EstimationSettings, MassEstimate, \
     with_explored
 from svg_mppi_ros.nodes import qos, topics
 from svg_mppi_ros.nodes.conversions import estimates_from_message, explored_names, \
     stamp_seconds, waypoints_from_path
+from svg_mppi_ros.nodes.process import block_sigint, capture_stop_signals
 from svg_mppi_ros.poses import (MAX_PATH_POSES, measured_pose, observed_world, ObservedWorld,
                                 path_problem, PoseBook)
 from svg_mppi_ros.share import package_share, resolve_world_file
 from svg_mppi_ros.text import short
 from svg_mppi_ros.world import load_world, World, WorldFileError
 
-__all__ = ['EstimateInput', 'NodeStartError', 'PoseInput', 'children_ignore_sigint',
+__all__ = ['EstimateInput', 'NodeStartError', 'PoseInput', 'block_sigint',
            'load_world_parameter',
            'mark_non_movable', 'now_seconds', 'package_share', 'resolve_world_file', 'run_node',
            'tracked_bodies']
@@ -289,44 +287,30 @@ class PoseInput:
         return observed
 
 
-@contextlib.contextmanager
-def children_ignore_sigint():
-    """
-    Start child processes (the physics workers) with SIGINT ignored from their first moment.
-
-    Ctrl-C in a terminal reaches the whole process group. A worker still importing its
-    modules would die of it with a KeyboardInterrupt traceback; started with SIGINT
-    ignored, Python never installs that handler, and the parent stops the worker. For
-    the moment it takes to start them, the node's own handlers are off (main thread
-    only; elsewhere nothing changes).
-    """
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    options = get_current_signal_handlers_options()
-    uninstall_signal_handlers()
-    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGINT, previous)
-        install_signal_handlers(options)
-
-
 def run_node(make: Callable[[], Node],
              make_executor: Callable[[], Executor] = SingleThreadedExecutor) -> int:
     """
-    Run a node until Ctrl-C or shutdown; return the process exit code.
+    Run a node until SIGINT, SIGTERM or shutdown; return the process exit code.
 
+    A signal only asks for the stop (:mod:`svg_mppi_ros.nodes.process`): the executor
+    turns at least every 0.1 s, and the loop ends at the next turn, so no exception
+    ever lands inside rclpy. A stop asked for while the node is being built ends it as
+    soon as it is built. Then the node's ``close()`` (the MPPI workers and their shared
+    memory), the node, and the context go down in that order, whatever signals follow.
     A :class:`NodeStartError` while constructing prints its reason and returns 2.
     """
+    stop = capture_stop_signals()
     for flag, rule in zip(sys.argv, sys.argv[1:]):
         if flag in ('-p', '--param') and rule.endswith(':='):
             print(f'error: parameter {rule[:-2]} has no value: give -p {rule}VALUE',
                   file=sys.stderr)
             return 2
+    if stop.requested:
+        return 0
     try:
-        rclpy.init(args=sys.argv)
+        # rclpy's handlers would shut the context down under the executor and raise
+        # KeyboardInterrupt; the stop request replaces both.
+        rclpy.init(args=sys.argv, signal_handler_options=SignalHandlerOptions.NO)
     except RCLError as error:           # e.g. '-p world_file:=' (no value) or a bad remap
         first = str(error).strip().splitlines()[0] if str(error).strip() else repr(error)
         print(f'error: the ROS arguments {sys.argv[1:]} cannot be parsed: {first}',
@@ -334,6 +318,8 @@ def run_node(make: Callable[[], Node],
         return 2
     node = None
     try:
+        if stop.requested:
+            return 0
         try:
             node = make()
         except NodeStartError as error:
@@ -341,21 +327,11 @@ def run_node(make: Callable[[], Node],
             return 2
         executor = make_executor()
         executor.add_node(node)
-        try:
-            executor.spin()
-        except RuntimeError:
-            # rclpy can fail to take a message while Ctrl-C shuts the context down; that
-            # is the shutdown, not an error. The context can still read as up for a
-            # moment after the failure (seen in CI); if it stays up, it is an error.
-            if not _context_goes_down(1.0):
-                raise
-    except (KeyboardInterrupt, ExternalShutdownException):
+        while not stop.requested and rclpy.ok():
+            executor.spin_once(timeout_sec=SPIN_TURN)
+    except ExternalShutdownException:
         pass
     finally:
-        # Shutting down now: a second Ctrl-C, or the interrupt of the first one arriving
-        # after the executor has already returned, must not cut the clean-up short
-        # (the MPPI workers and their shared memory are freed in close()).
-        _ignore_interrupts()
         if node is not None:
             close = getattr(node, 'close', None)
             if close is not None:
@@ -365,18 +341,8 @@ def run_node(make: Callable[[], Node],
     return 0
 
 
-def _context_goes_down(within: float) -> bool:
-    deadline = time.monotonic() + within
-    while rclpy.ok():
-        if time.monotonic() >= deadline:
-            return False
-        time.sleep(0.01)
-    return True
-
-
-def _ignore_interrupts() -> None:
-    if threading.current_thread() is threading.main_thread():
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
+# The longest the executor waits before the loop looks at a stop request [s].
+SPIN_TURN = 0.1
 
 
 class EstimateInput:

@@ -33,7 +33,7 @@ from svg_mppi_ros.geometry import FloatArray
 from svg_mppi_ros.mppi.batch import RobotState
 from svg_mppi_ros.nodes import params, qos, topics
 from svg_mppi_ros.nodes.commands import CommandPublisher, KINDS
-from svg_mppi_ros.nodes.common import checked_waypoints, children_ignore_sigint, \
+from svg_mppi_ros.nodes.common import block_sigint, checked_waypoints, \
     EstimateInput, load_world_parameter, mark_non_movable, NodeStartError, now_seconds, \
     PATH_BYTES, PoseInput, Repeats, run_node, subscribe_bounded
 from svg_mppi_ros.nodes.conversions import rollout_markers
@@ -109,7 +109,7 @@ class ControllerNode(Node):
         self.estimates = EstimateInput(self, self.world,
                                        lambda: float(self.values['mass_threshold']))
         capacity = max(int(self.values['max_samples']), self.settings.mppi.samples)
-        with children_ignore_sigint():
+        with block_sigint():
             engine = make_engine(replace(self.settings.mppi, samples=capacity),
                                  self.world.robot, workers=int(self.values['workers']))
         self.core = Controller(self.settings, engine)

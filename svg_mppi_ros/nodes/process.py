@@ -1,0 +1,164 @@
+# Copyright 2026 The svg_mppi_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+"""
+A node process's life: how a signal stops it, and what happens when its starter goes.
+
+Python turns SIGINT into a ``KeyboardInterrupt`` raised wherever the main thread happens
+to be; rclpy's own handler also shuts the context down under the executor. Raised inside
+rclpy (constructing a ``Task``, taking a message) it leaves half-built objects whose
+destructors print, and the node's clean-up races the context. Here a signal is only a
+request: SIGINT and SIGTERM set :data:`STOP`, and the node's loop ends at its next turn
+and cleans up in order. The entry points (``ros2 run svg_mppi_ros <node>``) install it
+before anything heavy is imported, so a signal during start-up is a request too.
+
+This module imports nothing but the standard library: it runs first.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import ctypes
+import ctypes.util
+import importlib
+import os
+import signal
+import sys
+import threading
+
+__all__ = ['STOP', 'StopRequest', 'block_sigint', 'capture_stop_signals', 'entry',
+           'stop_with_parent']
+
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+
+class StopRequest:
+    """
+    SIGINT or SIGTERM received: a flag, never an exception.
+
+    :attr:`signal` is the first signal received (None until one arrives).
+    """
+
+    def __init__(self) -> None:
+        self._event = threading.Event()
+        self.signal: int | None = None
+        self.installed = False
+
+    @property
+    def requested(self) -> bool:
+        """Whether a stop has been asked for."""
+        return self._event.is_set()
+
+    def request(self, signum: int | None = None) -> None:
+        """Ask for a stop (what the signal handler does); later requests change nothing."""
+        if self.signal is None and signum is not None:
+            self.signal = signum
+        self._event.set()
+
+    def wait(self, timeout: float | None = None) -> bool:
+        """Wait up to ``timeout`` seconds for a stop; return whether one was asked for."""
+        return self._event.wait(timeout)
+
+    def _handle(self, signum, _frame) -> None:
+        self.request(signum)
+
+
+STOP = StopRequest()
+
+
+def capture_stop_signals(stop: StopRequest = STOP) -> StopRequest:
+    """
+    Make SIGINT and SIGTERM set ``stop`` instead of interrupting (main thread; idempotent).
+
+    Also makes the process stop when the one that started it ends (:func:`stop_with_parent`).
+    """
+    if stop.installed or threading.current_thread() is not threading.main_thread():
+        return stop
+    for signum in STOP_SIGNALS:
+        signal.signal(signum, stop._handle)
+    stop.installed = True
+    stop_with_parent(stop)
+    return stop
+
+
+def stop_with_parent(stop: StopRequest = STOP) -> bool:
+    """
+    Have the kernel send SIGTERM when the parent process ends (Linux); return if it will.
+
+    A launch service killed or sent SIGTERM ends without stopping its nodes (it says
+    "using SIGTERM can result in orphaned processes"); an orphaned controller would keep
+    commanding the base. With this, a node whose starter is gone stops cleanly. If the
+    parent ended before the request took effect, the stop is asked for at once.
+    """
+    if not sys.platform.startswith('linux'):
+        return False
+    parent = os.getppid()
+    try:
+        libc = ctypes.CDLL(ctypes.util.find_library('c') or 'libc.so.6', use_errno=True)
+        pr_set_pdeathsig = 1
+        if libc.prctl(pr_set_pdeathsig, int(signal.SIGTERM), 0, 0, 0) != 0:
+            return False
+    except (OSError, AttributeError):
+        return False
+    if os.getppid() != parent:          # it ended in between: nobody will send the signal
+        stop.request(signal.SIGTERM)
+    return True
+
+
+@contextlib.contextmanager
+def block_sigint():
+    """
+    Start child processes with SIGINT blocked from their first instruction (main thread).
+
+    Ctrl-C in a terminal reaches the whole process group. A worker still importing its
+    modules would die of it with a ``KeyboardInterrupt`` traceback. A child inherits the
+    signal mask of the thread that starts it, through exec, so with SIGINT blocked here
+    the child can never be interrupted before it ignores the signal itself (as the
+    MPPI physics workers do first thing). The disposition here stays the stop handler,
+    so a SIGINT meant for this process is never lost: it is held until unblocked, or
+    taken by another thread's handler. CPython starts its resource tracker the same way.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+
+
+def entry(module: str) -> int:
+    """Capture the stop signals, then import ``module`` and run its ``main()``."""
+    capture_stop_signals()
+    return importlib.import_module(module).main()
+
+
+def global_planner() -> int:
+    """``ros2 run svg_mppi_ros global_planner``."""
+    return entry('svg_mppi_ros.nodes.global_planner')
+
+
+def controller() -> int:
+    """``ros2 run svg_mppi_ros controller``."""
+    return entry('svg_mppi_ros.nodes.controller')
+
+
+def movability_monitor() -> int:
+    """``ros2 run svg_mppi_ros movability_monitor``."""
+    return entry('svg_mppi_ros.nodes.movability_monitor')
+
+
+def mock_vicon() -> int:
+    """``ros2 run svg_mppi_ros mock_vicon``."""
+    return entry('svg_mppi_ros.nodes.mock_vicon')
