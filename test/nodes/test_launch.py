@@ -18,7 +18,9 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
+from conftest import children
 from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
 from nav_msgs.msg import Odometry, Path as PathMsg
 import numpy as np
@@ -159,6 +161,69 @@ def test_sim_launch_on_sim_time_publishes_the_clock_the_nodes_follow(graph, prob
     assert 'already registered for node name' not in log          # one node per name
     elapsed, log = interrupt(graph, 'launch')
     assert_clean_exit(elapsed, log, 4)
+
+
+def descendants(pid):
+    """Return every process under ``pid``: the nodes, the physics workers, their trackers."""
+    found, todo = [], [pid]
+    while todo:
+        kids = children(todo.pop())
+        found += kids
+        todo += kids
+    return found
+
+
+def shared_memory():
+    """Return the POSIX shared-memory segments Python's multiprocessing has made."""
+    return {p.name for p in Path('/dev/shm').glob('psm_*')}
+
+
+def gone(pid):
+    """Whether ``pid`` has ended (a zombie not yet reaped by its new parent counts)."""
+    try:
+        return Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()[0] == 'Z'
+    except OSError:
+        return True
+
+
+@pytest.mark.parametrize('signum', [signal.SIGINT, signal.SIGTERM], ids=['sigint', 'sigterm'])
+def test_signalling_only_the_launch_process_ends_every_node_cleanly(graph, probe, signum):
+    # As systemd, a supervisor or `kill -INT PID` stops a robot's launch: the signal reaches
+    # the launch service alone, not its process group. SIGINT: the launch interrupts every
+    # node (InterruptOnShutdown) and reports each one's exit. SIGTERM: the launch service
+    # ends at once without stopping its nodes; each node then gets SIGTERM from the kernel
+    # (its parent died) and stops; the launch is gone, so nothing reports exit codes, and
+    # what is judged is that every process is gone and nothing is left in /dev/shm.
+    before = shared_memory()
+    probe.subscribe(Twist, '/cmd_vel', 100)
+    proc = launch(graph, 'launch', 'sim.launch.py', 'world_file:=hallway.yaml')
+    probe.wait_for(lambda: any(abs(m.linear.x) > 0.05 for _, m in probe.messages('/cmd_vel')),
+                   90, 'a non-zero cmd_vel (MPPI running)')
+    tree = descendants(proc.pid)
+    assert len(tree) >= 6, tree                 # four nodes and the controller's workers
+    assert shared_memory() - before             # the controller's segments exist
+    t0 = time.monotonic()
+    os.kill(proc.pid, signum)
+    proc.wait(15)
+    while time.monotonic() - t0 < 15 and not all(gone(p) for p in tree):
+        time.sleep(0.02)
+    elapsed = time.monotonic() - t0
+    log = graph.log('launch')
+    print(f'sim.launch.py, {signal.Signals(signum).name} to the launch process only: '
+          f'all {len(tree)} processes gone {elapsed:.2f} s after it')
+    assert all(gone(p) for p in tree), (tree, log[-3000:])
+    # Every node stops within 2 s of its signal (measured: 0.5-0.8 s idle, 0.6-1.2 s with
+    # two busy processes beside, docs/reliability.md); 3 s is the bound under load.
+    assert elapsed <= 3.0, f'{elapsed:.1f} s:\n{log[-3000:]}'
+    assert 'escalating' not in log and 'SIGKILL' not in log, log[-3000:]
+    assert 'Traceback' not in log and 'leaked shared_memory' not in log, log[-3000:]
+    if signum == signal.SIGINT:
+        assert proc.returncode == 0, log[-3000:]
+        assert log.count('process has finished cleanly') == 4, log[-3000:]
+    deadline = time.monotonic() + 2.0           # the resource tracker unlinks last
+    while time.monotonic() < deadline and shared_memory() - before:
+        time.sleep(0.05)
+    assert shared_memory() - before == set()
 
 
 def test_dingo_launch_needs_the_robot_namespace_and_world_and_says_so(graph):
