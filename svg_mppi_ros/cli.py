@@ -29,6 +29,7 @@ from typing import Sequence
 os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
 
 from svg_mppi_ros import __version__  # noqa: E402
+from svg_mppi_ros.nodes.process import NODES as NODE_NAMES  # noqa: E402
 from svg_mppi_ros.planning import (FALLBACK_MARGIN, make_planner, PLANNER_NAMES,  # noqa: E402
                                    PlannerSettings)
 from svg_mppi_ros.scenario import random_room  # noqa: E402
@@ -484,6 +485,11 @@ def _cmd_bench_graph(args: argparse.Namespace) -> int:
     return run(args)
 
 
+def _cmd_bench_shutdown(args: argparse.Namespace) -> int:
+    from svg_mppi_ros.nodes.shutdown_bench import run
+    return run(args)
+
+
 def _cmd_bag_record(args: argparse.Namespace) -> int:
     from svg_mppi_ros.nodes.bag import record
     world = load_world(resolve_world_file(args.world)) if args.world else None
@@ -630,10 +636,9 @@ def build_parser() -> argparse.ArgumentParser:
     mppi.set_defaults(func=_cmd_bench_mppi)
 
     graph = bench_sub.add_parser('graph', help='the node graph over DDS: cmd_vel gaps while '
-                                 'MPPI runs, and controller shutdown cycles')
+                                 'MPPI runs')
     graph.add_argument('--worlds', nargs='+', default=['hallway.yaml'],
-                       help='world files (paths or names in config/worlds); the first is '
-                       'also used for the shutdown cycles')
+                       help='world files (paths or names in config/worlds)')
     graph.add_argument('--command-rates', type=float, nargs='+', default=[12.5, 25.0],
                        help='controller command_rate values to time [Hz]')
     graph.add_argument('--command-type', choices=('auto', 'twist', 'twist_stamped'),
@@ -643,15 +648,24 @@ def build_parser() -> argparse.ArgumentParser:
     graph.add_argument('--busy', type=int, default=0,
                        help='processes spinning a core each while the commands are timed '
                             '(CPU starvation)')
-    graph.add_argument('--cycles', type=int, default=20,
-                       help='controller start/stop cycles per signal (0: none)')
-    graph.add_argument('--signals', nargs='+', choices=('sigint', 'sigterm'),
-                       default=['sigint', 'sigterm'], help='signals the shutdown cycles send')
     graph.add_argument('--mass-estimation', choices=('on', 'off'), default='on',
                        help='the monitor runs the mass estimator (default %(default)s, as '
                        'the node does)')
     graph.add_argument('--out', default='out/bench_graph', help='folder for graph.json')
     graph.set_defaults(func=_cmd_bench_graph)
+
+    stop = bench_sub.add_parser('shutdown', help='Ctrl-C each node at random moments (start-up '
+                                'included); judge every exit: code, time, tracebacks, leaks')
+    stop.add_argument('--nodes', nargs='+', choices=NODE_NAMES, default=list(NODE_NAMES),
+                      help='nodes to interrupt')
+    stop.add_argument('--cycles', type=int, default=50, help='start/Ctrl-C cycles per node')
+    stop.add_argument('--world', default='hallway.yaml',
+                      help='world file (a path or a name in config/worlds)')
+    stop.add_argument('--seed', type=int, default=0, help='seed of the random moments')
+    stop.add_argument('--busy', type=int, default=0,
+                      help='`yes > /dev/null` processes running beside it')
+    stop.add_argument('--out', default='out/bench_shutdown', help='folder for shutdown.json')
+    stop.set_defaults(func=_cmd_bench_shutdown)
 
     bag = sub.add_parser('bag', help='record and replay topics (rosbag2: MCAP or sqlite3)')
     bag_sub = bag.add_subparsers(dest='bag', required=True)

@@ -11,7 +11,7 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""The node graph measured as the robot would feel it: command gaps, and shutdown cycles."""
+"""The node graph measured as the robot would feel it: the gaps between commands."""
 
 from __future__ import annotations
 
@@ -38,7 +38,7 @@ from svg_mppi_ros.nodes.common import resolve_world_file
 from svg_mppi_ros.text import json_text
 from svg_mppi_ros.world import load_world
 
-__all__ = ['command_gaps', 'shutdown_cycles']
+__all__ = ['command_gaps']
 
 
 class _Probe:
@@ -194,78 +194,8 @@ def command_gaps(world_file: str, command_rate: float, duration: float, command_
             'gaps_over_period_x1.5': int(np.sum(gaps > 1.5e3 / command_rate))}
 
 
-def shutdown_cycles(world_file: str, cycles: int, logs: Path, how: str = 'sigint') -> dict:
-    """
-    Start and stop the controller ``cycles`` times while MPPI runs; judge each exit.
-
-    ``sigint`` is Ctrl-C in its terminal (SIGINT to its process group: the node and its
-    physics workers), ``sigterm`` a SIGTERM to the node. Each cycle reports the exit time
-    (signal to reaped), the exit code, tracebacks and leaked-memory warnings in its output,
-    and the shared-memory segments left in /dev/shm.
-    """
-    world_path = resolve_world_file(world_file)
-    world = load_world(world_path)
-    probe = _Probe('twist', world.robot.topic)
-    wf = f'world_file:={world_path}'
-    planner = _start('global_planner', [wf, 'plan_on_start:=true'], logs)
-    mock = proc = None
-    rows = []
-    try:
-        for k in range(cycles):
-            # A new simulated robot at the start every cycle: the controller drives a
-            # little in each, and would otherwise reach the goal and stop running MPPI.
-            if mock is not None:
-                _stop([mock])
-            mock = _start('mock_vicon', [wf], logs)
-            before = {p.name for p in Path('/dev/shm').glob('psm_*')}
-            log_path = logs / f'controller_{how}_{k}.log'
-            start = time.monotonic()
-            cmd = find_executable('controller') + [
-                '--ros-args', '--params-file', str(default_params_file()), '-p', wf]
-            with open(log_path, 'w', encoding='utf-8') as log:
-                proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT,
-                                        start_new_session=True,
-                                        env=dict(os.environ, PYTHONUNBUFFERED='1'))
-            while not probe.moving_since(start):
-                if time.monotonic() - start > 90.0:
-                    raise RuntimeError(f'cycle {k}: the controller never drove ({log_path})')
-                time.sleep(0.05)
-            time.sleep(0.5)                              # in the middle of MPPI updates
-            t0 = time.monotonic()
-            if how == 'sigint':
-                os.killpg(proc.pid, signal.SIGINT)
-            else:
-                proc.send_signal(signal.SIGTERM)
-            try:
-                code = proc.wait(30)
-            except subprocess.TimeoutExpired:
-                os.killpg(proc.pid, signal.SIGKILL)
-                code = proc.wait(5)
-            elapsed = time.monotonic() - t0
-            time.sleep(0.3)            # let a resource tracker finish its clean-up
-            text = log_path.read_text(encoding='utf-8', errors='replace')
-            left = {p.name for p in Path('/dev/shm').glob('psm_*')} - before
-            rows.append({'cycle': k, 'exit_s': round(elapsed, 3), 'code': code,
-                         'tracebacks': text.count('Traceback'),
-                         'leak_warnings': text.count('leaked shared_memory'),
-                         'shm_left': len(left)})
-            print(f'cycle {k + 1}/{cycles}: exit {elapsed:.2f} s, code {code}, '
-                  f'{rows[-1]["tracebacks"]} tracebacks, {len(left)} segments left',
-                  file=sys.stderr, flush=True)
-    finally:
-        _stop([p for p in (proc, mock, planner) if p is not None])
-        probe.close()
-    times = [r['exit_s'] for r in rows]
-    return {'world': world.name, 'signal': how, 'cycles': cycles,
-            'exit_s': _summary(times),
-            'nonzero_codes': sum(r['code'] != 0 for r in rows),
-            'tracebacks': sum(r['tracebacks'] for r in rows),
-            'leak_warnings': sum(r['leak_warnings'] for r in rows),
-            'shm_left': sum(r['shm_left'] for r in rows), 'rows': rows}
-
-
 def run(args) -> int:
-    """``svg-mppi bench graph``: both measurements, JSON on stdout and in ``--out``."""
+    """``svg-mppi bench graph``: the command gaps, JSON on stdout and in ``--out``."""
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     logs = Path(tempfile.mkdtemp(prefix='svg_mppi_bench_graph_'))
@@ -283,16 +213,6 @@ def run(args) -> int:
               f'{" (mass estimation on)" if row["mass_estimation"] else ""}'
               f'{"; " + str(args.busy) + " busy processes" if args.busy else ""}; nodes alive: '
               f'{sum(row["nodes_alive"].values())} of 4', file=sys.stderr)
-    if args.cycles:
-        result['shutdown'] = [shutdown_cycles(args.worlds[0], args.cycles, logs, how)
-                              for how in args.signals]
-        for row in result['shutdown']:
-            print(f'{row["signal"]} x {row["cycles"]}: exit median {row["exit_s"]["median"]:.2f}'
-                  f' s, max {row["exit_s"]["max"]:.2f} s; {row["nonzero_codes"]} non-zero codes,'
-                  f' {row["tracebacks"]} tracebacks, {row["shm_left"]} segments left',
-                  file=sys.stderr)
     (out / 'graph.json').write_text(json_text(result, indent=1) + '\n', encoding='utf-8')
-    print(json_text({k: v for k, v in result.items() if k != 'shutdown'} | {
-        'shutdown': [{k: v for k, v in r.items() if k != 'rows'}
-                     for r in result.get('shutdown', [])]}))
+    print(json_text(result))
     return 0

@@ -28,18 +28,19 @@ This module imports nothing but the standard library: it runs first.
 from __future__ import annotations
 
 import contextlib
-import ctypes
-import ctypes.util
 import importlib
 import os
 import signal
 import sys
 import threading
 
-__all__ = ['STOP', 'StopRequest', 'block_sigint', 'capture_stop_signals', 'entry',
+__all__ = ['NODES', 'STOP', 'StopRequest', 'block_sigint', 'capture_stop_signals', 'entry',
            'stop_with_parent']
 
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+#: The package's executables, as ``ros2 run svg_mppi_ros NAME`` starts them.
+NODES = ('controller', 'global_planner', 'movability_monitor', 'mock_vicon')
 
 
 class StopRequest:
@@ -102,9 +103,10 @@ def stop_with_parent(stop: StopRequest = STOP) -> bool:
     """
     if not sys.platform.startswith('linux'):
         return False
+    import ctypes                    # here, not at the top: after the handlers are in
     parent = os.getppid()
     try:
-        libc = ctypes.CDLL(ctypes.util.find_library('c') or 'libc.so.6', use_errno=True)
+        libc = ctypes.CDLL(None, use_errno=True)        # the interpreter's own libc
         pr_set_pdeathsig = 1
         if libc.prctl(pr_set_pdeathsig, int(signal.SIGTERM), 0, 0, 0) != 0:
             return False
@@ -126,11 +128,18 @@ def block_sigint():
     the child can never be interrupted before it ignores the signal itself (as the
     MPPI physics workers do first thing). The disposition here stays the stop handler,
     so a SIGINT meant for this process is never lost: it is held until unblocked, or
-    taken by another thread's handler. CPython starts its resource tracker the same way.
+    taken by another thread's handler.
+
+    multiprocessing's resource tracker is started first, outside the block: starting it
+    (the first shared-memory segment does) unblocks SIGINT and SIGTERM in the calling
+    thread whatever the mask was before, which let a Ctrl-C reach workers still
+    importing (found by ``svg-mppi bench shutdown``).
     """
     if threading.current_thread() is not threading.main_thread():
         yield
         return
+    from multiprocessing import resource_tracker
+    resource_tracker.ensure_running()
     previous = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
     try:
         yield
