@@ -24,27 +24,38 @@ from conftest import REPO
 import pytest
 
 
-# Every rosdep key package.xml may use, with where rosdistro defines it for Jazzy. Checked
-# against ros/rosdistro (rosdep/python.yaml, rosdep/base.yaml and jazzy/distribution.yaml)
-# in Dec 2026; a key not listed here must be checked there before it is added.
-ROSDEP_KEYS = {
-    # rosdep/python.yaml (apt on Ubuntu 24.04, except the -pip key: pip)
-    'python3-numpy': 'python.yaml', 'python3-shapely': 'python.yaml',
-    'python3-networkx': 'python.yaml', 'python3-yaml': 'python.yaml',
-    'python3-matplotlib': 'python.yaml', 'python3-pytest': 'python.yaml',
-    'python3-hypothesis': 'python.yaml', 'python3-scipy': 'python.yaml',
-    'python3-pybullet-pip': 'python.yaml (pip: pybullet)',
-    # ROS packages released into Jazzy (jazzy/distribution.yaml)
-    'rclpy': 'rclpy', 'geometry_msgs': 'common_interfaces', 'nav_msgs': 'common_interfaces',
-    'std_msgs': 'common_interfaces', 'std_srvs': 'common_interfaces',
-    'visualization_msgs': 'common_interfaces', 'diagnostic_msgs': 'common_interfaces',
-    'rosgraph_msgs': 'rcl_interfaces', 'rcl_interfaces': 'rcl_interfaces',
-    'builtin_interfaces': 'rcl_interfaces', 'ament_index_python': 'ament_index',
-    'launch': 'launch', 'launch_ros': 'launch_ros', 'ament_copyright': 'ament_lint',
-    'ament_flake8': 'ament_lint', 'ament_pep257': 'ament_lint',
-}
-# Keys that do not exist in rosdistro and so make `rosdep install` abort.
-NOT_ROSDEP_KEYS = ('python3-pybullet', 'python3-rosbags', 'python3-rosbags-pip')
+# rosdistro's database for Jazzy, the entries package.xml uses, copied verbatim with the
+# commit and the date they were taken (test/data/rosdistro/README.md).
+ROSDISTRO = REPO / 'test' / 'data' / 'rosdistro'
+UBUNTU = 'noble'                  # the robot's Ubuntu 24.04, Jazzy's release platform
+INSTALLERS = {'apt', 'pip', 'source'}
+
+
+def rosdep_rule(entry):
+    """What ``rosdep install`` on Ubuntu noble installs for one rosdep entry (None: nothing)."""
+    rule = entry.get('ubuntu') if isinstance(entry, dict) else None
+    if isinstance(rule, dict) and not set(rule) & INSTALLERS:
+        rule = rule.get(UBUNTU, rule.get('*'))      # per-release rules; '*' for the rest
+    if isinstance(rule, dict):
+        packages = (rule.get('pip') or rule.get('apt') or {}).get('packages', [])
+        return {'pip' if 'pip' in rule else 'apt': list(packages)} if packages else None
+    return {'apt': list(rule)} if rule else None
+
+
+def rosdistro():
+    """(rosdep keys -> their rules on noble, ROS packages released into Jazzy)."""
+    import yaml
+    rules = {key: rosdep_rule(entry) for key, entry in yaml.safe_load(
+        (ROSDISTRO / 'rosdep_python.yaml').read_text(encoding='utf-8')).items()}
+    distribution = yaml.safe_load(
+        (ROSDISTRO / 'jazzy_distribution.yaml').read_text(encoding='utf-8'))
+    assert UBUNTU in distribution['release_platforms']['ubuntu']
+    packages = set()
+    for name, repo in distribution['repositories'].items():
+        release = repo.get('release')
+        if release:                 # REP 143: no package list means the repository's name
+            packages |= set(release.get('packages') or [name])
+    return rules, packages
 
 
 def package_keys():
@@ -66,11 +77,41 @@ def test_package_xml_declares_every_run_dependency():
     assert root.find('export/build_type').text == 'ament_python'
 
 
-def test_every_package_xml_key_exists_in_rosdistro_for_jazzy():
+def test_every_package_xml_key_resolves_on_the_robot_as_rosdep_would():
+    rules, ros_packages = rosdistro()
     _, keys = package_keys()
-    unknown = [k for k in keys if k not in ROSDEP_KEYS]
-    assert not unknown, f'not known to be a rosdep key for Jazzy: {unknown}'
-    assert not set(keys) & set(NOT_ROSDEP_KEYS)
+    assert keys
+    for key in keys:
+        if key in ros_packages:
+            continue
+        assert key in rules, (f'package.xml: <{key}> is neither a ROS package released into '
+                              'Jazzy nor a rosdep key (test/data/rosdistro)')
+        assert rules[key], f'package.xml: rosdep installs nothing for <{key}> on {UBUNTU}'
+    # The pip key installs the module the nodes import.
+    assert rules['python3-pybullet-pip'] == {'pip': ['pybullet']}
+    assert rules['python3-numpy'] == {'apt': ['python3-numpy']}
+
+
+def test_the_resolver_refuses_what_rosdep_refuses():
+    # The rules the resolver must read as rosdep does, from entries in rosdistro's files.
+    assert rosdep_rule({'ubuntu': {'*': ['python3-tqdm'], 'xenial': None}}) == {
+        'apt': ['python3-tqdm']}
+    assert rosdep_rule({'ubuntu': {'bionic': ['python3-numba'],
+                                   'focal': ['python3-numba']}}) is None
+    assert rosdep_rule({'debian': ['python3-x']}) is None
+    assert rosdep_rule({'ubuntu': {'*': ['yapf3'], 'noble': None}}) is None
+
+
+def test_python3_pybullet_without_pip_is_not_a_rosdep_key():
+    # The copy holds the sorted block python3-pyaudio .. python3-pyclipper of the original
+    # file, where 'python3-pybullet' would sort: its absence there is its absence in rosdep.
+    import yaml
+    keys = list(yaml.safe_load(
+        (ROSDISTRO / 'rosdep_python.yaml').read_text(encoding='utf-8')))
+    block = keys[keys.index('python3-pyaudio'):keys.index('python3-pyclipper') + 1]
+    assert block == sorted(block) and block[0] < 'python3-pybullet' < block[-1]
+    assert 'python3-pybullet' not in keys
+    assert 'python3-pybullet' not in package_keys()[1]
 
 
 def test_every_third_party_module_the_nodes_import_is_declared():
