@@ -11,15 +11,17 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""Every command in the README and docs runs as written; links lead somewhere."""
+"""Every command in the README and docs parses, the fast ones run as written; links lead somewhere."""
 
+import glob
+import json
 from pathlib import Path
 import re
 import shlex
 
 from conftest import REPO
 import pytest
-from svg_mppi_ros.cli import build_parser
+from svg_mppi_ros.cli import build_parser, main
 
 PAGES = [REPO / 'README.md', *sorted((REPO / 'docs').rglob('*.md'))]
 FENCE = re.compile(r'```(?:bash|sh)\n(.*?)```', re.S)
@@ -71,6 +73,38 @@ def test_every_svg_mppi_command_parses(case):
         build_parser().parse_args(args)
     except SystemExit as error:
         pytest.fail(f'{where}: `{command}` does not parse (exit {error.code})')
+
+
+#: The commands that take seconds on the shipped worlds: they run, not only parse.
+FAST = ('check', 'plan')
+
+
+def fast_commands() -> list[tuple[str, int, str]]:
+    return [c for c in commands('svg-mppi') if shlex.split(c[2])[1] in FAST]
+
+
+def test_the_pages_hold_fast_commands_to_run():
+    assert {shlex.split(c[2])[1] for c in fast_commands()} == set(FAST)
+
+
+@pytest.mark.parametrize('case', fast_commands(), ids=_id)
+def test_every_check_and_plan_command_runs_as_written(case, tmp_path, monkeypatch, capsys):
+    # Run from a scratch folder, the paths in the command read from the repository (as a
+    # user's shell in a clone would) and its output files (--png) written here.
+    where, _, command = case
+    args = []
+    for word in shlex.split(command)[1:]:
+        matches = sorted(glob.glob(str(REPO / word)))
+        args += matches if matches and not word.startswith('-') else [word]
+    monkeypatch.chdir(tmp_path)
+    code = main(args)
+    out = capsys.readouterr().out
+    assert code == 0, f'{where}: `{command}` exited {code}'
+    if '--json' in args:
+        assert json.loads(out), f'{where}: --json printed no JSON'
+    if '--png' in args:
+        png = tmp_path / args[args.index('--png') + 1]
+        assert png.read_bytes()[:8] == b'\x89PNG\r\n\x1a\n', f'{where}: no PNG written'
 
 
 @pytest.mark.parametrize('case', commands('make'), ids=_id)

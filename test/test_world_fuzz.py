@@ -46,6 +46,13 @@ FUZZ = settings(max_examples=EXAMPLES, deadline=None, database=None,
                 suppress_health_check=[HealthCheck.function_scoped_fixture,
                                        HealthCheck.too_slow])
 SECONDS = 5.0          # the most a load (or a check) of one file may take
+SLOWEST = {'load': 0.0, 'check': 0.0, 'plan': 0.0}   # printed at the end of the module
+
+
+@pytest.fixture(scope='module', autouse=True)
+def print_the_slowest():
+    yield
+    print('slowest: ' + ', '.join(f'{k} {v:.3f} s' for k, v in SLOWEST.items()))
 
 WEIRD = st.one_of(
     st.none(), st.booleans(), st.integers(-10, 10), st.integers(10 ** 20, 10 ** 400),
@@ -156,7 +163,9 @@ def assert_refused_in_one_line(path, load=load_world, tell=lambda outcome: None)
         world = None
     else:
         tell('loaded')
-    assert time.perf_counter() - t0 < SECONDS
+    seconds = time.perf_counter() - t0
+    SLOWEST['load'] = max(SLOWEST['load'], seconds)
+    assert seconds < SECONDS
     return world
 
 
@@ -196,6 +205,7 @@ def test_check_and_plan_exit_2_with_one_line_naming_the_file(doc, tmp_path):
     path.write_text(yaml.safe_dump(doc, allow_unicode=True), encoding='utf-8')
     for command in ('check', 'plan'):
         code, out, err, seconds = run_cli(command, str(path))
+        SLOWEST[command] = max(SLOWEST[command], seconds)
         assert code in (0, 1, 2), (command, code)
         assert seconds < 30.0, (command, seconds)
         assert 'Traceback' not in err
@@ -258,6 +268,7 @@ def test_a_yaml_bomb_is_refused_quickly_in_a_short_line(tmp_path):
     lines.append('name: *a8')
     t0 = time.perf_counter()
     error = refused(write(tmp_path, text='\n'.join(lines) + '\n'))
+    print(f'YAML bomb refused in {time.perf_counter() - t0:.3f} s')
     assert time.perf_counter() - t0 < 2.0
     assert 'expands to more than' in str(error) and len(str(error)) < 300
 

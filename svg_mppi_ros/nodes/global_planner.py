@@ -92,6 +92,7 @@ class GlobalPlanner(Node):
         self.planned_failed_unexplored = False   # no path, and no estimator to explore yet
         self.route: np.ndarray | None = None          # the path last published
         self.route_masses: dict[str, float] = {}      # the masses it was planned with
+        self.route_kept_said = False                  # 'route kept' logged for this route
         self.create_service(Trigger, topics.REPLAN, self._on_replan)
         self.create_service(Trigger, topics.CANCEL, self._on_cancel)
         self.create_timer(0.1, self._wait_for_poses)
@@ -243,6 +244,11 @@ class GlobalPlanner(Node):
             # As the closed-loop runner does: with no other path the route stays.
             self.plan(f"mass estimates changed the route's push cost by {change:+.1f}",
                       publish_failure=False, explore=False)
+        elif now != self.route_masses and not self.route_kept_said:
+            self.route_kept_said = True             # once per route: estimates stream
+            self.get_logger().info(
+                "mass estimates changed the route's push cost by at most replan_hysteresis "
+                f"({float(self.values['replan_hysteresis']):g} of its cost): route kept")
 
     def _on_replan(self, request: Trigger.Request, response: Trigger.Response
                    ) -> Trigger.Response:
@@ -324,6 +330,7 @@ class GlobalPlanner(Node):
         self.route = plan.path
         self.route_masses = {o.name: float(o.mass) for o in world.obstacles
                              if o.is_movable(threshold)}
+        self.route_kept_said = False
         self.planned_once = True
         if plan.lead_in:
             why += f' (no path from here: back along the trail first, {plan.lead_in} points)'

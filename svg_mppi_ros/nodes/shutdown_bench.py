@@ -49,6 +49,10 @@ __all__ = ['NODES', 'ctrl_c_cycles', 'run']
 SUPPORT = {'controller': ('mock_vicon', 'global_planner'), 'global_planner': ('mock_vicon',),
            'movability_monitor': ('mock_vicon',), 'mock_vicon': ()}
 
+#: The log line that says a node is doing its work: the controller's is MPPI driving the
+#: robot (its physics workers mid-rollout), the others' their first line once set up.
+READY = {'controller': '/cmd_vel: tracking'}
+
 SIGINT_BIT = 1 << (signal.SIGINT - 1)
 PROBLEMS = ('Traceback', 'Exception ignored', 'KeyboardInterrupt', 'leaked shared_memory')
 
@@ -117,10 +121,11 @@ def _shared_memory() -> set[str]:
     return {p.name for p in Path('/dev/shm').glob('psm_*')}
 
 
-def _ready(log_path: Path) -> bool:
-    """The node's first log line (each node logs one once it is set up)."""
+def _ready(log_path: Path, node: str) -> bool:
+    """Whether the node has logged that it is doing its work (``READY``, or any line)."""
     try:
-        return '[INFO]' in log_path.read_text(encoding='utf-8', errors='replace')
+        return READY.get(node, '[INFO]') in log_path.read_text(encoding='utf-8',
+                                                               errors='replace')
     except OSError:
         return False
 
@@ -130,9 +135,9 @@ def ctrl_c_cycles(node: str, world_file: str, cycles: int, logs: Path,
     """
     Start ``node`` ``cycles`` times and Ctrl-C it at a random moment; judge each exit.
 
-    The first cycle measures the node's start-up time (launch to its first log line);
-    later ones wait uniformly between 0 and twice the median start-up time so far, so
-    about half the signals land during start-up. The nodes the node needs (``SUPPORT``)
+    The first cycle measures the node's start-up time (launch to the log line that says
+    it is working, ``READY``); later ones wait uniformly between 0 and twice the median
+    start-up time so far, so about half the signals land during start-up. The nodes the node needs (``SUPPORT``)
     run beside it; for the controller the simulated robot restarts every cycle, so
     MPPI is always driving.
     """
@@ -165,7 +170,7 @@ def ctrl_c_cycles(node: str, world_file: str, cycles: int, logs: Path,
             ready_at = None
             while True:
                 now = time.monotonic()
-                if ready_at is None and _ready(log_path):
+                if ready_at is None and _ready(log_path, node):
                     ready_at = now
                     if k == 0:
                         delay = ready_at - start + 1.0
@@ -178,7 +183,7 @@ def ctrl_c_cycles(node: str, world_file: str, cycles: int, logs: Path,
                            else 0.01)
             handlers = _catches_sigint(proc.pid)
             below = _descendants(proc.pid)
-            ready_now = ready_at is not None or _ready(log_path)
+            ready_now = ready_at is not None or _ready(log_path, node)
             phase = 'running' if ready_now else ('start-up' if handlers else 'bootstrap')
             t0 = time.monotonic()
             os.killpg(proc.pid, signal.SIGINT)
@@ -188,7 +193,7 @@ def ctrl_c_cycles(node: str, world_file: str, cycles: int, logs: Path,
                 os.killpg(proc.pid, signal.SIGKILL)
                 code = proc.wait(5)
             exit_s = time.monotonic() - t0
-            if ready_at is None and _ready(log_path):
+            if ready_at is None and _ready(log_path, node):
                 ready_at = None           # it logged while stopping: not a start-up time
             elif ready_at is not None:
                 ready_times.append(ready_at - start)
@@ -197,6 +202,7 @@ def ctrl_c_cycles(node: str, world_file: str, cycles: int, logs: Path,
             text = log_path.read_text(encoding='utf-8', errors='replace')
             row = {'node': node, 'cycle': k, 'delay_s': round(t0 - start, 3), 'phase': phase,
                    'code': code, 'exit_s': round(exit_s, 3),
+                   'processes_at_signal': len(below),
                    'shm_left': len(_shared_memory() - before_shm),
                    'processes_left': len(left_alive)}
             row |= {p.lower().replace(' ', '_'): text.count(p) for p in PROBLEMS}

@@ -43,6 +43,7 @@ def test_a_long_run_is_never_silent():
     time.sleep(1.6)
     progress.close()
     beats = stream.getvalue().splitlines()
+    print(f'{len(beats)} heartbeat lines in 1.6 s (one per 0.3 s: 5)')
     assert len(beats) >= 3, beats                     # a line every 0.3 s with no run done
     assert all('0/3' in line and '2 running' in line for line in beats)
     after = len(stream.getvalue())

@@ -115,6 +115,7 @@ def test_bag_play_keeps_the_original_timing(install, tmp_path):
         elapsed = time.monotonic() - t0
     finally:
         graph.stop()
+    print(f'bag of {recorded:.1f} s played at rate 2 in {elapsed:.1f} s')
     # At rate 2 the bag's span takes half as long, plus start-up (imports, 0.5 s matching).
     assert recorded / 2 <= elapsed <= recorded / 2 + 8.0, (recorded, elapsed)
 

@@ -73,6 +73,7 @@ def test_rate_holds_while_mppi_runs_and_zero_within_timeout_of_silence(graph, pr
     first_zero = probe.wait_for(lambda: next(
         (t for t, m in probe.messages('/cmd_vel') if t > silent_at and speed(m) == 0.0), None),
         5, 'a zero /cmd_vel after the poses stopped')
+    print(f'poses silent: zero /cmd_vel {first_zero - silent_at:.3f} s after the last pose')
     assert first_zero - silent_at <= 0.5 + 0.05   # 50 ms for delivery on a busy machine
     time.sleep(1.0)
     after = [m for t, m in probe.messages('/cmd_vel') if t > first_zero]
@@ -138,7 +139,7 @@ def test_changing_weights_and_samples_at_run_time_takes_effect(graph, probe, vic
 
     # Anytime off, K fixed at 32 (the hallway lets anytime MPPI reach 128).
     result = set_params(samples=32, adapt_samples=False, contact_force__weight=2.0)
-    assert all(r.successful for r in result.results)
+    assert len(result.results) == 3 and all(r.successful for r in result.results)
     changed = time.monotonic()
     probe.wait_for(lambda: any(
         {kv.key: kv.value for kv in d.status[0].values}.get('samples') == '32'

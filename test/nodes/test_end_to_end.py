@@ -169,6 +169,7 @@ def test_mass_estimation_marks_a_heavy_box_that_stands_up_to_the_push(graph, pro
     explained = wait_for_explanation(probe, 'the mark explained on /diagnostics')
     values = {kv.key: kv.value for kv in explained[0].values}
     assert values['condition'] == 'estimated immovable'
+    print(f"upper_box marked immovable after {float(values['held_s']):.2f} s held")
     assert float(values['held_s']) < 5.0                  # seconds of pushing it
     assert 'upper_box' in explained[0].message and 'kg likely' in explained[0].message
 
@@ -208,6 +209,7 @@ def test_mass_estimation_turns_the_robot_from_the_heavy_box_and_it_arrives(graph
         'the belief that upper_box is heavy')
     upper = estimates_from_message(beliefs[-1])[0]['upper_box']
     assert upper.low <= 300.0 <= upper.high
+    print(f'upper_box believed heavy after {upper.pushed_s:.2f} s of pushing')
     assert upper.pushed_s < 5.0                      # seconds of pushing it
     texts = probe.wait_for(lambda: [mk.text for _, m in probe.messages('/svg_mppi/mass_markers')
                                     for mk in m.markers if mk.text.startswith('upper_box')],
@@ -241,6 +243,8 @@ def test_mass_estimation_turns_the_robot_from_the_heavy_box_and_it_arrives(graph
     cell = 1000.0 ** (1.0 / 23.0)
     # The time in contact agrees to a few cycles; the cycles replayed (contact or motion,
     # judged on the sampled poses) less well: 16 against 12 in one run.
+    print(f'pushed_s live {published.pushed_s:.2f} s, replayed {replayed.pushed_s:.2f} s; '
+          f'updates {published.updates} and {replayed.updates}')
     assert abs(replayed.pushed_s - published.pushed_s) <= 0.25
     assert abs(replayed.updates - published.updates) <= max(3, 0.3 * published.updates)
     assert 1.0 / cell <= replayed.low / published.low <= cell

@@ -66,7 +66,9 @@ def test_a_killed_planner_leaves_the_last_path_and_a_restarted_one_is_taken(
     killed = time.monotonic()
     time.sleep(3.0)
     # The controller drives on along the path it has (it is latched there).
-    assert moving_share(probe, killed, time.monotonic()) > 0.9
+    share = moving_share(probe, killed, time.monotonic())
+    print(f'planner killed: {100 * share:.0f} % of commands in the next 3 s drive')
+    assert share > 0.9
     paths_before = graph.log('controller').count('new path')
     graph.start('global_planner', f'world_file:={HALLWAY}', 'plan_on_start:=true')
     restarted = time.monotonic()

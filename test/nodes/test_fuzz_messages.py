@@ -163,6 +163,7 @@ def test_a_thousand_bad_messages_per_subscription_crash_nothing(graph, probe):
                 result = set_parameters(probe, name, request)
                 answered += len(result.results)
                 refused += sum(not r.successful for r in result.results)
+                assert len(result.results) == len(request.parameters)
                 assert all(r.successful or r.reason for r in result.results)
             assert graph.processes[name].poll() is None, (name, graph.log(name)[-3000:])
         for name in nodes:

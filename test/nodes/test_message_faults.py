@@ -85,9 +85,11 @@ def test_an_absurd_robot_pose_zeroes_the_command_and_driving_resumes(graph, prob
         vicon.mode = mode
         sent = time.monotonic()
         zero = first_zero_after(probe, sent) - sent
+        print(f'absurd robot pose ({mode}): zero /cmd_vel {zero:.3f} s after it')
         assert zero <= 0.5 + 0.1                                   # pose_timeout, a tick
         time.sleep(1.0)
-        assert all(speed(m) == 0.0 for t, m in probe.messages('/cmd_vel') if t > sent + 0.6)
+        later = [m for t, m in probe.messages('/cmd_vel') if t > sent + 0.6]
+        assert len(later) >= 3 and all(speed(m) == 0.0 for m in later)   # 12.5 Hz, >= 0.4 s
         log = graph.wait_log('controller', why, 5)
         vicon.mode = 'live'
         back = time.monotonic()
@@ -136,7 +138,8 @@ def test_a_path_that_cannot_be_followed_stops_the_robot_once(graph, probe, vicon
         print(f'path refused ({why}): zero after {zero:.3f} s')
         assert zero <= 0.5
         time.sleep(2.0)
-        assert all(speed(m) == 0.0 for t, m in probe.messages('/cmd_vel') if t > sent + 0.5)
+        later = [m for t, m in probe.messages('/cmd_vel') if t > sent + 0.5]
+        assert len(later) >= 10 and all(speed(m) == 0.0 for m in later)  # 12.5 Hz for 1.5 s
         log = graph.wait_log('controller', why, 5)
         assert log.count('path refused') == refusals + 1               # not every cycle
         pub.publish(path([(-3.0, 1.5), (0.0, 2.0), (4.5, 2.0)]))      # valid again

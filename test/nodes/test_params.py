@@ -52,7 +52,7 @@ def test_docs_parameters_md_is_what_the_tables_generate():
         'python -m svg_mppi_ros.nodes.params > docs/parameters.md')
     for node, table in params.NODES.items():
         assert f'## {node}' in text
-        assert all(f'| `{p.name}` |' in text for p in table)
+        assert table and all(f'| `{p.name}` |' in text for p in table)
 
 
 def _fields(*objects):

@@ -15,7 +15,6 @@
 
 import math
 from pathlib import Path
-import time
 
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Path as PathMsg
@@ -184,7 +183,7 @@ def test_planner_replans_when_the_mass_estimates_change_the_routes_cost(graph, p
     # A small change first (5 -> 5.5 kg): under the 25 % hysteresis, no new path.
     beliefs.publish(estimates_message([MassEstimate('upper_box', 5.5, 3.0, 9.0, 0.0, 0.5, 4)],
                                       stamp))
-    time.sleep(2.0)
+    graph.wait_log('global_planner', 'route kept', 30)        # heard, judged, kept
     assert len(probe.messages('/svg_mppi/path')) == 1
     beliefs.publish(estimates_message([MassEstimate('upper_box', 29.0, 24.0, 33.0, 0.4, 1.0,
                                                     9)], stamp))

@@ -107,11 +107,13 @@ def test_a_motion_capture_clock_behind_stops_the_robot_unless_stamps_are_receipt
     log = graph.wait_log('controller', 's old (pose_timeout 0.5 s)', 60)
     # 0.6 s behind, plus up to a poll period and the command period it looks ahead.
     age = float(re.search(r'pose of dingo is ([\d.]+) s old', log).group(1))
+    print(f'stale poses: pose age {age:.3f} s when the controller refused it')
     assert 0.6 <= age <= 0.75, age
     log = graph.wait_log('controller', 'after their header stamps', 10)   # told, with value
     assert 'arrive 0.60' in log
     time.sleep(1.0)
-    assert all(speed(m) == 0.0 for _, m in probe.messages('/cmd_vel'))
+    commands = probe.messages('/cmd_vel')
+    assert len(commands) >= 10 and all(speed(m) == 0.0 for _, m in commands)
     # Said once, not at every command (issue 19's probe: 417 such lines in one run).
     assert graph.log('controller').count('pose of dingo is') == 1
     graph.processes['controller'].terminate()
@@ -131,9 +133,11 @@ def test_a_pose_stamped_an_hour_ahead_does_not_outlive_pose_timeout(graph, probe
     first_zero = probe.wait_for(lambda: next(
         (t for t, m in probe.messages('/cmd_vel') if t > sent + 0.05 and speed(m) == 0.0),
         None), 5, 'a zero command')
+    print(f'a pose from the future: zero /cmd_vel {first_zero - sent:.3f} s after it')
     assert first_zero - sent <= 0.5 + 0.1 + 0.05
     time.sleep(1.0)
-    assert all(speed(m) == 0.0 for t, m in probe.messages('/cmd_vel') if t > first_zero)
+    later = [m for t, m in probe.messages('/cmd_vel') if t > first_zero]
+    assert len(later) >= 5 and all(speed(m) == 0.0 for m in later)       # 12.5 Hz for 1 s
 
 
 def test_command_type_auto_takes_the_subscribers_type_also_when_they_come_later(

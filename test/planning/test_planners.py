@@ -481,6 +481,7 @@ def test_rrt_connect_stops_at_its_time_budget():
     settings = PlannerSettings(rrt_time_budget=0.05, rrt_max_iterations=10 ** 5)
     t0 = time.perf_counter()
     roadmap = make_planner('rrt', settings).build_roadmap(world)
+    print(f'RRT-Connect with a 0.05 s budget stopped after {time.perf_counter() - t0:.3f} s')
     assert time.perf_counter() - t0 < 2.0                   # 1e5 samples would take a minute
     assert roadmap.goal == -1 and '0.05 s' in roadmap.reason
 
