@@ -52,7 +52,7 @@ def generate_launch_description():
                     'world_file': config('world_file'),
                     # It makes the clock, so it never follows one.
                     'publish_clock': ParameterValue(config('use_sim_time'), value_type=bool),
-                }])
+                }], **robot.held_start('mock_vicon'))
     actions = robot.nodes() + [mock]
     return LaunchDescription(robot.arguments(plan_on_start='true') + [GroupAction(actions)]
                              + robot.InterruptOnShutdown(

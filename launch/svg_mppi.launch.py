@@ -22,6 +22,7 @@ Dingo-O use dingo.launch.py, for simulation sim.launch.py.
 """
 
 import os
+import shlex
 import signal
 
 from ament_index_python.packages import get_package_share_directory
@@ -67,6 +68,20 @@ def arguments(**defaults):
             for name, default, choices, description in table]
 
 
+def held_start(name):
+    """
+    Node options that start ``name`` with SIGINT and SIGTERM held until it can take them.
+
+    Through ``env`` (svg_mppi_ros.nodes.process.held_start_prefix): a stop that comes
+    while the node is still starting (a Ctrl-C, or the interrupt below for a node that
+    starts during the shutdown) then waits for the node's handlers instead of killing it
+    or raising inside its imports. The process keeps its node's name in the log.
+    """
+    from svg_mppi_ros.nodes.process import held_start_prefix
+    prefix = held_start_prefix()
+    return {'prefix': shlex.join(prefix), 'exec_name': name} if prefix else {}
+
+
 def nodes():
     """Return the package's robot-side nodes, in the namespace, and RViz if asked for."""
     share = get_package_share_directory('svg_mppi_ros')
@@ -85,7 +100,8 @@ def nodes():
     actions = [PushROSNamespace(config('namespace'))]
     actions += [Node(package='svg_mppi_ros', executable=name, name=name, output='screen',
                      emulate_tty=True, remappings=remaps.get(name, []),
-                     parameters=[config('params_file'), common, own[name]])
+                     parameters=[config('params_file'), common, own[name]],
+                     **held_start(name))
                 for name in NODES]
     actions.append(Node(package='rviz2', executable='rviz2', name='rviz2', output='log',
                         arguments=['-d', os.path.join(share, 'config', 'svg_mppi.rviz')],

@@ -664,6 +664,9 @@ def build_parser() -> argparse.ArgumentParser:
     stop.add_argument('--seed', type=int, default=0, help='seed of the random moments')
     stop.add_argument('--busy', type=int, default=0,
                       help='`yes > /dev/null` processes running beside it')
+    stop.add_argument('--start', choices=('launch', 'direct'), default='launch',
+                      help='start each node as the launch files do (through env, its stop '
+                      'signals held until it takes them) or directly, as ros2 run does')
     stop.add_argument('--out', default='out/bench_shutdown', help='folder for shutdown.json')
     stop.set_defaults(func=_cmd_bench_shutdown)
 

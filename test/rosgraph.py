@@ -99,12 +99,14 @@ class Graph:
 
     def start(self, name: str, *params: str, executable: str | None = None,
               args: tuple[str, ...] = (), remaps: tuple[str, ...] = (),
-              session: bool = False) -> subprocess.Popen:
+              session: bool = False, held: bool = False) -> subprocess.Popen:
         """
         Start an installed executable with ``-p name:=value`` parameters and remaps.
 
         :param session: in a process group of its own, as a terminal runs it (a Ctrl-C
             there reaches the node and every process it started).
+        :param held: as ``svg-mppi bringup`` starts it, its stop signals held from the fork
+            until its handlers take them (``held_popen``); else as ``ros2 run`` does.
         """
         exe = self.install.executable(executable or name)
         cmd = [str(exe), *args]
@@ -116,8 +118,13 @@ class Graph:
             cmd += ['--ros-args'] + [a for p in params for a in ('-p', p)]
             cmd += [a for r in remaps for a in ('-r', r)]
         log = open(self.logs / f'{name}.log', 'w', encoding='utf-8')
-        proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=self.env,
-                                cwd=self.logs, start_new_session=session)
+        if held:
+            from svg_mppi_ros.nodes.process import held_popen
+            start = held_popen
+        else:
+            start = subprocess.Popen
+        proc = start(cmd, stdout=log, stderr=subprocess.STDOUT, env=self.env,
+                     cwd=self.logs, start_new_session=session)
         log.close()
         self.processes[name] = proc
         return proc

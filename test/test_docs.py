@@ -11,7 +11,7 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""Every command in the README and docs parses, the fast ones run as written; links lead somewhere."""
+"""Every command in the README and docs parses, the fast ones run; links lead somewhere."""
 
 import glob
 import json

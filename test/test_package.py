@@ -32,7 +32,7 @@ INSTALLERS = {'apt', 'pip', 'source'}
 
 
 def rosdep_rule(entry):
-    """What ``rosdep install`` on Ubuntu noble installs for one rosdep entry (None: nothing)."""
+    """Return what ``rosdep install`` on Ubuntu noble installs for an entry (None: nothing)."""
     rule = entry.get('ubuntu') if isinstance(entry, dict) else None
     if isinstance(rule, dict) and not set(rule) & INSTALLERS:
         rule = rule.get(UBUNTU, rule.get('*'))      # per-release rules; '*' for the rest

@@ -19,7 +19,7 @@ import textwrap
 
 # In a fresh interpreter: the resource tracker must not be running yet (it is what
 # unblocked SIGINT), and the worker is started the way the controller starts its own.
-SCRIPT = textwrap.dedent('''
+SCRIPT = textwrap.dedent("""
     import multiprocessing as mp
     from pathlib import Path
     from svg_mppi_ros.nodes.process import block_sigint, capture_stop_signals
@@ -41,7 +41,7 @@ SCRIPT = textwrap.dedent('''
         proc.join()
         segment.close()
         segment.unlink()
-''')
+""")
 
 
 def test_a_worker_started_under_block_sigint_begins_with_sigint_blocked(tmp_path):

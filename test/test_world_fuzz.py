@@ -54,6 +54,7 @@ def print_the_slowest():
     yield
     print('slowest: ' + ', '.join(f'{k} {v:.3f} s' for k, v in SLOWEST.items()))
 
+
 WEIRD = st.one_of(
     st.none(), st.booleans(), st.integers(-10, 10), st.integers(10 ** 20, 10 ** 400),
     st.floats(allow_nan=True, allow_infinity=True),

@@ -28,6 +28,7 @@ import time
 from typing import Sequence
 
 from svg_mppi_ros.nodes.common import package_share, resolve_world_file
+from svg_mppi_ros.nodes.process import held_popen
 from svg_mppi_ros.text import json_text
 from svg_mppi_ros.world import GOAL_TOLERANCE
 
@@ -134,9 +135,11 @@ class Bringup:
     def _launch(self, name: str, cmd: list[str], env: dict[str, str]) -> None:
         # Each node in a process group of its own: the node and the physics workers it
         # spawns are stopped together, and a terminal's Ctrl-C reaches them only through
-        # this process (which stops them in order).
-        proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                                env=env, text=True, bufsize=1, start_new_session=True)
+        # this process (which stops them in order). A node starts with its stop signals
+        # held, so a stop asked for while it is still starting is a request too.
+        start = subprocess.Popen if name == 'bag' else held_popen
+        proc = start(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                     env=env, text=True, bufsize=1, start_new_session=True)
         self.processes[name] = proc
         thread = threading.Thread(target=self._echo, args=(name, proc), daemon=True)
         thread.start()

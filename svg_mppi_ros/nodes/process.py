@@ -34,13 +34,17 @@ import signal
 import sys
 import threading
 
-__all__ = ['NODES', 'STOP', 'StopRequest', 'block_sigint', 'capture_stop_signals', 'entry',
+__all__ = ['HELD_SIGNALS', 'NODES', 'STOP', 'StopRequest', 'block_sigint',
+           'capture_stop_signals', 'entry', 'held_popen', 'held_start_prefix',
            'stop_with_parent']
 
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 #: The package's executables, as ``ros2 run svg_mppi_ros NAME`` starts them.
 NODES = ('controller', 'global_planner', 'movability_monitor', 'mock_vicon')
+
+#: ``env`` options that start a node with SIGINT and SIGTERM at their defaults and blocked.
+HELD_SIGNALS = ('--default-signal=INT,TERM', '--block-signal=INT,TERM')
 
 
 class StopRequest:
@@ -82,14 +86,64 @@ def capture_stop_signals(stop: StopRequest = STOP) -> StopRequest:
     Make SIGINT and SIGTERM set ``stop`` instead of interrupting (main thread; idempotent).
 
     Also makes the process stop when the one that started it ends (:func:`stop_with_parent`).
+    A signal held since the process began (started with :func:`held_start_prefix`) is
+    taken here, as a request, once the handlers are in.
     """
     if stop.installed or threading.current_thread() is not threading.main_thread():
         return stop
     for signum in STOP_SIGNALS:
         signal.signal(signum, stop._handle)
     stop.installed = True
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, STOP_SIGNALS)
     stop_with_parent(stop)
     return stop
+
+
+_PREFIX: list[tuple[str, ...]] = []
+
+
+def held_start_prefix() -> tuple[str, ...]:
+    """
+    Return the command prefix that holds a stop signal until the node can take it.
+
+    Between exec and its entry point a Python process cannot take a signal as a request:
+    before the interpreter's own handler SIGINT kills it (code -2); then, until the
+    entry point's, it raises ``KeyboardInterrupt`` in whatever the interpreter is
+    importing (a traceback); and where the interpreter re-executes itself while starting
+    (the ROS wheels from PyPI do, to set the library path) the signal is lost and the
+    node runs on. Started through ``env`` with SIGINT and SIGTERM blocked (and at their
+    defaults, even under a parent that ignores them, as a shell's background job does),
+    the signal waits in the kernel until :func:`capture_stop_signals` unblocks it: a stop
+    request at any moment. Empty where ``env`` lacks the options (coreutils before 8.31).
+    """
+    if not _PREFIX:
+        import shutil
+        import subprocess
+        env = shutil.which('env')
+        try:
+            ok = env is not None and subprocess.run(
+                [env, *HELD_SIGNALS, 'true'], stdout=subprocess.DEVNULL,
+                stderr=subprocess.DEVNULL, timeout=10).returncode == 0
+        except (OSError, subprocess.SubprocessError):
+            ok = False
+        _PREFIX.append((env, *HELD_SIGNALS) if ok else ())
+    return _PREFIX[0]
+
+
+def held_popen(cmd, **kwargs):
+    """
+    ``subprocess.Popen(cmd, **kwargs)`` for a node: stop signals held from fork to its handlers.
+
+    The calling thread blocks SIGINT and SIGTERM while it forks, so the child inherits
+    the mask from its first instruction (``env``'s own start included), and
+    :func:`held_start_prefix` sets their dispositions to the defaults.
+    """
+    import subprocess
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, STOP_SIGNALS)
+    try:
+        return subprocess.Popen([*held_start_prefix(), *cmd], **kwargs)
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
 
 
 def stop_with_parent(stop: StopRequest = STOP) -> bool:

@@ -39,7 +39,7 @@ import time
 from typing import Sequence
 
 from svg_mppi_ros.nodes.bringup import default_params_file, find_executable
-from svg_mppi_ros.nodes.process import NODES
+from svg_mppi_ros.nodes.process import held_start_prefix, NODES
 from svg_mppi_ros.share import resolve_world_file
 from svg_mppi_ros.text import json_text
 
@@ -63,9 +63,17 @@ def _environment() -> dict[str, str]:
     return env
 
 
-def _start(name: str, params: Sequence[str], log_path: Path) -> subprocess.Popen:
+#: How a node is started: as the package's launch files start it (through ``env``, its
+#: stop signals held until it takes them), or directly, as ``ros2 run`` starts it.
+STARTS = ('launch', 'direct')
+
+
+def _start(name: str, params: Sequence[str], log_path: Path, how: str = 'launch'
+           ) -> subprocess.Popen:
     cmd = find_executable(name) + ['--ros-args', '--params-file', str(default_params_file())]
     cmd += [a for p in params for a in ('-p', p)]
+    if how == 'launch':
+        cmd = [*held_start_prefix(), *cmd]
     with open(log_path, 'w', encoding='utf-8') as log:
         return subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=_environment(),
                                 start_new_session=True)
@@ -95,7 +103,7 @@ def _catches_sigint(pid: int) -> bool:
 
 
 def _descendants(pid: int) -> set[int]:
-    """The processes below ``pid`` (from /proc)."""
+    """Return the processes below ``pid`` (from /proc)."""
     parents: dict[int, int] = {}
     for stat in Path('/proc').glob('[0-9]*/stat'):
         try:
@@ -131,15 +139,16 @@ def _ready(log_path: Path, node: str) -> bool:
 
 
 def ctrl_c_cycles(node: str, world_file: str, cycles: int, logs: Path,
-                  rng: random.Random, progress=None) -> dict:
+                  rng: random.Random, progress=None, how: str = 'launch') -> dict:
     """
     Start ``node`` ``cycles`` times and Ctrl-C it at a random moment; judge each exit.
 
     The first cycle measures the node's start-up time (launch to the log line that says
     it is working, ``READY``); later ones wait uniformly between 0 and twice the median
-    start-up time so far, so about half the signals land during start-up. The nodes the node needs (``SUPPORT``)
-    run beside it; for the controller the simulated robot restarts every cycle, so
-    MPPI is always driving.
+    start-up time so far, so about half the signals land during start-up. The nodes the
+    node needs (``SUPPORT``) run beside it; for the controller the simulated robot
+    restarts every cycle, so MPPI drives once it is ready. ``how``: one of
+    :data:`STARTS`.
     """
     world_path = resolve_world_file(world_file)
     wf = f'world_file:={world_path}'
@@ -166,7 +175,7 @@ def ctrl_c_cycles(node: str, world_file: str, cycles: int, logs: Path,
             else:
                 delay = None
             start = time.monotonic()
-            proc = _start(node, params.get(node, [wf]), log_path)
+            proc = _start(node, params.get(node, [wf]), log_path, how)
             ready_at = None
             while True:
                 now = time.monotonic()
@@ -231,8 +240,8 @@ def summarise(node: str, rows: list[dict], ready_times: Sequence[float] = ()) ->
     def quantile(q: float) -> float:
         return times[min(len(times) - 1, int(q * len(times)))] if times else float('nan')
 
-    phases = {p: sum(r['phase'] == p for r in rows) for p in ('bootstrap', 'start-up',
-                                                               'running')}
+    phases = {p: sum(r['phase'] == p for r in rows)
+              for p in ('bootstrap', 'start-up', 'running')}
     return {'node': node, 'cycles': len(rows), 'phases': phases,
             'clean': sum(_clean(r) for r in rows),
             'nonzero_codes': sum(r['code'] != 0 for r in rows),
@@ -253,10 +262,17 @@ def run(args) -> int:
     out.mkdir(parents=True, exist_ok=True)
     logs = Path(tempfile.mkdtemp(prefix='svg_mppi_bench_shutdown_'))
     rng = random.Random(args.seed)
+    # The nodes get SIGINT at its default, as from a terminal or a launch: not the
+    # ignored SIGINT of a shell's background job, which this process may have inherited
+    # and would pass on (a node ignores it until its handlers are in).
+    if signal.getsignal(signal.SIGINT) == signal.SIG_IGN:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
     hogs = [subprocess.Popen(['yes'], stdout=subprocess.DEVNULL) for _ in range(args.busy)]
     result: dict = {'domain': os.environ.get('ROS_DOMAIN_ID', '0'), 'logs': str(logs),
                     'python': sys.version.split()[0], 'cpus': os.cpu_count(),
                     'seed': args.seed, 'busy_processes': args.busy, 'world': args.world,
+                    'start': args.start, 'prefix': list(held_start_prefix())
+                    if args.start == 'launch' else [],
                     'executables': {n: find_executable(n) for n in args.nodes}, 'nodes': []}
 
     def progress(row: dict) -> None:
@@ -268,7 +284,7 @@ def run(args) -> int:
     try:
         for node in args.nodes:
             result['nodes'].append(ctrl_c_cycles(node, args.world, args.cycles, logs, rng,
-                                                 progress))
+                                                 progress, args.start))
             (out / 'shutdown.json').write_text(json_text(result, indent=1) + '\n',
                                                encoding='utf-8')
     finally:

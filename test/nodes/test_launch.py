@@ -14,11 +14,11 @@
 """The installed launch files, run by the ROS 2 launch system as ``ros2 launch`` runs them."""
 
 import os
+from pathlib import Path
 import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 from conftest import children
 from geometry_msgs.msg import PoseStamped, Twist, TwistStamped

@@ -107,3 +107,24 @@ def test_a_killed_controller_leaves_no_workers_behind(graph, probe):
     while time.monotonic() < deadline and any(alive(w) for w in workers):
         time.sleep(0.1)
     assert not [w for w in workers if alive(w)], 'physics workers outlived the controller'
+
+
+@pytest.mark.parametrize('node', ['mock_vicon', 'controller'])
+def test_a_stop_while_a_node_is_still_starting_is_a_request_when_it_starts_held(graph, node):
+    # Ctrl-C 0-100 ms after the start: before the interpreter's own handler (code -2 when
+    # started directly), during its imports (a KeyboardInterrupt traceback), or while the
+    # PyPI ROS wheels re-execute the interpreter (lost: the node ran on; seen at 18 ms).
+    # Started held, as the launch files and bringup start the nodes, every one of them is
+    # a stop request: code 0, nothing printed about it.
+    for k, delay in enumerate((0.0, 0.004, 0.008, 0.012, 0.018, 0.025, 0.04, 0.1)):
+        proc = graph.start(node, f'world_file:={HALLWAY}', session=True, held=True)
+        time.sleep(delay)
+        os.killpg(proc.pid, signal.SIGINT)
+        try:
+            code = proc.wait(20)
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)
+            raise AssertionError(f'{node}: SIGINT {delay} s after the start was lost')
+        log = graph.log(node)
+        assert code == 0, f'SIGINT {delay} s after the start: code {code}\n{log[-2000:]}'
+        assert 'Traceback' not in log and 'KeyboardInterrupt' not in log, log[-2000:]
