@@ -93,7 +93,6 @@ def test_each_node_ends_within_2_s_with_code_0_and_leaves_nothing(graph, probe, 
         for bad in ('Traceback', 'KeyboardInterrupt', 'leaked shared_memory',
                     'did not finish'):
             assert bad not in log, f'{name}: {bad}\n{log[-3000:]}'
-    print(f'{how.__name__}: exit times ' + ', '.join(f'{n} {t:.2f} s' for n, t in times.items()))
     print(f'{how.__name__}: ' + ', '.join(f'{n} {t:.2f} s' for n, t in times.items()))
     assert not [w for w in workers if alive(w)]
     assert shared_memory() - before == set()
