@@ -15,6 +15,7 @@
 
 import os
 from pathlib import Path
+import signal
 
 import pytest
 from rosgraph import graph, install, probe, vicon  # noqa: F401 - fixtures of the ROS graph tests
@@ -23,6 +24,14 @@ import yaml
 # Any test that joins a ROS graph stays on this machine (DDS discovery on loopback).
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 os.environ.setdefault('ROS_DOMAIN_ID', str(20 + os.getpid() % 150))
+
+# A shell starts a background job (`make test &`, nohup, some CI runners) with SIGINT
+# ignored, and an ignored signal stays ignored across exec: every process a test starts
+# would then ignore SIGINT, and the tests that send it to a launch process alone, as
+# systemd or `kill -INT` does, would judge a launch that never saw it. The suite gives
+# its children SIGINT at its default, as a terminal or systemd does.
+if signal.getsignal(signal.SIGINT) == signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 REPO = Path(__file__).resolve().parents[1]
 WORLDS = REPO / 'config' / 'worlds'

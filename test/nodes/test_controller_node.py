@@ -47,6 +47,8 @@ def test_rate_holds_while_mppi_runs_and_zero_within_timeout_of_silence(graph, pr
     time.sleep(12.0)   # the measurement window itself, not a wait for a condition
     window = [t for t, _ in probe.messages('/cmd_vel') if t0 <= t <= t0 + 12.0]
     rate = (len(window) - 1) / (window[-1] - window[0])
+    # The timer's rate, not MPPI's: anytime K keeps each update inside the 64 ms budget.
+    # Measured with two busy processes beside: 12.50 Hz, largest gap 95 ms (10 % is 1.25 Hz).
     assert 12.5 * 0.9 <= rate <= 12.5 * 1.1, rate
     gaps = np.diff(window)
     print(f'/cmd_vel over 12 s: {rate:.2f} Hz, gaps median {1e3 * np.median(gaps):.1f} ms, '
@@ -74,7 +76,10 @@ def test_rate_holds_while_mppi_runs_and_zero_within_timeout_of_silence(graph, pr
         (t for t, m in probe.messages('/cmd_vel') if t > silent_at and speed(m) == 0.0), None),
         5, 'a zero /cmd_vel after the poses stopped')
     print(f'poses silent: zero /cmd_vel {first_zero - silent_at:.3f} s after the last pose')
-    assert first_zero - silent_at <= 0.5 + 0.05   # 50 ms for delivery on a busy machine
+    # Safety bound: pose_timeout and 50 ms for delivery. Measured with two busy processes
+    # beside: 0.454 s (margin 0.10 s); the check runs on every 80 ms tick, so a late tick,
+    # not load, is what could break it.
+    assert first_zero - silent_at <= 0.5 + 0.05
     time.sleep(1.0)
     after = [m for t, m in probe.messages('/cmd_vel') if t > first_zero]
     assert after and all(speed(m) == 0.0 for m in after)

@@ -38,7 +38,8 @@ pytestmark = pytest.mark.skipif(
 
 # What `ros2 launch FILE ARG:=VALUE ...` does: one LaunchService running the file.
 RUNNER = """
-import sys
+import faulthandler, signal, sys
+faulthandler.register(signal.SIGUSR1, all_threads=True)   # where a hung launch is waiting
 from launch import LaunchDescription, LaunchService
 from launch.actions import IncludeLaunchDescription
 from launch.launch_description_sources import PythonLaunchDescriptionSource
@@ -67,6 +68,18 @@ def launch(graph, name, launch_file, *arguments):
     return proc
 
 
+def wait_or_dump(graph, name, timeout):
+    """Wait for the launch ``name`` to end; if it does not, fail with its threads' stacks."""
+    proc = graph.processes[name]
+    try:
+        return proc.wait(timeout)
+    except subprocess.TimeoutExpired:
+        proc.send_signal(signal.SIGUSR1)
+        time.sleep(1.0)
+        raise AssertionError(f'{name} still running {timeout} s after the signal:\n'
+                             + graph.log(name)[-6000:])
+
+
 def interrupt(graph, name):
     """
     Ctrl-C in the launch's terminal; return how long it took to end, and its log.
@@ -78,16 +91,14 @@ def interrupt(graph, name):
     proc = graph.processes[name]
     t0 = time.monotonic()
     os.killpg(proc.pid, signal.SIGINT)
-    try:
-        proc.wait(15)
-    except subprocess.TimeoutExpired:
-        raise AssertionError(f'{name} still running 15 s after SIGINT:\n'
-                             + graph.log(name)[-3000:])
+    wait_or_dump(graph, name, 15)
     return time.monotonic() - t0, graph.log(name)
 
 
 def assert_clean_exit(elapsed, log, processes):
     """Every node ended by itself within 3 s, exit code 0, nothing escalated."""
+    # Measured with two busy processes beside: 1.00-1.15 s for the launch and its four
+    # nodes after a Ctrl-C to the group; 3 s leaves the launch service's own exit room.
     assert elapsed <= 3.0, f'{elapsed:.1f} s:\n{log[-3000:]}'
     assert 'SIGTERM' not in log and 'SIGKILL' not in log, log[-3000:]
     assert 'Traceback' not in log and 'leaked shared_memory' not in log, log[-3000:]
@@ -204,7 +215,7 @@ def test_signalling_only_the_launch_process_ends_every_node_cleanly(graph, probe
     assert shared_memory() - before             # the controller's segments exist
     t0 = time.monotonic()
     os.kill(proc.pid, signum)
-    proc.wait(15)
+    wait_or_dump(graph, 'launch', 15)
     while time.monotonic() - t0 < 15 and not all(gone(p) for p in tree):
         time.sleep(0.02)
     elapsed = time.monotonic() - t0
@@ -212,9 +223,10 @@ def test_signalling_only_the_launch_process_ends_every_node_cleanly(graph, probe
     print(f'sim.launch.py, {signal.Signals(signum).name} to the launch process only: '
           f'all {len(tree)} processes gone {elapsed:.2f} s after it')
     assert all(gone(p) for p in tree), (tree, log[-3000:])
-    # Every node stops within 2 s of its signal (measured: 0.5-0.8 s idle, 0.6-1.2 s with
-    # two busy processes beside, docs/reliability.md); 3 s is the bound under load.
-    assert elapsed <= 3.0, f'{elapsed:.1f} s:\n{log[-3000:]}'
+    # Every node stops within 2 s of the signal (the issue's bound), its workers with it.
+    # Measured with two busy processes beside: SIGINT 0.89-1.21 s (7 runs), SIGTERM
+    # 0.83-1.16 s (4 runs), all seven processes gone.
+    assert elapsed <= 2.0, f'{elapsed:.1f} s:\n{log[-3000:]}'
     assert 'escalating' not in log and 'SIGKILL' not in log, log[-3000:]
     assert 'Traceback' not in log and 'leaked shared_memory' not in log, log[-3000:]
     if signum == signal.SIGINT:

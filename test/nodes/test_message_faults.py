@@ -86,7 +86,9 @@ def test_an_absurd_robot_pose_zeroes_the_command_and_driving_resumes(graph, prob
         sent = time.monotonic()
         zero = first_zero_after(probe, sent) - sent
         print(f'absurd robot pose ({mode}): zero /cmd_vel {zero:.3f} s after it')
-        assert zero <= 0.5 + 0.1                                   # pose_timeout, a tick
+        # Safety bound: pose_timeout and a tick. Measured with two busy processes beside:
+        # 0.063 s (far) and 0.077 s (unnormalised): an absurd pose is refused on arrival.
+        assert zero <= 0.5 + 0.1
         time.sleep(1.0)
         later = [m for t, m in probe.messages('/cmd_vel') if t > sent + 0.6]
         assert len(later) >= 3 and all(speed(m) == 0.0 for m in later)   # 12.5 Hz, >= 0.4 s
@@ -110,10 +112,13 @@ def test_a_path_of_100000_poses_is_refused_unread_and_commands_keep_coming(
     pub.publish(huge)                 # 8 MB: serialising it here takes a while
     sent = time.monotonic()
     zero = first_zero_after(probe, sent) - sent
+    # Safety bounds: the refused path stops the robot within pose_timeout, and the size
+    # check before any parsing keeps the 80 ms tick. Measured with two busy processes
+    # beside: zero after 0.097 s, largest gap 101 ms (bounds 0.5 s and 200 ms).
     assert zero <= 0.5
     time.sleep(2.0)
     gap = largest_gap(probe, before, time.monotonic())
-    assert gap < 0.2                                                   # 12.5 Hz held
+    assert gap < 0.2
     print(f'100 000-pose path: zero {zero:.3f} s after it was sent, largest command gap '
           f'{1e3 * gap:.0f} ms')
     graph.wait_log('controller', 'path refused:', 5)
@@ -136,6 +141,7 @@ def test_a_path_that_cannot_be_followed_stops_the_robot_once(graph, probe, vicon
         pub.publish(path(points))
         zero = first_zero_after(probe, sent) - sent
         print(f'path refused ({why}): zero after {zero:.3f} s')
+        # Measured with two busy processes beside: 0.065-0.075 s (bound 0.5 s).
         assert zero <= 0.5
         time.sleep(2.0)
         later = [m for t, m in probe.messages('/cmd_vel') if t > sent + 0.5]

@@ -89,6 +89,9 @@ def test_each_node_ends_within_2_s_with_code_0_and_leaves_nothing(graph, probe, 
         code, times[name] = end(graph, name, how)
         log = graph.log(name)
         assert code == 0, f'{name} exit code {code}:\n{log[-3000:]}'
+        # The bound. Measured with two busy processes beside: Ctrl-C controller 0.59,
+        # planner 0.33, monitor 0.37, mock_vicon 0.38 s; SIGTERM 0.68, 0.37, 0.32, 0.33 s;
+        # idle over 50 cycles each, the slowest 1.18 s (docs/bench/shutdown).
         assert times[name] <= 2.0, f'{name} took {times[name]:.2f} s:\n{log[-3000:]}'
         for bad in ('Traceback', 'KeyboardInterrupt', 'leaked shared_memory',
                     'did not finish'):

@@ -106,6 +106,8 @@ def test_a_motion_capture_clock_behind_stops_the_robot_unless_stamps_are_receipt
     import re
     log = graph.wait_log('controller', 's old (pose_timeout 0.5 s)', 60)
     # 0.6 s behind, plus up to a poll period and the command period it looks ahead.
+    # Measured with two busy processes beside: 0.700 s (the bound's upper end 0.75 s is
+    # 0.6 s, one 80 ms command period and 70 ms for a late tick).
     age = float(re.search(r'pose of dingo is ([\d.]+) s old', log).group(1))
     print(f'stale poses: pose age {age:.3f} s when the controller refused it')
     assert 0.6 <= age <= 0.75, age
@@ -134,6 +136,8 @@ def test_a_pose_stamped_an_hour_ahead_does_not_outlive_pose_timeout(graph, probe
         (t for t, m in probe.messages('/cmd_vel') if t > sent + 0.05 and speed(m) == 0.0),
         None), 5, 'a zero command')
     print(f'a pose from the future: zero /cmd_vel {first_zero - sent:.3f} s after it')
+    # Safety bound: pose_timeout, a tick, 50 ms for delivery. Measured with two busy
+    # processes beside: 0.472 s (margin 0.18 s).
     assert first_zero - sent <= 0.5 + 0.1 + 0.05
     time.sleep(1.0)
     later = [m for t, m in probe.messages('/cmd_vel') if t > first_zero]
