@@ -18,7 +18,6 @@ from __future__ import annotations
 import argparse
 from dataclasses import replace
 import logging
-import math
 import os
 from pathlib import Path
 import sys
@@ -29,231 +28,22 @@ from typing import Sequence
 os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
 
 from svg_mppi_ros import __version__  # noqa: E402
+from svg_mppi_ros.bench import commands as bench_commands  # noqa: E402
 from svg_mppi_ros.nodes.process import NODES as NODE_NAMES  # noqa: E402
-from svg_mppi_ros.planning import (FALLBACK_MARGIN, make_planner, PLANNER_NAMES,  # noqa: E402
-                                   PlannerSettings)
-from svg_mppi_ros.scenario import random_room  # noqa: E402
+from svg_mppi_ros.options import (add_run_settings, add_settings, add_world_source,  # noqa: E402
+                                  METHODS, planner_settings, run_settings)
+from svg_mppi_ros.planning import make_planner, PLANNER_NAMES, PlannerSettings  # noqa: E402
 from svg_mppi_ros.share import resolve_world_file  # noqa: E402
+from svg_mppi_ros.simulation.scenario import random_room  # noqa: E402
 from svg_mppi_ros.text import json_text  # noqa: E402
 from svg_mppi_ros.world import load_world, MASS_THRESHOLD, save_world, WorldFileError  # noqa: E402
-
-# runner.METHODS in Table I's order (the runner loads pybullet: not for plan or check).
-METHODS = ('nvg-mppi', 'bvg-mppi', 'rrt-mppi', 'svg-mppi')
-# runner.PROTOCOLS, the default first (a test keeps them equal).
-PROTOCOLS = ('physical', 'paper')
 
 __all__ = ['main']
 
 
-def _settings(args: argparse.Namespace) -> PlannerSettings:
-    return PlannerSettings(safety_margin=args.safety_margin, mass_threshold=args.mass_threshold,
-                           waypoint_spacing=args.waypoint_spacing,
-                           fallback_margin=getattr(args, 'fallback_margin', None) or None,
-                           count_backing=args.backing, node_cost_scale=args.node_cost_scale,
-                           midpoint_fallback=args.midpoint_fallback,
-                           edge_cost=args.edge_cost, eq1_shift=args.eq1_shift,
-                           keep_off=args.keep_off, rrt_connect=args.rrt_connect,
-                           rrt_time_budget=args.rrt_time_budget)
-
-
-# What --weights once took, for a hint: NAME=V now uses the parameter names.
-_OLD_WEIGHT_NAMES = {'distance': 'waypoint_distance.weight', 'force': 'contact_force.weight',
-                     'clearance': 'path_clearance.weight', 'force_eps': 'contact_force.eps'}
-
-
-def _weights(text: str):
-    """
-    Parse ``contact_force.weight=2,progress.weight=3`` into :class:`CostWeights`.
-
-    The names are the controller's parameter names; the others keep their defaults.
-    """
-    from svg_mppi_ros.mppi.optimizer import CostWeights
-    names = CostWeights.parameters()
-    values = {}
-    for item in (t.strip() for t in text.split(',') if t.strip()):
-        name, sep, value = item.partition('=')
-        name = name.strip()
-        if not sep or name not in names:
-            old = _OLD_WEIGHT_NAMES.get(name)
-            if old is None and f'{name}.weight' in names:
-                old = f'{name}.weight'
-            hint = f' (did you mean {old}?)' if old else ''
-            raise SystemExit(f'--weights: {item!r} is not NAME=VALUE with NAME one of '
-                             f'{", ".join(names)}{hint}')
-        try:
-            number = float(value)
-        except ValueError:
-            raise SystemExit(f'--weights: {item!r}: {value!r} is not a number') from None
-        if not (math.isfinite(number) and number >= 0.0):
-            raise SystemExit(f'--weights: {item!r}: expected a finite number >= 0')
-        if names[name] == 'contact_force_eps' and number == 0.0:
-            raise SystemExit(f'--weights: {item!r}: the epsilon of Eq. 8 must be > 0')
-        values[names[name]] = number
-    return CostWeights(**values)
-
-
-def _run_settings(args: argparse.Namespace, seed: int):
-    """Closed-loop settings from the shared ``run`` / ``bench closed-loop`` options."""
-    from svg_mppi_ros.mppi.optimizer import MPPISettings
-    from svg_mppi_ros.runner import RunSettings, with_tau
-    settings = RunSettings(timeout_s=args.timeout, seed=seed, planner=_settings(args),
-                           replan=not args.no_replan,
-                           mppi=MPPISettings(samples=args.samples, seed=seed,
-                                             weights=_weights(args.weights),
-                                             physics_iterations=args.physics_iterations,
-                                             clearance_measure=args.clearance_measure,
-                                             sampler=args.sampler))
-    if not (math.isfinite(args.belief_noise) and args.belief_noise >= 0.0):
-        raise SystemExit(f'--belief-noise: expected a number >= 0, got {args.belief_noise}')
-    if not (0.0 <= args.explore <= 1.0):
-        raise SystemExit(f'--explore: expected a probability in [0, 1], got {args.explore}')
-    if not (0.0 <= args.immovable_fraction <= 1.0):
-        raise SystemExit('--immovable-fraction: expected a fraction in [0, 1], got '
-                         f'{args.immovable_fraction}')
-    settings = replace(with_tau(settings, args.tau_replan), clones=args.clones or '',
-                       protocol=args.protocol, mass_estimation=args.mass_estimation == 'on',
-                       belief_noise=args.belief_noise,
-                       immovable_fraction=args.immovable_fraction,
-                       believe_truth=args.believe_truth,
-                       explore_probability=args.explore)
-    return replace(settings, monitor=replace(
-        settings.monitor, progress_window=args.progress_window,
-        progress_radius=args.progress_radius,
-        progress_name_distance=args.progress_name_distance))
-
-
-def _add_run_settings(parser: argparse.ArgumentParser) -> None:
-    from svg_mppi_ros.monitor import MonitorSettings
-    from svg_mppi_ros.mppi.optimizer import CLEARANCE_MEASURES, MPPISettings
-    from svg_mppi_ros.mppi.sampling import SAMPLERS
-    _add_settings(parser)
-    parser.add_argument('--fallback-margin', type=float, default=FALLBACK_MARGIN,
-                        help='plan at this smaller r when r finds no path; 0 = never '
-                        '(default %(default)s: half the robot width + 1.5 mm)')
-    parser.add_argument('--samples', type=int, default=MPPISettings().samples,
-                        help="MPPI samples K (default %(default)s, the controller's)")
-    parser.add_argument('--physics-iterations', type=int,
-                        default=MPPISettings().physics_iterations,
-                        help='solver iterations of the clones of the controller (default '
-                        '%(default)s; the simulator uses 20)')
-    parser.add_argument('--sampler', choices=SAMPLERS, default=MPPISettings().sampler,
-                        help='how control noise is drawn: halton-spline (scrambled, '
-                        'moment-matched), halton-spline-shifted (the sampler before '
-                        '2026-12-17) or gaussian (default %(default)s)')
-    parser.add_argument('--clearance-measure', choices=CLEARANCE_MEASURES,
-                        default=MPPISettings().clearance_measure,
-                        help="how the path-clearance term measures a box's reach towards "
-                        'the path: footprint (its extent along the direction to the path) or '
-                        'circle (its circumscribed radius) (default %(default)s)')
-    parser.add_argument('--timeout', type=float, default=300.0,
-                        help='simulated seconds per run (default %(default)s)')
-    parser.add_argument('--protocol', choices=PROTOCOLS, default=PROTOCOLS[0],
-                        help='physical: every method replans, force on the robot, never '
-                        "reset; paper: the authors' released benchmark (BVG by fewest "
-                        'hops on the SVG graph with the true masses, B-RRT clones at 1 kg, '
-                        'only SVG-MPPI replans, force over all bodies reset at each '
-                        'replan) (default %(default)s)')
-    parser.add_argument('--clones', choices=('continuous', 'binary', 'none'), default=None,
-                        help="ablation: the controller's clones see masses so (continuous: "
-                        "SVG-MPPI's, binary: BVG/B-RRT-MPPI's, none: NVG-MPPI's) whatever the "
-                        "method; default: the method's own")
-    parser.add_argument('--no-replan', action='store_true',
-                        help="ignore the movability monitor: plan once (as the paper's "
-                        'baselines may have run)')
-    parser.add_argument('--tau-replan', type=float, default=30.0,
-                        help='seconds a condition must hold before replanning (default 30)')
-    parser.add_argument('--progress-window', type=float,
-                        default=MonitorSettings().progress_window,
-                        help='replan when the robot gets nowhere (stays within '
-                        '--progress-radius) for this many seconds; 0 = off, the paper '
-                        '(default %(default)s)')
-    parser.add_argument('--progress-radius', type=float,
-                        default=MonitorSettings().progress_radius,
-                        help='see --progress-window [m] (default %(default)s)')
-    parser.add_argument('--progress-name-distance', type=float,
-                        default=MonitorSettings().progress_name_distance,
-                        help='a no-progress replan marks the nearest movable obstacle '
-                        'within this distance of the robot [m] (default %(default)s)')
-    parser.add_argument('--mass-estimation', choices=('on', 'off'), default='on',
-                        help='beyond the paper: learn each box mass from the pushes, use '
-                        'the estimates in the clones and the planner, mark a box immovable '
-                        "when it probably is (default %(default)s; off: the paper's "
-                        'monitor alone, as Table I)')
-    parser.add_argument('--belief-noise', type=float, default=0.0, metavar='S',
-                        help='wrong beliefs: each movable box believed at its true mass '
-                        'times lognormal(0, S) (default %(default)s: the world file)')
-    parser.add_argument('--immovable-fraction', type=float, default=0.0, metavar='F',
-                        help='wrong beliefs: this fraction of the boxes believed movable '
-                        'truly weigh 400 kg (default %(default)s)')
-    parser.add_argument('--explore', type=float, default=0.2, metavar='P',
-                        help='with --mass-estimation on: when no path is found, offer the '
-                        'planner the boxes believed immovable that are light with '
-                        'probability >= P, and plan again (default %(default)s; 0: never)')
-    parser.add_argument('--believe-truth', action='store_true',
-                        help='an oracle: after --belief-noise and --immovable-fraction, the '
-                        'planner and the clones are told the true masses (what a perfect '
-                        'mass estimator could reach)')
-    from svg_mppi_ros.mppi.optimizer import CostWeights
-    parser.add_argument('--weights', default='',
-                        help="MPPI cost weights NAME=VALUE,... with the controller's "
-                        f'parameter names: {", ".join(CostWeights.parameters())} (the '
-                        'defaults: docs/parameters.md)')
-
-
-def _names(text: str, allowed: Sequence[str], command: str, what: str) -> list[str]:
-    """Split a comma-separated list and refuse names not in ``allowed``."""
-    names = [n.strip() for n in text.split(',') if n.strip()]
-    for name in names:
-        if name not in allowed:
-            raise SystemExit(f'svg-mppi {command}: unknown {what} {name!r}; '
-                             f'expected some of {",".join(allowed)}')
-    return names
-
-
-def _add_world_source(parser: argparse.ArgumentParser) -> None:
-    """Add the benchmarks' world arguments: ``--random N --seed S`` or ``--worlds DIR``."""
-    source = parser.add_mutually_exclusive_group(required=True)
-    source.add_argument('--random', type=int, help='number of random rooms')
-    source.add_argument('--worlds', help='folder of world YAML files')
-    parser.add_argument('--seed', type=int, default=0, help='first room seed')
-
-
-def _add_settings(parser: argparse.ArgumentParser) -> None:
-    defaults = PlannerSettings()
-    parser.add_argument('--safety-margin', type=float, default=defaults.safety_margin,
-                        help='obstacle inflation r [m] (default %(default)s)')
-    parser.add_argument('--mass-threshold', type=float, default=defaults.mass_threshold,
-                        help='max pushable mass [kg] (default %(default)s)')
-    parser.add_argument('--waypoint-spacing', type=float, default=defaults.waypoint_spacing,
-                        help='waypoint interval [m] (default %(default)s)')
-    parser.add_argument('--node-cost-scale', type=float, default=defaults.node_cost_scale,
-                        help='SVG: metres of path one kg of Eq. 2 node cost is worth '
-                        '(default %(default)s, the paper)')
-    parser.add_argument('--backing', action='store_true',
-                        help='SVG, beyond the paper: weigh a pushed box with what lies in '
-                        'the way it must move (default: its own mass, Eq. 2 as published)')
-    parser.add_argument('--rrt-time-budget', type=float, default=defaults.rrt_time_budget,
-                        help='B-RRT (connect) wall-time budget [s] (default %(default)s; '
-                        'the paper: 1.12 s)')
-    for name, text in (
-            ('midpoint_fallback', 'SVG, beyond the paper: with no path through Eq. 1 nodes, '
-             'plan again with passage nodes at the gap midpoints'),
-            ('eq1_shift', 'SVG: place passage nodes by Eq. 1; --no-eq1-shift, an ablation: '
-             'at the gap midpoints, weighed by Eq. 2'),
-            ('edge_cost', 'SVG, beyond the paper: an edge pays Eq. 2 for every box it passes '
-             'deeper into the margin of than its ends'),
-            ('keep_off', "SVG and BVG, beyond the paper: passage nodes keep the robot's "
-             'half-width + 1 cm from immovable obstacles; not yet measured in Table I'),
-            ('rrt_connect', 'B-RRT: two trees joined by CONNECT, then shortcut '
-             '(--no-rrt-connect: one tree with goal bias, as earlier versions)')):
-        parser.add_argument('--' + name.replace('_', '-'), action=argparse.BooleanOptionalAction,
-                            default=getattr(defaults, name),
-                            help=text + ' (default %(default)s)')
-
-
 def _cmd_plan(args: argparse.Namespace) -> int:
     world = load_world(resolve_world_file(args.world))
-    settings = _settings(args)
+    settings = planner_settings(args)
     planner = make_planner(args.planner, settings, seed=args.seed)
     t0 = time.perf_counter()
     plan = planner.plan(world)
@@ -317,26 +107,10 @@ def _cmd_check(args: argparse.Namespace) -> int:
     return 0
 
 
-def _cmd_bench_planners(args: argparse.Namespace) -> int:
-    from svg_mppi_ros.bench.figures import save_planner_bench_figure
-    from svg_mppi_ros.bench.planners import (benchmark_planners, load_benchmark_worlds,
-                                             markdown_table)
-    names = _names(args.planners, PLANNER_NAMES, 'bench planners', 'planner')
-    worlds = load_benchmark_worlds(args.random, args.seed, args.worlds)
-    summary = benchmark_planners(worlds, names, args.out, _settings(args), seed=args.seed)
-    save_planner_bench_figure(Path(args.out) / 'summary.png', summary)
-    print(markdown_table(summary))
-    w = summary['worlds']
-    print(f'\n{100 * w["passable_without_movables_rate"]:.1f} % of the {w["n"]} rooms are '
-          'passable without pushing an immovable obstacle.')
-    print(f'results in {args.out}/results.csv, summary.json, summary.png', file=sys.stderr)
-    return 0
-
-
 def _cmd_run(args: argparse.Namespace) -> int:
-    from svg_mppi_ros.runner import run_closed_loop
+    from svg_mppi_ros.simulation.runner import run_closed_loop
     world = load_world(resolve_world_file(args.world))
-    settings = replace(_run_settings(args, args.seed), method=args.method)
+    settings = replace(run_settings(args, args.seed), method=args.method)
     result = run_closed_loop(world, settings)
     if args.png:
         from svg_mppi_ros.bench.figures import save_run_figure
@@ -354,7 +128,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 
 def _save_run_beliefs(path: str, result, settings) -> None:
-    from svg_mppi_ros.bench.figures import save_belief_figure
+    from svg_mppi_ros.bench.charts import save_belief_figure
     if not settings.mass_estimation:
         raise SystemExit('--beliefs-png: there are no beliefs to draw without '
                          '--mass-estimation on')
@@ -371,8 +145,8 @@ def _save_run_beliefs(path: str, result, settings) -> None:
 
 
 def _cmd_bag_beliefs(args: argparse.Namespace) -> int:
-    from svg_mppi_ros.bench.figures import save_belief_figure
-    from svg_mppi_ros.nodes.bag import beliefs_from_bag
+    from svg_mppi_ros.bench.charts import save_belief_figure
+    from svg_mppi_ros.bench.bags import beliefs_from_bag
     world = load_world(resolve_world_file(args.world))
     out = beliefs_from_bag(args.bag, world)
     histories = {n: [(t, e.mass, e.low, e.high) for t, e in h] for n, h in out.replayed.items()}
@@ -400,98 +174,8 @@ def _cmd_bag_beliefs(args: argparse.Namespace) -> int:
     return 0
 
 
-def _cmd_bench_closed_loop(args: argparse.Namespace) -> int:
-    from svg_mppi_ros.bench.closed_loop import benchmark_closed_loop, jobs_for, markdown_tables
-    from svg_mppi_ros.bench.figures import save_closed_loop_figure
-    methods = _names(args.methods, list(METHODS), 'bench closed-loop', 'method')
-    if args.random is not None:
-        worlds = [(f'random_{args.seed + k}', args.seed + k, None) for k in range(args.random)]
-    else:
-        files = sorted(Path(args.worlds).glob('*.yaml'))
-        if not files:
-            raise SystemExit(f'{args.worlds}: no *.yaml world files in this folder')
-        worlds = [(load_world(f).name, None, str(f)) for f in files]
-    settings = _run_settings(args, 0)
-    settings = replace(settings, mppi=replace(settings.mppi, seed=args.mppi_seed))
-    summary = benchmark_closed_loop(jobs_for(worlds, methods), settings, args.out,
-                                    workers=args.workers)
-    save_closed_loop_figure(Path(args.out) / 'summary.png', summary)
-    print(markdown_tables(summary))
-    print(f'results in {args.out}/results.csv, summary.json, summary.png', file=sys.stderr)
-    return 0
-
-
-def _cmd_bench_compare(args: argparse.Namespace) -> int:
-    from svg_mppi_ros.bench.closed_loop import (folder_summary, paired, protocols_table,
-                                                read_results)
-    summaries = []
-    for folder in args.folders:
-        try:
-            summaries.append(folder_summary(folder))
-        except ValueError as error:
-            raise SystemExit(f'svg-mppi bench compare: {error}') from None
-    print(protocols_table(summaries))
-    for folder, summary in zip(args.folders, summaries):
-        key = 'force_paper_kN' if summary['protocol'] == 'paper' else 'cumulative_force_kN'
-        pair = paired(read_results(Path(folder) / 'results.csv'), 'svg-mppi', 'bvg-mppi', key)
-        if pair['rooms_finished']:
-            print(f"\n{folder} ({summary['protocol']}): SVG-MPPI against BVG-MPPI on the "
-                  f"{pair['rooms_both_reached']} rooms both reached (of "
-                  f"{pair['rooms_finished']} both finished; reached {pair['first_reached']} "
-                  f"and {pair['second_reached']}): {pair['first_time_mean_s']:.1f} s / "
-                  f"{pair['first_force_mean_kN']:.1f} kN against "
-                  f"{pair['second_time_mean_s']:.1f} s / {pair['second_force_mean_kN']:.1f} kN; "
-                  f"SVG-MPPI pushed less in {pair['first_less_force']}, median force ratio "
-                  f"{pair['force_ratio_median']:.2f}")
-    if args.png:
-        from svg_mppi_ros.bench.figures import save_protocols_figure
-        save_protocols_figure(args.png, summaries)
-        print(f'wrote {args.png}', file=sys.stderr)
-    return 0
-
-
-def _cmd_bench_mppi(args: argparse.Namespace) -> int:
-    from svg_mppi_ros.bench.mppi import benchmark_mppi, markdown_table
-    from svg_mppi_ros.bench.planners import load_benchmark_worlds
-    try:
-        samples = [int(k) for k in args.samples.split(',') if k.strip()]
-    except ValueError:
-        raise SystemExit(f'svg-mppi bench mppi: --samples expects integers like 64,128, '
-                         f'got {args.samples!r}') from None
-    if not samples or min(samples) < 2:
-        raise SystemExit('svg-mppi bench mppi: every sample count must be at least 2')
-    worlds = load_benchmark_worlds(args.random, args.seed, args.worlds)
-    anytime = None
-    if args.anytime:
-        from svg_mppi_ros.mppi.anytime import AnytimeSettings
-        try:
-            anytime = AnytimeSettings(update_budget=args.update_budget,
-                                      min_samples=min(args.min_samples, min(samples)),
-                                      max_samples=max(samples))
-        except ValueError as error:
-            raise SystemExit(f'svg-mppi bench mppi: {error}') from None
-    summary = benchmark_mppi(worlds, samples, args.out, cycles=args.cycles,
-                             workers=args.workers, anytime=anytime, accuracy=args.accuracy)
-    from svg_mppi_ros.bench.figures import save_mppi_bench_figure
-    save_mppi_bench_figure(Path(args.out) / 'summary.png', {Path(args.out).name: summary},
-                           budget_ms=1e3 * args.update_budget)
-    print(markdown_table(summary))
-    print(f'results in {args.out}/results.csv, summary.json, summary.png', file=sys.stderr)
-    return 0
-
-
-def _cmd_bench_graph(args: argparse.Namespace) -> int:
-    from svg_mppi_ros.nodes.graph_bench import run
-    return run(args)
-
-
-def _cmd_bench_shutdown(args: argparse.Namespace) -> int:
-    from svg_mppi_ros.nodes.shutdown_bench import run
-    return run(args)
-
-
 def _cmd_bag_record(args: argparse.Namespace) -> int:
-    from svg_mppi_ros.nodes.bag import record
+    from svg_mppi_ros.graph.bag import record
     world = load_world(resolve_world_file(args.world)) if args.world else None
     counts = record(args.out, duration=args.duration, topics=args.topics,
                     storage=args.storage, world=world)
@@ -500,7 +184,7 @@ def _cmd_bag_record(args: argparse.Namespace) -> int:
 
 
 def _cmd_bag_play(args: argparse.Namespace) -> int:
-    from svg_mppi_ros.nodes.bag import play
+    from svg_mppi_ros.graph.bag import play
     count = play(args.bag, rate=args.rate, loop=args.loop, clock=args.clock, topics=args.topics)
     print(json_text({'bag': args.bag, 'published': count}))
     return 0
@@ -508,7 +192,7 @@ def _cmd_bag_play(args: argparse.Namespace) -> int:
 
 def _cmd_bag_plot(args: argparse.Namespace) -> int:
     from svg_mppi_ros.bench.figures import save_run_figure
-    from svg_mppi_ros.nodes.bag import run_from_bag
+    from svg_mppi_ros.bench.bags import run_from_bag
     world = load_world(resolve_world_file(args.world))
     run = run_from_bag(args.bag, world)
     save_run_figure(args.png, world, run, PlannerSettings())
@@ -517,7 +201,7 @@ def _cmd_bag_plot(args: argparse.Namespace) -> int:
 
 
 def _cmd_bringup(args: argparse.Namespace) -> int:
-    from svg_mppi_ros.nodes.bringup import run_bringup
+    from svg_mppi_ros.graph.bringup import run_bringup
     return run_bringup(args.sim, args.world, args.params_file, args.set, args.record,
                        args.until_goal, args.timeout, args.png)
 
@@ -559,7 +243,7 @@ def build_parser() -> argparse.ArgumentParser:
     plan.add_argument('--png', help='write a picture of the graph and path here')
     plan.add_argument('--json', action='store_true', help='print the result as JSON')
     plan.add_argument('--seed', type=int, default=0, help='B-RRT sampler seed')
-    _add_settings(plan)
+    add_settings(plan)
     plan.set_defaults(func=_cmd_plan)
 
     scenario = sub.add_parser('scenario', help='write a random paper-protocol room')
@@ -574,7 +258,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument('--method', default='svg-mppi',
                      choices=METHODS, help="planner and clone policy, as the paper's Table I")
     run.add_argument('--seed', type=int, default=0, help='MPPI sampler and B-RRT seed')
-    _add_run_settings(run)
+    add_run_settings(run)
     run.add_argument('--png', help='picture of the run')
     run.add_argument('--gif', help='animation of the run')
     run.add_argument('--beliefs-png', help='with --mass-estimation on: picture of the mass '
@@ -589,15 +273,15 @@ def build_parser() -> argparse.ArgumentParser:
     bench = sub.add_parser('bench', help='benchmarks')
     bench_sub = bench.add_subparsers(dest='bench', required=True)
     planners = bench_sub.add_parser('planners', help="the paper's planner table")
-    _add_world_source(planners)
+    add_world_source(planners)
     planners.add_argument('--planners', default=','.join(PLANNER_NAMES),
                           help=f'comma separated, of {",".join(PLANNER_NAMES)}')
     planners.add_argument('--out', required=True, help='output folder')
-    _add_settings(planners)
-    planners.set_defaults(func=_cmd_bench_planners)
+    add_settings(planners)
+    planners.set_defaults(func=bench_commands.planners)
 
     loop = bench_sub.add_parser('closed-loop', help="the paper's Table I in closed loop")
-    _add_world_source(loop)
+    add_world_source(loop)
     loop.add_argument('--methods', default=','.join(METHODS),
                       help=f'comma separated, of {",".join(METHODS)}')
     loop.add_argument('--workers', type=int, default=2, help='runs in parallel')
@@ -605,18 +289,18 @@ def build_parser() -> argparse.ArgumentParser:
                       help="seed of every run's MPPI sampler (the rooms, --seed, and their "
                       'wrong beliefs stay); another value measures how much the results '
                       'owe to chance (default %(default)s)')
-    _add_run_settings(loop)
+    add_run_settings(loop)
     loop.add_argument('--out', required=True, help='output folder (resumable)')
-    loop.set_defaults(func=_cmd_bench_closed_loop)
+    loop.set_defaults(func=bench_commands.closed_loop)
 
     compare = bench_sub.add_parser('compare', help='Table I of stored closed-loop folders '
                                    "(one per protocol) beside the paper's")
     compare.add_argument('folders', nargs='+', help='closed-loop output folders')
     compare.add_argument('--png', help='also write the table as a bar chart here')
-    compare.set_defaults(func=_cmd_bench_compare)
+    compare.set_defaults(func=bench_commands.compare)
 
     mppi = bench_sub.add_parser('mppi', help='time MPPI updates in closed-loop runs')
-    _add_world_source(mppi)
+    add_world_source(mppi)
     mppi.add_argument('--samples', default=str(MPPISettings().samples),
                       help='sample counts K, comma separated')
     mppi.add_argument('--cycles', type=int, default=100, help='control cycles per world')
@@ -633,7 +317,7 @@ def build_parser() -> argparse.ArgumentParser:
                       help='also roll every batch out at 100 solver iterations and report '
                       'the final robot and box pose errors against it (slower)')
     mppi.add_argument('--out', required=True, help='output folder')
-    mppi.set_defaults(func=_cmd_bench_mppi)
+    mppi.set_defaults(func=bench_commands.mppi)
 
     graph = bench_sub.add_parser('graph', help='the node graph over DDS: cmd_vel gaps while '
                                  'MPPI runs')
@@ -652,7 +336,7 @@ def build_parser() -> argparse.ArgumentParser:
                        help='the monitor runs the mass estimator (default %(default)s, as '
                        'the node does)')
     graph.add_argument('--out', default='out/bench_graph', help='folder for graph.json')
-    graph.set_defaults(func=_cmd_bench_graph)
+    graph.set_defaults(func=bench_commands.graph)
 
     stop = bench_sub.add_parser('shutdown', help='Ctrl-C each node at random moments (start-up '
                                 'included); judge every exit: code, time, tracebacks, leaks')
@@ -668,7 +352,7 @@ def build_parser() -> argparse.ArgumentParser:
                       help='start each node as the launch files do (through env, its stop '
                       'signals held until it takes them) or directly, as ros2 run does')
     stop.add_argument('--out', default='out/bench_shutdown', help='folder for shutdown.json')
-    stop.set_defaults(func=_cmd_bench_shutdown)
+    stop.set_defaults(func=bench_commands.shutdown)
 
     bag = sub.add_parser('bag', help='record and replay topics (rosbag2: MCAP or sqlite3)')
     bag_sub = bag.add_subparsers(dest='bag', required=True)
@@ -724,7 +408,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     logging.basicConfig(level=logging.DEBUG if args.verbose else logging.INFO,
                         format='%(levelname)s %(name)s: %(message)s')
     try:
-        if args.func.__name__.startswith('_cmd_bench') and getattr(args, 'out', None):
+        if args.func.__module__ == bench_commands.__name__ and getattr(args, 'out', None):
             from svg_mppi_ros.bench.provenance import record_provenance
             record_provenance(args.out, sys.argv[1:] if argv is None else list(argv))
         return args.func(args)

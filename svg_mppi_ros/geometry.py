@@ -16,12 +16,13 @@
 from __future__ import annotations
 
 import math
-from typing import Sequence
+from typing import Sequence, TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
 
-from svg_mppi_ros.world import BoxObstacle
+if TYPE_CHECKING:                   # geometry reads a box's fields; it needs no import
+    from svg_mppi_ros.world.model import BoxObstacle
 
 __all__ = [
     'ConvexSet', 'FloatArray', 'box_corners', 'inflate_box', 'obstacle_corners', 'separation',

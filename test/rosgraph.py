@@ -33,9 +33,11 @@ import pytest
 
 REPO = Path(__file__).resolve().parents[1]
 
-# Test-unique domains: this pytest process's base plus a counter per test.
+# Test-unique domains: this pytest process's base plus a counter per test (60 in turn).
+# SVG_MPPI_TEST_DOMAIN_BASE sets the base, for two suites on one machine (e.g. 160: the
+# default bases stay within 30-153, and a domain id is at most 232).
 _DOMAINS = itertools.count()
-_BASE_DOMAIN = 30 + (os.getpid() % 10) * 7
+_BASE_DOMAIN = int(os.environ.get('SVG_MPPI_TEST_DOMAIN_BASE', 30 + (os.getpid() % 10) * 7))
 
 
 def next_domain() -> int:

@@ -114,23 +114,24 @@ def test_readme_table_command_resumes_the_stored_table(tmp_path):
     # run now: a setting added later has to be recorded there at the value it had. Table I
     # ran the paper's monitor alone: with the default (estimation on) it is refused.
     from svg_mppi_ros.bench.closed_loop import _check_settings
-    from svg_mppi_ros.cli import _run_settings, build_parser
+    from svg_mppi_ros.cli import build_parser
+    from svg_mppi_ros.options import run_settings
     stored = REPO / 'docs' / 'bench' / 'table1_50' / 'settings.json'
     shutil.copy(stored, tmp_path / 'settings.json')
     args = build_parser().parse_args(['bench', 'closed-loop', '--random', '50', '--seed', '0',
                                       '--workers', '2', '--no-rrt-connect',
                                       '--mass-estimation', 'off', '--out', str(tmp_path)])
-    _check_settings(tmp_path / 'settings.json', _run_settings(args, 0))
+    _check_settings(tmp_path / 'settings.json', run_settings(args, 0))
     changed = build_parser().parse_args(['bench', 'closed-loop', '--random', '50',
                                          '--weights', 'contact_force.eps=1000',
                                          '--mass-estimation', 'off', '--out', str(tmp_path)])
     with pytest.raises(ValueError, match='other settings'):
-        _check_settings(tmp_path / 'settings.json', _run_settings(changed, 0))
+        _check_settings(tmp_path / 'settings.json', run_settings(changed, 0))
     default = build_parser().parse_args(['bench', 'closed-loop', '--random', '50', '--seed',
                                          '0', '--workers', '2', '--no-rrt-connect', '--out',
                                          str(tmp_path)])
     with pytest.raises(ValueError, match='other settings'):
-        _check_settings(tmp_path / 'settings.json', _run_settings(default, 0))
+        _check_settings(tmp_path / 'settings.json', run_settings(default, 0))
 
 
 @pytest.mark.parametrize('text, message', [
@@ -145,8 +146,8 @@ def test_bad_weights_are_refused_naming_the_item(text, message, capsys):
 
 
 def test_weights_parse_into_cost_weights():
-    from svg_mppi_ros.cli import _weights
-    weights = _weights('contact_force.weight=2, contact_force.eps=1000')
+    from svg_mppi_ros.options import cost_weights
+    weights = cost_weights('contact_force.weight=2, contact_force.eps=1000')
     assert (weights.contact_force, weights.contact_force_eps) == (2.0, 1000.0)
     assert weights.path_clearance == 1.0                        # the others at defaults
 
@@ -156,29 +157,31 @@ def test_no_replan_reaches_the_benchmark_settings(tmp_path):
     # can do the same, and a folder computed so records it (and refuses to resume with
     # replanning on).
     from svg_mppi_ros.bench.closed_loop import _check_settings
-    from svg_mppi_ros.cli import _run_settings, build_parser
-    from svg_mppi_ros.runner import RunSettings
+    from svg_mppi_ros.cli import build_parser
+    from svg_mppi_ros.options import run_settings
+    from svg_mppi_ros.simulation.runner import RunSettings
     parse = build_parser().parse_args
     assert RunSettings().replan is True
     plain = parse(['bench', 'closed-loop', '--random', '1', '--out', 'o'])
     once = parse(['bench', 'closed-loop', '--random', '1', '--no-replan', '--out', 'o'])
-    assert _run_settings(plain, 0).replan is True
-    assert _run_settings(once, 0).replan is False
-    assert _run_settings(parse(['run', 'w.yaml', '--no-replan']), 0).replan is False
+    assert run_settings(plain, 0).replan is True
+    assert run_settings(once, 0).replan is False
+    assert run_settings(parse(['run', 'w.yaml', '--no-replan']), 0).replan is False
     stored = tmp_path / 'settings.json'
-    _check_settings(stored, _run_settings(once, 0))
+    _check_settings(stored, run_settings(once, 0))
     assert json.loads(stored.read_text())['replan'] is False
     with pytest.raises(ValueError, match='other settings'):
-        _check_settings(stored, _run_settings(plain, 0))
+        _check_settings(stored, run_settings(plain, 0))
 
 
 def test_clearance_measure_reaches_the_controller_settings():
-    from svg_mppi_ros.cli import _run_settings, build_parser
+    from svg_mppi_ros.cli import build_parser
+    from svg_mppi_ros.options import run_settings
     from svg_mppi_ros.mppi.optimizer import MPPI, MPPISettings
     from svg_mppi_ros.mppi.rollout import KinematicRollouts
     args = build_parser().parse_args(['run', str(WORLDS / 'empty.yaml'),
                                       '--clearance-measure', 'footprint'])
-    settings = _run_settings(args, 0).mppi
+    settings = run_settings(args, 0).mppi
     assert settings.clearance_measure == 'footprint'
     critic = MPPI(settings, KinematicRollouts(settings.samples, settings.horizon)).critics[-1]
     assert critic.name == 'path_clearance' and critic.circle is False
@@ -211,8 +214,8 @@ def test_every_option_says_what_it_does_and_its_default():
                     f'{parser.prog} {action.option_strings[0]}: no default shown'
             if action.choices:
                 assert '{' + ','.join(map(str, action.choices)) + '}' in text
-    from svg_mppi_ros.cli import METHODS
-    from svg_mppi_ros.runner import METHODS as RUNNER_METHODS
+    from svg_mppi_ros.options import METHODS
+    from svg_mppi_ros.simulation.runner import METHODS as RUNNER_METHODS
     assert set(METHODS) == set(RUNNER_METHODS)
 
 
@@ -221,8 +224,8 @@ def test_mppi_seed_and_oracle_reach_the_benchmark_settings(tmp_path, monkeypatch
     # a folder computed with it or the oracle records them and refuses to resume without.
     import svg_mppi_ros.bench.closed_loop as closed_loop
     from svg_mppi_ros.bench.closed_loop import _check_settings
-    from svg_mppi_ros.runner import believed_world
-    from svg_mppi_ros.scenario import random_room
+    from svg_mppi_ros.simulation.runner import believed_world
+    from svg_mppi_ros.simulation.scenario import random_room
     seen = {}
 
     def record(jobs, settings, out, workers):
@@ -248,12 +251,13 @@ def test_mppi_seed_and_oracle_reach_the_benchmark_settings(tmp_path, monkeypatch
 def test_run_and_bench_learn_masses_and_explore_unless_told_off():
     # Measured better (docs/experiments/estimation.md): on by default; off is the
     # paper's monitor alone, as Table I ran, and RunSettings() stays the paper's method.
-    from svg_mppi_ros.cli import _run_settings, build_parser
-    from svg_mppi_ros.runner import RunSettings
+    from svg_mppi_ros.cli import build_parser
+    from svg_mppi_ros.options import run_settings
+    from svg_mppi_ros.simulation.runner import RunSettings
     parse = build_parser().parse_args
     for argv in (['run', 'w.yaml'], ['bench', 'closed-loop', '--random', '1', '--out', 'o']):
-        on = _run_settings(parse(argv), 0)
+        on = run_settings(parse(argv), 0)
         assert (on.mass_estimation, on.explore_probability) == (True, 0.2)
-        off = _run_settings(parse([*argv, '--mass-estimation', 'off', '--explore', '0']), 0)
+        off = run_settings(parse([*argv, '--mass-estimation', 'off', '--explore', '0']), 0)
         assert (off.mass_estimation, off.explore_probability) == (False, 0.0)
     assert (RunSettings().mass_estimation, RunSettings().explore_probability) == (False, 0.0)

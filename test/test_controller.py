@@ -19,11 +19,12 @@ from conftest import corridor, seeds, WORLDS
 import numpy as np
 import pytest
 from svg_mppi_ros.bench.mppi import obstacles_now
-from svg_mppi_ros.controller import Controller, ControllerSettings
 from svg_mppi_ros.mppi.batch import RobotState
+from svg_mppi_ros.mppi.clones import PhysicsRollouts
+from svg_mppi_ros.mppi.controller import Controller, ControllerSettings
 from svg_mppi_ros.mppi.optimizer import CostWeights, MPPISettings
-from svg_mppi_ros.mppi.rollout import KinematicRollouts, PhysicsRollouts
-from svg_mppi_ros.sim import Simulator
+from svg_mppi_ros.mppi.rollout import KinematicRollouts
+from svg_mppi_ros.simulation.simulator import Simulator
 from svg_mppi_ros.world import load_world, parse_world, Pose2D
 
 

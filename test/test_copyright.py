@@ -120,7 +120,7 @@ def test_the_check_refuses_an_spdx_only_header():
     spdx = '# Copyright 2026 The svg_mppi_ros authors\n# SPDX-License-Identifier: Apache-2.0\n'
     assert 'license=<unknown>' in header_problem(spdx + '"""Doc."""\n')
     assert header_problem('"""No comment at all."""\n') == 'no comment block at the top'
-    good = (REPO / 'svg_mppi_ros' / 'world.py').read_text(encoding='utf-8')
+    good = (REPO / 'svg_mppi_ros' / 'world' / 'model.py').read_text(encoding='utf-8')
     assert header_problem(good) is None
     assert header_problem(good.replace('Copyright 2026', 'Written in 2026')).startswith(
         'could not find')

@@ -11,7 +11,7 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""The core never imports rclpy or message packages."""
+"""The core (all but nodes/ and graph/, the ROS layer) never imports rclpy or messages."""
 
 from pathlib import Path
 import subprocess
@@ -26,7 +26,7 @@ def core_modules():
     package = REPO / 'svg_mppi_ros'
     for path in sorted(package.rglob('*.py')):
         rel = path.relative_to(REPO).with_suffix('')
-        if 'nodes' in rel.parts:
+        if rel.parts[1] in ('nodes', 'graph'):      # the ROS layer
             continue
         parts = list(rel.parts)
         if parts[-1] == '__init__':

@@ -168,7 +168,7 @@ def test_the_readme_table_is_generated_from_its_folders():
     # recomputed from their rows, and each folder records the commits and versions it
     # came from.
     import json
-    from svg_mppi_ros.bench.closed_loop import folder_summary, protocols_table
+    from svg_mppi_ros.bench.tables import folder_summary, protocols_table
     folders = [REPO / 'docs' / 'bench' / name
                for name in ('table1_55_physical', 'table1_55_paper')]
     summaries = [folder_summary(folder) for folder in folders]

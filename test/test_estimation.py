@@ -19,11 +19,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from svg_mppi_ros.estimation import (apply_estimates, EstimationSettings, explorable,
-                                     MassBelief, MassEstimate, MassEstimator,
-                                     route_cost_change, route_push_cost, with_explored)
-from svg_mppi_ros.scenario import random_room, TRULY_IMMOVABLE_MASS, with_wrong_beliefs
-from svg_mppi_ros.sim import Simulator
+from svg_mppi_ros.monitoring.beliefs import (apply_estimates, explorable, route_cost_change,
+                                             with_explored)
+from svg_mppi_ros.monitoring.estimation import EstimationSettings, MassBelief, MassEstimate
+from svg_mppi_ros.monitoring.estimator import MassEstimator
+from svg_mppi_ros.simulation.scenario import random_room, TRULY_IMMOVABLE_MASS, with_wrong_beliefs
+from svg_mppi_ros.simulation.simulator import Simulator
 from svg_mppi_ros.world import Bounds, BoxObstacle, load_world, Pose2D, Robot, World
 
 WORLDS = Path(__file__).resolve().parents[1] / 'config' / 'worlds'
@@ -211,15 +212,6 @@ def test_boxes_nobody_touches_are_not_replayed():
     assert belief.updates == 0
 
 
-def test_route_push_cost_is_eq2_over_the_route():
-    box = BoxObstacle('b', (1.0, 1.0, 0.5), Pose2D(0.5, 0.5, 0.0), 12.0)
-    path = np.array([[-1.0, 1.1], [2.0, 1.1]])          # 0.1 m off the box's top face
-    # max(0, 1 - 0.1 / 0.3) x 12 kg = 8
-    assert route_push_cost(path, [box], 0.3, {'b': 12.0}) == pytest.approx(8.0)
-    assert route_push_cost(path, [box], 0.3, {'b': 24.0}, scale=0.5) == pytest.approx(8.0)
-    assert route_push_cost(path, [box], 0.3, {}) == 0.0
-
-
 def test_route_cost_change_applies_the_hysteresis_to_length_plus_eq2():
     box = BoxObstacle('b', (1.0, 1.0, 0.5), Pose2D(0.5, 0.5, 0.0), 12.0)
     path = np.array([[-1.0, 1.1], [2.0, 1.1]])         # 3 m, depth 2/3 into b's margin
@@ -280,7 +272,7 @@ def test_wrong_beliefs_are_reproducible_and_as_asked():
 
 
 def test_the_oracle_believes_the_true_masses_of_the_wrong_room():
-    from svg_mppi_ros.runner import believed_world, RunSettings
+    from svg_mppi_ros.simulation.runner import believed_world, RunSettings
     world = random_room(3)
     wrong = believed_world(world, RunSettings(belief_noise=0.5, immovable_fraction=0.2))
     oracle = believed_world(world, RunSettings(belief_noise=0.5, immovable_fraction=0.2,
@@ -317,7 +309,8 @@ def test_closed_loop_calls_the_heavy_door_immovable_at_once_and_goes_round():
     # Measured: the mark 0.32 s after the first touch, the goal at 20.6 s; with the
     # monitor alone (no progress, 25 s) the mark after 24.1 s and the goal at 45.1 s.
     from svg_mppi_ros.mppi.optimizer import MPPISettings
-    from svg_mppi_ros.runner import ESTIMATED, run_closed_loop, RunSettings
+    from svg_mppi_ros.monitoring.beliefs import ESTIMATED
+    from svg_mppi_ros.simulation.runner import run_closed_loop, RunSettings
     settings = RunSettings(timeout_s=80.0, stuck_s=30.0, mass_estimation=True,
                            mppi=MPPISettings(samples=32, seed=0))
     result = run_closed_loop(barrier_world(), settings)
@@ -346,7 +339,7 @@ def test_exploring_tries_a_box_believed_heavy_when_it_is_the_only_way():
     # exploring, its prior (lognormal about 35 kg, sigma 0.5) gives p = 0.38 of under
     # 30 kg (0.39 on the grid): it is offered, pushed aside, and the robot arrives.
     from svg_mppi_ros.mppi.optimizer import MPPISettings
-    from svg_mppi_ros.runner import run_closed_loop, RunSettings
+    from svg_mppi_ros.simulation.runner import run_closed_loop, RunSettings
     settings = RunSettings(timeout_s=60.0, stuck_s=30.0, mass_estimation=True,
                            mppi=MPPISettings(samples=32, seed=0))
     world = closed_door_world(35.0, 8.0)
@@ -365,7 +358,8 @@ def test_an_explored_box_that_is_truly_heavy_is_marked_at_once_and_the_run_ends(
     # Believed 35 kg, truly 400: offered, pushed, called immovable within seconds (the
     # estimator's mark, not the monitor's 25 s), and with no other way the run ends.
     from svg_mppi_ros.mppi.optimizer import MPPISettings
-    from svg_mppi_ros.runner import ESTIMATED, run_closed_loop, RunSettings
+    from svg_mppi_ros.monitoring.beliefs import ESTIMATED
+    from svg_mppi_ros.simulation.runner import run_closed_loop, RunSettings
     settings = RunSettings(timeout_s=60.0, stuck_s=30.0, mass_estimation=True,
                            explore_probability=0.2, mppi=MPPISettings(samples=32, seed=0))
     result = run_closed_loop(closed_door_world(35.0, TRULY_IMMOVABLE_MASS), settings)

@@ -21,7 +21,7 @@ import numpy as np
 import pytest
 from svg_mppi_ros.cli import main
 from svg_mppi_ros.mppi.optimizer import MPPISettings
-from svg_mppi_ros.runner import run_closed_loop, RunSettings, with_tau
+from svg_mppi_ros.simulation.runner import run_closed_loop, RunSettings, with_tau
 from svg_mppi_ros.world import load_world
 
 # The MPPI seed comes from conftest (SVG_MPPI_TEST_SEED): each closed loop must hold for
@@ -161,6 +161,6 @@ def test_paper_protocol_replans_svg_only_and_resets_its_force():
 
 
 def test_cli_protocols_are_the_runners():
-    from svg_mppi_ros import cli
-    from svg_mppi_ros.runner import PROTOCOLS
-    assert cli.PROTOCOLS == PROTOCOLS and RunSettings().protocol == PROTOCOLS[0]
+    from svg_mppi_ros import options
+    from svg_mppi_ros.simulation.runner import PROTOCOLS
+    assert options.PROTOCOLS == PROTOCOLS and RunSettings().protocol == PROTOCOLS[0]

@@ -18,7 +18,7 @@ import itertools
 import pytest
 from shapely.geometry import Point, Polygon
 from svg_mppi_ros.geometry import obstacle_corners
-from svg_mppi_ros.scenario import random_room, RoomSpec
+from svg_mppi_ros.simulation.scenario import random_room, RoomSpec
 from svg_mppi_ros.world import parse_world, world_to_dict
 
 

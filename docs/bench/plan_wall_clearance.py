@@ -26,7 +26,7 @@ import numpy as np
 from shapely.geometry import LineString, Polygon
 from svg_mppi_ros.geometry import obstacle_corners
 from svg_mppi_ros.planning import make_planner, PlannerSettings
-from svg_mppi_ros.scenario import random_room
+from svg_mppi_ros.simulation.scenario import random_room
 
 HALF_WIDTH = 0.2585
 STEP = 0.02

@@ -25,14 +25,14 @@ from typing import Sequence
 import numpy as np
 
 from svg_mppi_ros.bench.progress import Progress
-from svg_mppi_ros.controller import Controller, ControllerSettings, make_engine
 from svg_mppi_ros.mppi.anytime import AnytimeSettings
 from svg_mppi_ros.mppi.batch import RobotState
+from svg_mppi_ros.mppi.clones import PhysicsRollouts
+from svg_mppi_ros.mppi.controller import Controller, ControllerSettings, make_engine
 from svg_mppi_ros.mppi.optimizer import MPPISettings
 from svg_mppi_ros.mppi.policy import scene_bodies
-from svg_mppi_ros.mppi.rollout import PhysicsRollouts
 from svg_mppi_ros.planning import make_planner
-from svg_mppi_ros.sim import Simulator
+from svg_mppi_ros.simulation.simulator import Simulator
 from svg_mppi_ros.text import json_text
 from svg_mppi_ros.world import Pose2D, World
 

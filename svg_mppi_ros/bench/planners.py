@@ -27,7 +27,7 @@ from typing import Iterable, Sequence
 from svg_mppi_ros.bench.progress import Progress
 from svg_mppi_ros.bench.stats import mean_se
 from svg_mppi_ros.planning import make_planner, PlannerSettings
-from svg_mppi_ros.scenario import random_room
+from svg_mppi_ros.simulation.scenario import random_room
 from svg_mppi_ros.text import json_text
 from svg_mppi_ros.world import load_world, World
 

@@ -35,9 +35,9 @@ class AnytimeSettings:
     :param window: the per-sample costs K is chosen from: the last this many updates.
     :param quantile: the cost quantile of the window K is sized for.
     :param headroom: the share of the budget that quantile may fill: what is left covers
-        updates slower than the quantile (measured 2026-12-17: sized for the 90 %
-        quantile and the whole budget, 5-20 % of the updates overran in the worlds where
-        the robot meets boxes).
+        updates slower than the quantile (sized for the 90 % quantile and the whole
+        budget, 5-20 % of the updates overran where the robot meets boxes;
+        docs/decisions.md).
     :param growth: K grows at most by this factor (or one step) per update; it falls at
         once.
     :param step: K is a multiple of this (fewer distinct batch sizes).

@@ -15,7 +15,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, make_dataclass, replace
+from dataclasses import dataclass, field, fields, replace
 from typing import Sequence
 
 import numpy as np
@@ -23,7 +23,9 @@ from numpy.typing import NDArray
 
 from svg_mppi_ros.geometry import FloatArray
 from svg_mppi_ros.mppi.batch import integrate_kinematic, PhysicsBudget, RobotState, RolloutBatch
-from svg_mppi_ros.mppi.critics import Critic, CriticData, CRITICS
+from svg_mppi_ros.mppi.critics import (ContactForceCritic, ControlCritic, Critic, CriticData,
+                                       CRITICS, PathClearanceCritic, ProgressCritic,
+                                       RotationCritic, WaypointDistanceCritic)
 from svg_mppi_ros.mppi.critics.base import default_of, key_of
 from svg_mppi_ros.mppi.rollout import RolloutEngine, SceneBody
 from svg_mppi_ros.mppi.sampling import make_sampler
@@ -34,26 +36,33 @@ __all__ = ['CLEARANCE_MEASURES', 'CostWeights', 'MPPI', 'MPPIResult', 'MPPISetti
 CLEARANCE_MEASURES = ('footprint', 'circle')
 
 
-def _cost_weights() -> type:
-    """
-    Build :class:`CostWeights` from the registered critics (critics.base.register).
+def _weight(critic: type, option: str = 'weight') -> float:
+    return field(default=float(default_of(critic, option)))
 
-    One field per critic, ``<name>`` (its weight), then one per option,
-    ``<name>_<option>``; the defaults are the critics' own.
-    """
-    spec, names = [], {}
-    for critic in CRITICS:
-        key = key_of(critic)
-        spec.append((key, float, field(default=float(default_of(critic, 'weight')))))
-        names[key] = f'{key}.weight'
-    for critic in CRITICS:
-        key = key_of(critic)
-        for option in critic.OPTIONS:
-            spec.append((f'{key}_{option}', float,
-                         field(default=float(default_of(critic, option)))))
-            names[f'{key}_{option}'] = f'{key}.{option}'
 
-    def parameter(field_name: str) -> str:
+@dataclass(frozen=True, slots=True)
+class CostWeights:
+    """
+    Weights of the cost terms (Eq. 4-8 and the path clearance), and their options.
+
+    One field per critic, ``<name>``, then one per option, ``<name>_<option>``; each
+    default is the critic's own (its class is the one source). Chosen so that, at the
+    batch scale, following the path outweighs facing the waypoint and a full-batch push
+    costs about as much as one waypoint of lag: the robot detours around a box when the
+    detour is short and pushes the lightest one when it must. ``contact_force_eps`` is
+    Eq. 8's epsilon [N over the horizon], not a weight (see :class:`ContactForceCritic`).
+    """
+
+    control: float = _weight(ControlCritic)
+    waypoint_distance: float = _weight(WaypointDistanceCritic)
+    progress: float = _weight(ProgressCritic)
+    rotation: float = _weight(RotationCritic)
+    contact_force: float = _weight(ContactForceCritic)
+    path_clearance: float = _weight(PathClearanceCritic)
+    contact_force_eps: float = _weight(ContactForceCritic, 'eps')
+
+    @classmethod
+    def parameter(cls, field_name: str) -> str:
         """
         Return the one name of a weight outside Python: node parameter and ``--weights``.
 
@@ -64,30 +73,33 @@ def _cost_weights() -> type:
         >>> CostWeights.parameter('path_clearance'), CostWeights.parameter('contact_force_eps')
         ('path_clearance.weight', 'contact_force.eps')
         """
-        return names[field_name]
+        return check_weights(cls)[field_name]
 
-    def parameters() -> dict[str, str]:
+    @classmethod
+    def parameters(cls) -> dict[str, str]:
         """Return every parameter name with its field, in the fields' order."""
-        return {name: f for f, name in names.items()}
+        return {name: f for f, name in check_weights(cls).items()}
 
-    cls = make_dataclass('CostWeights', spec, frozen=True, slots=True, namespace={
-        'parameter': staticmethod(parameter), 'parameters': staticmethod(parameters)})
-    cls.__module__ = __name__
-    cls.__doc__ = """
-    Weights of the cost terms, and their options: one field per registered critic.
 
-    The defaults are the critics' (the reference ships them all as zero), chosen so that,
-    at the batch scale, following the path (distance ~1 per waypoint behind, progress in
-    [0, 1]) outweighs facing the waypoint (in [0, 1], half weight) and a full-batch push
-    costs about as much as one waypoint of lag: the robot detours around a box when the
-    detour is short and pushes the lightest one when it must. ``contact_force_eps`` is
-    not a weight but Eq. 8's epsilon [N over the horizon]; its 1e-6 keeps the force term
-    relative to the batch (see :class:`ContactForceCritic`).
+def check_weights(weights_type: type) -> dict[str, str]:
     """
-    return cls
+    Map each field of ``weights_type`` to its parameter name, checked against CRITICS.
+
+    A critic registered (critics.base.register) without its fields in the weights, or a
+    field without its critic, is an error naming them: the weights are a plain dataclass
+    that a reader sees, and the registry keeps it whole.
+    """
+    names = {key_of(c): f'{key_of(c)}.weight' for c in CRITICS}
+    names.update({f'{key_of(c)}_{o}': f'{key_of(c)}.{o}' for c in CRITICS for o in c.OPTIONS})
+    have = [f.name for f in fields(weights_type)]
+    missing, extra = [n for n in names if n not in have], [n for n in have if n not in names]
+    if missing or extra:
+        raise RuntimeError(f'{weights_type.__name__} does not match the registered critics: '
+                           f'fields missing {missing}, fields without a critic {extra}')
+    return {n: names[n] for n in have}
 
 
-CostWeights = _cost_weights()
+check_weights(CostWeights)
 
 
 @dataclass(frozen=True, slots=True)
@@ -101,8 +113,8 @@ class MPPISettings:
     :param temperature: lambda of the softmax weights.
     :param noise_sigma: sampling standard deviation per axis (vx, vy, wz).
     :param sampler: one of ``mppi.sampling.SAMPLERS``: ``halton-spline`` (scrambled,
-        moment-matched Halton splines), ``halton-spline-shifted`` (the sampler before
-        2026-12-17) or ``gaussian``.
+        moment-matched Halton splines), ``halton-spline-shifted`` (one shifted, unscrambled
+        Halton sequence, kept to reproduce figures stored with it) or ``gaussian``.
     :param u_min: lower control limits; ``u_max`` the upper ones.
     :param null_action: include a zero-command and an unperturbed warm-start sample.
     :param physics_margin: of the rollouts that reach a body, only those whose

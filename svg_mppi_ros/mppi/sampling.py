@@ -194,9 +194,9 @@ class HaltonSplineSampler:
     sequence is smooth in time. Rows of the basis are scaled to unit norm, so the per-step
     standard deviation is ``sigma``.
 
-    ``scramble=False`` is the sampler before 2026-12-17 (the unscrambled sequence with one
-    random shift shared by all points, not moment-matched), kept to reproduce the figures
-    stored with it: at K = 32 two of its 18 dimensions correlate at +1.0.
+    ``scramble=False`` is the unscrambled sequence with one random shift shared by all
+    points, not moment-matched, kept to reproduce the figures stored with it: at K = 32
+    two of its 18 dimensions correlate at +1.0.
     """
 
     def __init__(self, horizon: int, sigma: FloatArray, knots: int = 6,

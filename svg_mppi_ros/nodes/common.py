@@ -32,8 +32,8 @@ from rclpy.node import Node
 from rclpy.serialization import deserialize_message
 from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import String
-from svg_mppi_ros.estimation import apply_estimates, EstimationSettings, MassEstimate, \
-    with_explored
+from svg_mppi_ros.monitoring.beliefs import apply_estimates, with_explored
+from svg_mppi_ros.monitoring.estimation import EstimationSettings, MassEstimate
 from svg_mppi_ros.nodes import qos, topics
 from svg_mppi_ros.nodes.conversions import estimates_from_message, explored_names, \
     stamp_seconds, waypoints_from_path
@@ -351,13 +351,13 @@ class EstimateInput:
 
     Subscribes to ``svg_mppi/mass_beliefs`` (latched); :meth:`apply` gives a belief the
     estimated masses by the closed loop's rule
-    (:func:`svg_mppi_ros.estimation.apply_estimates`): boxes ever named on
+    (:func:`svg_mppi_ros.monitoring.beliefs.apply_estimates`): boxes ever named on
     ``svg_mppi/non_movable`` keep their marks, or the world file's mass once a mark is
     given back. Without a publisher (``mass_estimation`` off) nothing changes.
 
     The boxes the planner offers by exploring (``explore_probability``, on
     ``svg_mppi/explored``) weigh just under the threshold
-    (:func:`svg_mppi_ros.estimation.with_explored`) until marked.
+    (:func:`svg_mppi_ros.monitoring.beliefs.with_explored`) until marked.
 
     :param on_change: called after each accepted message, with the estimates.
     :param explored_topic: subscribe to ``svg_mppi/explored`` (false: the planner, which
@@ -419,7 +419,7 @@ class EstimateInput:
         """
         Return the boxes named immovable that the estimator finds probably heavy.
 
-        The marks a replan keeps (:func:`svg_mppi_ros.monitor.replan_after_mark`). A box
+        The marks a replan keeps (:func:`svg_mppi_ros.monitoring.monitor.replan_after_mark`). A box
         probably heavy but never named is one the robot moves (the estimator names only
         stalled boxes): it stays movable.
         """

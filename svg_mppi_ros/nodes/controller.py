@@ -28,9 +28,9 @@ from rcl_interfaces.msg import SetParametersResult
 import rclpy
 from rclpy.node import Node
 from std_msgs.msg import String
-from svg_mppi_ros.controller import Controller, ControllerSettings, make_engine
 from svg_mppi_ros.geometry import FloatArray
 from svg_mppi_ros.mppi.batch import RobotState
+from svg_mppi_ros.mppi.controller import Controller, ControllerSettings, make_engine
 from svg_mppi_ros.nodes import params, qos, topics
 from svg_mppi_ros.nodes.commands import CommandPublisher, KINDS
 from svg_mppi_ros.nodes.common import block_sigint, checked_waypoints, \

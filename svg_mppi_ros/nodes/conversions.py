@@ -24,8 +24,10 @@ from geometry_msgs.msg import Point, PoseStamped, Quaternion, Twist
 from nav_msgs.msg import Odometry, Path
 import numpy as np
 from std_msgs.msg import ColorRGBA, Header, String
-from svg_mppi_ros.estimation import MassEstimate
 from svg_mppi_ros.geometry import FloatArray, yaw_of_quaternion
+from svg_mppi_ros.monitoring.belief_format import ESTIMATE_KEYS, ESTIMATE_PREFIX, \
+    estimates_from_message
+from svg_mppi_ros.monitoring.estimation import MassEstimate
 from svg_mppi_ros.planning import NodeKind, RoadMap
 from svg_mppi_ros.world import BoxObstacle, MASS_THRESHOLD
 from visualization_msgs.msg import Marker, MarkerArray
@@ -219,8 +221,6 @@ def obstacle_markers(obstacles: Sequence[BoxObstacle], frame_id: str, stamp: Tim
 
 
 # svg_mppi/mass_beliefs: one DiagnosticStatus per box, these keys (values as text).
-ESTIMATE_KEYS = ('mass_kg', 'low_kg', 'high_kg', 'p_immovable', 'pushed_s', 'updates')
-ESTIMATE_PREFIX = 'svg_mppi: mass of '
 
 
 def estimates_message(estimates: Sequence[MassEstimate], stamp: Time,
@@ -255,36 +255,6 @@ def explored_message(names) -> String:
 def explored_names(msg: String) -> set[str]:
     """Return the names of an :func:`explored_message` (world file names are printable)."""
     return {line for line in msg.data.split('\n') if line}
-
-
-def estimates_from_message(msg: DiagnosticArray) -> tuple[dict[str, MassEstimate], list[str]]:
-    """
-    Return the mass beliefs of a :func:`estimates_message`, and what was refused, and why.
-
-    Statuses of other publishers (other names) are skipped; one with a key missing or a
-    value that is no finite number is refused, naming the box and the key.
-    """
-    out: dict[str, MassEstimate] = {}
-    problems = []
-    for status in msg.status:
-        if not status.name.startswith(ESTIMATE_PREFIX):
-            continue
-        name = status.name[len(ESTIMATE_PREFIX):]
-        values = {kv.key: kv.value for kv in status.values}
-        try:
-            numbers = [float(values[k]) for k in ESTIMATE_KEYS]
-        except KeyError as missing:
-            problems.append(f'{name}: no {missing.args[0]}')
-            continue
-        except ValueError:
-            problems.append(f'{name}: a value that is not a number')
-            continue
-        if not all(math.isfinite(v) for v in numbers):
-            problems.append(f'{name}: a value that is not finite')
-            continue
-        mass, low, high, p, pushed, updates = numbers
-        out[name] = MassEstimate(name, mass, low, high, p, pushed, int(updates))
-    return out, problems
 
 
 def estimate_markers(estimates: Sequence[MassEstimate], obstacles: Sequence[BoxObstacle],

@@ -27,9 +27,9 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
-from svg_mppi_ros.estimation import EstimationSettings, explorable, MassBelief, \
-    remaining_path, route_cost_change
-from svg_mppi_ros.monitor import replan_after_mark
+from svg_mppi_ros.monitoring.beliefs import explorable, remaining_path, route_cost_change
+from svg_mppi_ros.monitoring.estimation import EstimationSettings, MassBelief
+from svg_mppi_ros.monitoring.monitor import replan_after_mark
 from svg_mppi_ros.nodes import params, qos, topics
 from svg_mppi_ros.nodes.common import EstimateInput, load_world_parameter, mark_non_movable, \
     now_seconds, PoseInput, Repeats, run_node
@@ -346,7 +346,7 @@ class GlobalPlanner(Node):
         With no path: offer the boxes that may be light as movable, and plan again.
 
         Beyond the paper (``explore_probability``), as the closed-loop runner's
-        ``--explore``: :func:`svg_mppi_ros.estimation.explorable` names the boxes, from the
+        ``--explore``: :func:`svg_mppi_ros.monitoring.beliefs.explorable` names the boxes, from the
         monitor's estimates or, for a box never pushed, the estimator's prior. They stay
         offered (on ``svg_mppi/explored``) if that finds a path; a truly heavy one is then
         marked by the estimator. Only with an estimator publishing (``mass_estimation`` on

@@ -28,7 +28,7 @@ from svg_mppi_ros.nodes import params, qos, topics
 from svg_mppi_ros.nodes.commands import CommandSubscriber
 from svg_mppi_ros.nodes.common import load_world_parameter, now_seconds, run_node
 from svg_mppi_ros.nodes.conversions import odometry, pose_message, time_message
-from svg_mppi_ros.sim import SimSettings, Simulator
+from svg_mppi_ros.simulation.simulator import SimSettings, Simulator
 from svg_mppi_ros.world import World
 
 __all__ = ['MockVicon', 'main']

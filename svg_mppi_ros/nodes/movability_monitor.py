@@ -22,8 +22,9 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
-from svg_mppi_ros.estimation import apply_estimates, MassEstimator, with_explored
-from svg_mppi_ros.monitor import MonitorEvent, MovabilityMonitor
+from svg_mppi_ros.monitoring.beliefs import estimated_beliefs, estimated_mark
+from svg_mppi_ros.monitoring.estimator import MassEstimator
+from svg_mppi_ros.monitoring.monitor import MonitorEvent, MovabilityMonitor
 from svg_mppi_ros.nodes import params, qos, topics
 from svg_mppi_ros.nodes.commands import CommandSubscriber
 from svg_mppi_ros.nodes.common import checked_waypoints, load_world_parameter, \
@@ -31,8 +32,6 @@ from svg_mppi_ros.nodes.common import checked_waypoints, load_world_parameter, \
 from svg_mppi_ros.nodes.conversions import estimate_markers, estimates_message, explored_names
 from svg_mppi_ros.world import World
 from visualization_msgs.msg import MarkerArray
-
-ESTIMATED = 'estimated immovable'    # the condition of a mark the estimator makes
 
 __all__ = ['MovabilityMonitorNode', 'main']
 
@@ -51,7 +50,7 @@ class MovabilityMonitorNode(Node):
     progress.
 
     With ``mass_estimation`` (beyond the paper) it also runs the mass estimator
-    (:class:`svg_mppi_ros.estimation.MassEstimator`) on every judged cycle: the latest
+    (:class:`svg_mppi_ros.monitoring.estimator.MassEstimator`) on every judged cycle: the latest
     poses and the command in force since the last cycle. The beliefs go out every
     ``beliefs_period`` on ``svg_mppi/mass_beliefs`` (for the planner and the controller),
     ``/diagnostics`` and ``svg_mppi/mass_markers`` (RViz text); a box that probably
@@ -203,18 +202,11 @@ class MovabilityMonitorNode(Node):
             return
         threshold = float(self.values['mass_threshold'])
         original = {o.name: o.mass for o in self.world.obstacles}
-        believed = apply_estimates(self.beliefs, original, self.estimator.summaries(),
-                                   self.declared, threshold,
-                                   self.estimator.settings.immovable_probability)
-        believed = with_explored(believed, self.beliefs, original, self.explored,
-                                 self.declared, threshold)
-        for name in self.estimator.immovable():
-            if name not in self.declared and believed.obstacle(name).is_movable(threshold):
-                self.declared.add(name)
-                belief = self.estimator.beliefs[name]
-                self._fire(MonitorEvent(t, ESTIMATED, belief.contact_s, name, None),
-                           why=belief.describe())
-                return
+        believed = estimated_beliefs(self.beliefs, original, self.estimator, self.declared,
+                                     self.explored, threshold)
+        mark = estimated_mark(t, self.estimator, believed, self.declared, threshold)
+        if mark is not None:
+            self._fire(mark[0], why=mark[1])
 
     def _publish_beliefs(self) -> None:
         stamp = self.get_clock().now().to_msg()

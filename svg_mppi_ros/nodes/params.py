@@ -22,10 +22,10 @@ from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescr
                                 SetParametersResult)
 from rclpy.node import Node
 
-from svg_mppi_ros.controller import ControllerSettings
-from svg_mppi_ros.estimation import EstimationSettings
-from svg_mppi_ros.monitor import MonitorSettings
+from svg_mppi_ros.monitoring.estimation import EstimationSettings
+from svg_mppi_ros.monitoring.monitor import MonitorSettings
 from svg_mppi_ros.mppi.anytime import AnytimeSettings
+from svg_mppi_ros.mppi.controller import ControllerSettings
 from svg_mppi_ros.mppi.critics import CRITICS
 from svg_mppi_ros.mppi.critics.base import key_of
 from svg_mppi_ros.mppi.optimizer import CLEARANCE_MEASURES, CostWeights, MPPISettings
@@ -204,7 +204,8 @@ CONTROLLER: tuple[Param, ...] = (
     Param('noise_sigma_wz', _M.noise_sigma[2], 'Sampling std of wz [rad/s].', 0.0, 4.0),
     Param('sampler', _M.sampler, 'How control noise is drawn: smooth splines through '
           'scrambled, moment-matched Halton points; the same through one shifted Halton '
-          'sequence (before 2026-12-17); or white Gaussian noise.', choices=SAMPLERS),
+          'sequence (kept to reproduce stored figures); or white Gaussian noise.',
+          choices=SAMPLERS),
     Param('physics_margin', _M.physics_margin, 'Rollouts whose contact-free cost is within '
           'this of the best are simulated in pybullet.', 0.0, 1e9),
     Param('physics_max', _M.physics_max, 'At most this fraction of the batch is simulated.',

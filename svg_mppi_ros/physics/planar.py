@@ -15,7 +15,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import replace
 import math
 import time
 from typing import Sequence
@@ -24,75 +24,22 @@ import numpy as np
 from numpy.typing import NDArray
 
 from svg_mppi_ros.geometry import FloatArray
+from svg_mppi_ros.physics.bodies import BodySpec, GRAVITY, RobotModel
 from svg_mppi_ros.physics.quiet import import_pybullet
 
 pb = import_pybullet()
 
-__all__ = ['BodySpec', 'CloneGroups', 'CloneWorld', 'GRAVITY', 'RobotModel', 'SOLVER_ITERATIONS']
+__all__ = ['BodySpec', 'CloneWorld', 'GRAVITY', 'RobotModel', 'SOLVER_ITERATIONS']
 
-GRAVITY = 9.81
 # Solver iterations of every pybullet world, simulator and clones alike: box-pushes-box
 # chains are right to under 0.3 cm at 20 and 1.4-5 cm off at 10 (docs/physics.md).
 SOLVER_ITERATIONS = 20
-# Force limit that makes a box "fixed" (static walls, or policy-fixed boxes) [N].
-FIXED_FORCE = 1e7
 # The parking square of each clone, relative to its scene anchor, as fractions of the clone
 # spacing (8 m to 32 m at 40 m): the scenes near the robot, some 6 m across, sit at the
 # cell corners; slots are PARKING_PITCH apart, the robot's first.
 PARKING_NEAR, PARKING_FAR = 0.2, 0.8
 PARKING_PITCH = 2.0
 ANCHOR_SLACK = 0.05
-
-
-@dataclass(frozen=True, slots=True)
-class RobotModel:
-    """
-    The Dingo-O as a velocity-controlled planar base with limited force and torque.
-
-    150 N lets it push up to mu m g = 150 N, e.g. 30 kg at mu = 0.5; it reaches
-    0.4 m/s within one 0.08 s step in free space (17.5 kg * 0.4 / 0.08 = 87.5 N).
-    """
-
-    mass: float = 17.5
-    size: tuple[float, float, float] = (0.517, 0.517, 0.3)
-    max_force: float = 150.0
-    max_torque: float = 40.0
-
-    @property
-    def inertia(self) -> float:
-        """Yaw inertia of a uniform box [kg m^2]."""
-        return self.mass * (self.size[0] ** 2 + self.size[1] ** 2) / 12.0
-
-
-@dataclass(frozen=True, slots=True)
-class BodySpec:
-    """
-    One obstacle as the physics sees it.
-
-    :param half_extents: box half sizes (x, y, z) [m].
-    :param mass: the mass to simulate [kg] (belief in rollouts, truth in the simulator).
-    :param friction: floor friction coefficient mu (Coulomb, mu m g).
-    :param fixed: never moves (static obstacle, or fixed by the movability policy).
-    """
-
-    name: str
-    half_extents: tuple[float, float, float]
-    mass: float
-    friction: float
-    fixed: bool
-
-    @property
-    def friction_forces(self) -> tuple[float, float, float]:
-        """Max force of the zero-velocity motors that model floor friction."""
-        if self.fixed:
-            return (FIXED_FORCE, FIXED_FORCE, FIXED_FORCE)
-        force = self.friction * self.mass * GRAVITY
-        # Torque of uniform friction over the footprint: mu m g times the mean distance of
-        # the footprint from its centre, 0.75 sqrt((hx^2 + hy^2) / 2) within 5 % for any
-        # aspect ratio (0.765 a for a square of half side a, 0.707 h for a thin rod).
-        hx, hy = self.half_extents[0], self.half_extents[1]
-        r_eff = 0.75 * math.sqrt(0.5 * (hx * hx + hy * hy))
-        return (force, force, force * r_eff)
 
 
 class CloneWorld:
@@ -530,106 +477,3 @@ def _box_inertia(half: Sequence[float], mass: float) -> list[float]:
     hx, hy, hz = half
     return [mass * (4 * hy * hy + 4 * hz * hz) / 12, mass * (4 * hx * hx + 4 * hz * hz) / 12,
             mass * (4 * hx * hx + 4 * hy * hy) / 12]
-
-
-class CloneGroups:
-    """
-    K clones as several small :class:`CloneWorld` s, stepped only where clones are busy.
-
-    A world's step costs time for every robot and box it holds, busy or not; when only
-    some rollouts need physics, stepping just the groups that hold them saves the rest.
-    Same interface as :class:`CloneWorld`, with clone indices 0..K-1 across the groups.
-    """
-
-    def __init__(self, count: int, robot: RobotModel = RobotModel(), dt: float = 0.08,
-                 iterations: int = SOLVER_ITERATIONS, group_size: int = 16) -> None:
-        if count < 1:
-            raise ValueError(f'CloneGroups needs at least one clone, got {count}')
-        sizes = [min(group_size, count - start) for start in range(0, count, group_size)]
-        self.worlds = [CloneWorld(n, robot, dt, iterations) for n in sizes]
-        self.count = count
-        self.robot = robot
-        self.group_size = group_size
-
-    @property
-    def robot_parking(self) -> tuple[float, float]:
-        """See :attr:`CloneWorld.robot_parking`."""
-        return self.worlds[0].robot_parking
-
-    def set_anchor(self, x: float, y: float) -> bool:
-        """See :meth:`CloneWorld.set_anchor`."""
-        moved = [w.set_anchor(x, y) for w in self.worlds]
-        return any(moved)
-
-    @property
-    def specs(self) -> dict[str, BodySpec]:
-        return self.worlds[0].specs
-
-    @property
-    def engine_seconds(self) -> float:
-        """Wall time spent inside stepSimulation, all groups [s]."""
-        return sum(w.engine_seconds for w in self.worlds)
-
-    @property
-    def names(self) -> tuple[str, ...]:
-        return self.worlds[0].names
-
-    def _split(self, clones: Sequence[int]) -> dict[int, tuple[list[int], list[int]]]:
-        """Map global clone indices to {group: (positions in ``clones``, local indices)}."""
-        out: dict[int, tuple[list[int], list[int]]] = {}
-        for position, k in enumerate(clones):
-            group, local = divmod(int(k), self.group_size)
-            rows, locals_ = out.setdefault(group, ([], []))
-            rows.append(position)
-            locals_.append(local)
-        return out
-
-    def sync_bodies(self, specs: Sequence[BodySpec]) -> bool:
-        """Make every clone of every group hold exactly ``specs``."""
-        changed = [w.sync_bodies(specs) for w in self.worlds]
-        return any(changed)
-
-    def reset_bodies(self, poses: dict[str, tuple[float, float, float]],
-                     clones: Sequence[int] | None = None) -> None:
-        """See :meth:`CloneWorld.reset_bodies`."""
-        clones = range(self.count) if clones is None else clones
-        for group, (_, local) in self._split(clones).items():
-            self.worlds[group].reset_bodies(poses, local)
-
-    def place_bodies(self, clones: Sequence[int], names: Sequence[str], poses: FloatArray,
-                     placed: NDArray[np.bool_]) -> None:
-        """See :meth:`CloneWorld.place_bodies`."""
-        for group, (rows, local) in self._split(clones).items():
-            self.worlds[group].place_bodies(local, names, poses, placed[rows])
-
-    def reset_robots(self, clones: Sequence[int], poses: FloatArray,
-                     velocities: FloatArray) -> None:
-        """See :meth:`CloneWorld.reset_robots`."""
-        for group, (rows, local) in self._split(clones).items():
-            self.worlds[group].reset_robots(local, poses[rows], velocities[rows])
-
-    def hold(self, clones: Sequence[int]) -> None:
-        """See :meth:`CloneWorld.hold`."""
-        for group, (_, local) in self._split(clones).items():
-            self.worlds[group].hold(local)
-
-    def body_poses(self, clone: int) -> dict[str, tuple[float, float, float]]:
-        """Return every obstacle's pose in one clone (scene frame)."""
-        group, (_, local) = next(iter(self._split([clone]).items()))
-        return self.worlds[group].body_poses(local[0])
-
-    def step(self, commands: FloatArray, clones: Sequence[int] | None = None
-             ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-        """Step the groups that hold ``clones`` (default all); see :meth:`CloneWorld.step`."""
-        clones = list(range(self.count)) if clones is None else list(clones)
-        out = [np.empty((len(clones), 3)) for _ in range(4)]
-        for group, (rows, local) in self._split(clones).items():
-            result = self.worlds[group].step(commands[rows], local)
-            for array, part in zip(out, result):
-                array[rows] = part
-        return out[0], out[1], out[2], out[3]
-
-    def close(self) -> None:
-        """Disconnect every group's client."""
-        for w in self.worlds:
-            w.close()

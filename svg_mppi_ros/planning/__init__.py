@@ -91,8 +91,8 @@ class MidpointFallback(MarginFallback):
 
     Eq. 1 moves a node toward the lighter obstacle, onto its face when the other side
     is fixed. Where the gap is corner to corner, that one node can lead nowhere: a
-    pillar 0.55 m from the corner of a 27 kg box in random room 37 left SVG with no
-    path at either margin, while BVG's node in the middle of the same gap connected.
+    pillar 0.55 m from the corner of a 27 kg box left SVG with no path at either
+    margin, while BVG's node in the middle of the same gap connected.
     Rather than report no path, the planner tries again with every passage node at the
     middle of its boundary, weighed by Eq. 2 there. Plans found so are named
     ``svg-mid`` (``svg-mid@0.26`` at the fallback margin).

@@ -16,17 +16,22 @@
 from __future__ import annotations
 
 import math
+from typing import Sequence, TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
 from shapely import STRtree
 from shapely.geometry import MultiPoint, Polygon
 
-from svg_mppi_ros.geometry import ConvexSet, FloatArray
+from svg_mppi_ros.geometry import ConvexSet, FloatArray, obstacle_corners
 from svg_mppi_ros.planning.roadmap import PassageNode
 
+if TYPE_CHECKING:
+    from svg_mppi_ros.world import BoxObstacle
+
 __all__ = ['backing_masses', 'boundary_gamma', 'edge_push_costs', 'node_cost',
-           'passage_boundaries', 'passage_nodes', 'polygons_overlap', 'segment_box_distance']
+           'passage_boundaries', 'passage_nodes', 'polygons_overlap', 'route_push_cost',
+           'segment_box_distance']
 
 
 def boundary_gamma(mass_i: float, mass_j: float) -> float:
@@ -164,6 +169,40 @@ def edge_push_costs(a: FloatArray, b: FloatArray, corners: FloatArray, cost_mass
     depth = np.maximum(0.0, 1.0 - d_edge / margin) - np.maximum(0.0, 1.0 - d_end / margin)
     np.add.at(out, ei, cost_masses[pi] * np.maximum(0.0, depth))
     return out
+
+
+def route_push_cost(path: FloatArray, obstacles: Sequence[BoxObstacle], margin: float,
+                    masses: dict[str, float], scale: float = 1.0) -> float:
+    """
+    Eq. 2 over a whole route: sum over boxes of max(0, 1 - d / r) m, d the route's distance.
+
+    What the route's cost owes to the masses it pushes: each movable box in ``masses``
+    the path comes within ``margin`` of is charged its mass times the depth of that
+    approach, as a passage node is (paper Eq. 2). Used to tell whether a new belief
+    changes the route's cost enough to plan again.
+
+    :param path: the route's vertices (n, 2).
+    :param masses: mass per box name [kg]; boxes not named cost nothing.
+    :param scale: the planner's ``node_cost_scale``.
+    """
+    path = np.asarray(path, float).reshape(-1, 2)
+    named = [o for o in obstacles if o.name in masses]
+    if len(path) == 0 or not named:
+        return 0.0
+    a, b = (path[:-1], path[1:]) if len(path) > 1 else (path, path)
+    corners = np.array([obstacle_corners(o) for o in named])              # (B, 4, 2)
+    # Only segments that come within the margin of a box's bounding box are measured.
+    lo, hi = corners.min(axis=1) - margin, corners.max(axis=1) + margin
+    seg_lo, seg_hi = np.minimum(a, b), np.maximum(a, b)
+    near = ((seg_lo[:, None] < hi[None]) & (seg_hi[:, None] > lo[None])).all(axis=2)
+    seg, box = np.nonzero(near)
+    if len(seg) == 0:
+        return 0.0
+    d = segment_box_distance(a[seg], b[seg], corners[box])
+    nearest = np.full(len(named), np.inf)
+    np.minimum.at(nearest, box, d)
+    weights = np.array([masses[o.name] for o in named])
+    return scale * float(np.sum(np.maximum(0.0, 1.0 - nearest / margin) * weights))
 
 
 def polygons_overlap(a: FloatArray, b: FloatArray, eps: float = 1e-12) -> NDArray[np.bool_]:

@@ -23,8 +23,9 @@ import time
 
 from conftest import children, REPO, WORLDS
 import pytest
-from svg_mppi_ros.bench.closed_loop import (benchmark_closed_loop, Job, markdown_tables,
-                                            read_results, settings_for, summarise)
+from svg_mppi_ros.bench.closed_loop import benchmark_closed_loop, Job, settings_for
+from svg_mppi_ros.bench.results import read_results
+from svg_mppi_ros.bench.tables import markdown_tables, summarise
 
 HEADER = ('world,method,path_found,planner_time_s,reached,exec_time_s,cumulative_force_kN,'
           'replans,reason,pushes\n')
@@ -206,7 +207,7 @@ def test_every_benchmark_folder_records_command_commit_and_versions(tmp_path, ca
 
 
 def test_estimation_summary_counts_marks_and_calibration_by_hand():
-    from svg_mppi_ros.bench.closed_loop import estimation_table, summarise
+    from svg_mppi_ros.bench.tables import estimation_table, summarise
     base = {'method': 'svg-mppi', 'path_found': True, 'planner_time_s': 0.01,
             'exec_time_s': 10.0, 'cumulative_force_kN': 1.0, 'replans': 1, 'reason': 'x',
             'pushes': '{}', 'force_all_kN': 1.0, 'force_paper_kN': 1.0,
@@ -238,7 +239,7 @@ def test_estimation_summary_counts_marks_and_calibration_by_hand():
 def test_folders_stored_before_the_estimator_still_resume_and_refuse_it(tmp_path):
     from dataclasses import asdict, replace
     from svg_mppi_ros.bench.closed_loop import _check_settings
-    from svg_mppi_ros.runner import RunSettings
+    from svg_mppi_ros.simulation.runner import RunSettings
     from svg_mppi_ros.text import finite_json
     old = finite_json(asdict(RunSettings()))
     for key in ('mass_estimation', 'estimation', 'vicon_noise', 'replan_hysteresis',
@@ -255,7 +256,7 @@ def test_folders_stored_before_the_estimator_still_resume_and_refuse_it(tmp_path
 
 
 def test_protocol_table_and_the_paired_force_by_hand(tmp_path):
-    from svg_mppi_ros.bench.closed_loop import folder_summary, paired, protocols_table
+    from svg_mppi_ros.bench.tables import folder_summary, paired, protocols_table
     base = {'path_found': True, 'planner_time_s': 0.01, 'replans': 0, 'reason': 'goal reached',
             'pushes': '{}', 'force_all_kN': 1.0}
     rows = [

@@ -20,7 +20,7 @@ import pytest
 from svg_mppi_ros.bench.mppi import benchmark_mppi, markdown_table, summarise
 from svg_mppi_ros.cli import main
 from svg_mppi_ros.mppi.anytime import AnytimeSettings
-from svg_mppi_ros.scenario import random_room
+from svg_mppi_ros.simulation.scenario import random_room
 from svg_mppi_ros.world import load_world
 
 

@@ -15,10 +15,10 @@
 
 import numpy as np
 import pytest
-from svg_mppi_ros import controller as controller_module
-from svg_mppi_ros.controller import Controller, ControllerSettings
+from svg_mppi_ros.mppi import controller as controller_module
 from svg_mppi_ros.mppi.anytime import AnytimeSettings, SampleBudget
 from svg_mppi_ros.mppi.batch import RobotState
+from svg_mppi_ros.mppi.controller import Controller, ControllerSettings
 from svg_mppi_ros.mppi.optimizer import MPPISettings
 from svg_mppi_ros.mppi.rollout import KinematicRollouts
 

@@ -197,15 +197,15 @@ def test_path_clearance_cost():
     assert PathClearanceCritic()(CriticData.build(batch(), WAYPOINTS, U_MAX)).tolist() == [0, 0, 0]
 
 
-def test_a_registered_critic_becomes_a_weight_a_parameter_and_a_cost_term():
-    # Adding a critic touches its own file only: registering it is what puts it in the
-    # cost weights (with its options), the parameter names and the scored terms.
-    from dataclasses import dataclass, fields
+def test_a_registered_critic_needs_its_weights_and_becomes_a_parameter_and_a_cost_term():
+    # Adding a critic touches its own file and one line per setting in CostWeights (a
+    # plain dataclass a reader sees); the registry names what is missing.
+    from dataclasses import dataclass
     from typing import ClassVar
 
-    from svg_mppi_ros.mppi import optimizer
     from svg_mppi_ros.mppi.critics import base, CRITICS
-    from svg_mppi_ros.mppi.optimizer import make_critics, MPPISettings
+    from svg_mppi_ros.mppi.optimizer import (check_weights, CostWeights, make_critics,
+                                             MPPISettings)
 
     @dataclass(frozen=True, slots=True)
     class SpeedCritic(base.Registered):
@@ -219,14 +219,19 @@ def test_a_registered_critic_becomes_a_weight_a_parameter_and_a_cost_term():
         def __call__(self, data):
             return self.weight * np.ones(data.batch.samples)
 
+    @dataclass(frozen=True, slots=True)
+    class Weights(CostWeights):
+        speed: float = 0.7
+        speed_limit: float = 0.3
+
     before = list(CRITICS)
     try:
         base.register(SpeedCritic)
-        weights_type = optimizer._cost_weights()
-        names = [f.name for f in fields(weights_type)]
-        assert names[:len(before) + 1][-1] == 'speed' and names[-1] == 'speed_limit'
-        assert weights_type.parameter('speed_limit') == 'speed.limit'
-        weights = weights_type(speed=2.0)
+        with pytest.raises(RuntimeError, match=r"missing \['speed', 'speed_limit'\]"):
+            check_weights(CostWeights)
+        assert list(check_weights(Weights))[-2:] == ['speed', 'speed_limit']
+        assert Weights.parameter('speed_limit') == 'speed.limit'
+        weights = Weights(speed=2.0)
         critics = make_critics(weights, MPPISettings())
         assert [c.name for c in critics][-1] == 'speed'
         assert (critics[-1].weight, critics[-1].limit) == (2.0, 0.3)

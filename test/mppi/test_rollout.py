@@ -19,10 +19,12 @@ from conftest import corridor, WORLDS
 import numpy as np
 import pytest
 from svg_mppi_ros.mppi.batch import integrate_kinematic, RobotState
+from svg_mppi_ros.mppi.clones import PhysicsRollouts
 from svg_mppi_ros.mppi.policy import scene_bodies
-from svg_mppi_ros.mppi.rollout import (ContactScreen, KinematicRollouts, ParallelRollouts,
-                                       PhysicsRollouts)
+from svg_mppi_ros.mppi.rollout import KinematicRollouts
 from svg_mppi_ros.mppi.sampling import HaltonSplineSampler
+from svg_mppi_ros.mppi.screening import ContactScreen
+from svg_mppi_ros.mppi.workers import ParallelRollouts
 from svg_mppi_ros.physics.planar import RobotModel
 from svg_mppi_ros.world import load_world, Movability, parse_world
 
@@ -182,7 +184,7 @@ def test_default_clones_predict_a_stalled_box_chain_as_the_simulator_does():
     # clone's robot follows the simulator's to within a millimetre; with 10 it gets
     # several centimetres further, the error that let MPPI press on against a wedged box.
     from svg_mppi_ros.mppi.optimizer import MPPISettings
-    from svg_mppi_ros.sim import Simulator
+    from svg_mppi_ros.simulation.simulator import Simulator
     world = parse_world(corridor([
         {'name': 'a', 'size': [0.4, 0.4, 0.5], 'pose': [1.2, 1.05, 0.0], 'mass': 10.0,
          'friction': 0.5},
@@ -210,7 +212,8 @@ def test_default_clones_predict_a_stalled_box_chain_as_the_simulator_does():
 
 
 def test_near_bodies_measure_to_the_footprint_and_keep_what_a_push_can_reach():
-    from svg_mppi_ros.mppi.rollout import near_bodies, SceneBody
+    from svg_mppi_ros.mppi.rollout import SceneBody
+    from svg_mppi_ros.mppi.screening import near_bodies
     from svg_mppi_ros.physics.planar import BodySpec
 
     def body(name, size, pose, fixed):

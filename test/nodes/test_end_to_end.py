@@ -228,7 +228,7 @@ def test_mass_estimation_turns_the_robot_from_the_heavy_box_and_it_arrives(graph
     assert 'lower_box' not in marks
     # The bag replayed into the estimator gives the beliefs the monitor published.
     assert recorder.wait(60) == 0
-    from svg_mppi_ros.nodes.bag import beliefs_from_bag
+    from svg_mppi_ros.bench.bags import beliefs_from_bag
     from svg_mppi_ros.world import load_world
     out = beliefs_from_bag(bag, load_world(world))
     published = out.recorded[-1][1]['upper_box']

@@ -63,11 +63,11 @@ def _fields(*objects):
 def test_every_parameter_default_is_its_settings_default():
     # The settings dataclasses are the one place a default is typed: a parameter that
     # names one of their fields (or a cost weight, as `<name>.weight`) must carry it.
-    from svg_mppi_ros.controller import ControllerSettings
-    from svg_mppi_ros.monitor import MonitorSettings
+    from svg_mppi_ros.mppi.controller import ControllerSettings
+    from svg_mppi_ros.monitoring.monitor import MonitorSettings
     from svg_mppi_ros.mppi.optimizer import CostWeights, MPPISettings
     from svg_mppi_ros.planning import PlannerSettings
-    from svg_mppi_ros.runner import RunSettings
+    from svg_mppi_ros.simulation.runner import RunSettings
     run = RunSettings()
     sources = {
         'global_planner': _fields(run.planner),
@@ -91,8 +91,8 @@ def test_every_parameter_default_is_its_settings_default():
 
 def test_every_cli_default_is_its_settings_default():
     from svg_mppi_ros.cli import build_parser
-    from svg_mppi_ros.monitor import MonitorSettings
-    from svg_mppi_ros.runner import RunSettings
+    from svg_mppi_ros.monitoring.monitor import MonitorSettings
+    from svg_mppi_ros.simulation.runner import RunSettings
     run = RunSettings()
     defaults = {**_fields(run.planner), **_fields(run.mppi), **_fields(MonitorSettings()),
                 'timeout': run.timeout_s}

@@ -174,7 +174,7 @@ def test_mock_vicon_clock_drives_nodes_on_sim_time(graph, probe):
 def test_planner_replans_when_the_mass_estimates_change_the_routes_cost(graph, probe):
     """upper_box believed 5 kg, estimated 29 kg: the path over it costs more than under."""
     from diagnostic_msgs.msg import DiagnosticArray
-    from svg_mppi_ros.estimation import MassEstimate
+    from svg_mppi_ros.monitoring.estimation import MassEstimate
     from svg_mppi_ros.nodes.conversions import estimates_message
     start_on_replan_world(graph, probe)
     beliefs = probe.node.create_publisher(DiagnosticArray, '/svg_mppi/mass_beliefs',

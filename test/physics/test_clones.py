@@ -15,7 +15,8 @@
 
 import numpy as np
 import pytest
-from svg_mppi_ros.physics.planar import BodySpec, CloneGroups, CloneWorld, pb
+from svg_mppi_ros.physics.groups import CloneGroups
+from svg_mppi_ros.physics.planar import BodySpec, CloneWorld, pb
 
 
 def parked_positions(world):

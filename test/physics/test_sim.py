@@ -17,7 +17,7 @@ from conftest import corridor, WORLDS
 import numpy as np
 import pytest
 from svg_mppi_ros.physics.planar import RobotModel
-from svg_mppi_ros.sim import SimSettings, Simulator
+from svg_mppi_ros.simulation.simulator import SimSettings, Simulator
 from svg_mppi_ros.world import load_world, parse_world
 
 

@@ -18,7 +18,7 @@ import numpy as np
 from oracle import oracle_path_exists, robot_fits_without_movables
 import pytest
 from svg_mppi_ros.planning import FALLBACK_MARGIN, make_planner, PlannerSettings
-from svg_mppi_ros.scenario import random_room
+from svg_mppi_ros.simulation.scenario import random_room
 from svg_mppi_ros.world import parse_world
 
 ROOMS = 60       # rooms 0-59 here; docs/experiments/completeness runs 200

@@ -21,7 +21,9 @@ from shapely.geometry import LineString, Polygon
 from svg_mppi_ros.geometry import box_corners
 from svg_mppi_ros.planning.passage import (backing_masses, boundary_gamma, edge_push_costs,
                                            node_cost, passage_boundaries, passage_nodes,
-                                           polygons_overlap, segment_box_distance)
+                                           polygons_overlap, route_push_cost,
+                                           segment_box_distance)
+from svg_mppi_ros.world import BoxObstacle, Pose2D
 
 R = 0.3
 # Two unit squares side by side: i spans x [-0.5, 0.5], j spans x [0.9, 1.9]; gap 0.4.
@@ -194,3 +196,12 @@ def test_edge_push_cost_is_eq2_of_the_depth_beyond_the_ends():
     both = np.stack([BOX_I, box_corners(0.0, 1.2, 0.0, 1.0, 1.0)])
     assert edge_push_costs(a, b, both, np.array([12.0, 6.0]), R) == \
         pytest.approx([12.0 * 2 / 3 + 6.0 * 2 / 3])
+
+
+def test_route_push_cost_is_eq2_over_the_route():
+    box = BoxObstacle('b', (1.0, 1.0, 0.5), Pose2D(0.5, 0.5, 0.0), 12.0)
+    path = np.array([[-1.0, 1.1], [2.0, 1.1]])          # 0.1 m off the box's top face
+    # max(0, 1 - 0.1 / 0.3) x 12 kg = 8
+    assert route_push_cost(path, [box], 0.3, {'b': 12.0}) == pytest.approx(8.0)
+    assert route_push_cost(path, [box], 0.3, {'b': 24.0}, scale=0.5) == pytest.approx(8.0)
+    assert route_push_cost(path, [box], 0.3, {}) == 0.0

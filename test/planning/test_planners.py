@@ -22,7 +22,7 @@ from svg_mppi_ros.planning import (make_planner, MidpointFallback, Movability, N
                                    PLANNER_NAMES, PlannerSettings, VisibilityGraphPlanner)
 from svg_mppi_ros.planning.passage import node_cost
 from svg_mppi_ros.planning.visibility import Scene
-from svg_mppi_ros.scenario import random_room
+from svg_mppi_ros.simulation.scenario import random_room
 from svg_mppi_ros.world import load_world, parse_world
 
 

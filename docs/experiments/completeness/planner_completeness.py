@@ -41,7 +41,7 @@ sys.path.insert(0, str(REPO / 'test'))
 
 from oracle import oracle_path_exists, robot_fits_without_movables  # noqa: E402
 from svg_mppi_ros.planning import FALLBACK_MARGIN, make_planner, PlannerSettings  # noqa: E402
-from svg_mppi_ros.scenario import random_room  # noqa: E402
+from svg_mppi_ros.simulation.scenario import random_room  # noqa: E402
 
 
 def main() -> None:

@@ -32,7 +32,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[3] / 'test'))
 from test_estimation import push, push_world, VICON  # noqa: E402
 
-from svg_mppi_ros.estimation import EstimationSettings  # noqa: E402
+from svg_mppi_ros.monitoring.estimation import EstimationSettings  # noqa: E402
 
 
 def residuals(true_masses=(5.0, 12.0, 20.0, 28.0, 400.0)):
@@ -43,7 +43,7 @@ def residuals(true_masses=(5.0, 12.0, 20.0, 28.0, 400.0)):
                                 ('yaw', EstimationSettings(position_noise=1e9, yaw_noise=1.0))):
             world = push_world(true, true)
             captured = []
-            from svg_mppi_ros import estimation
+            from svg_mppi_ros.monitoring import estimation
             original = estimation.MassBelief.update
 
             def update(self, ll, captured=captured, true=true, original=original):

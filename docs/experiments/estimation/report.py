@@ -22,12 +22,13 @@ Each argument is LABEL=FOLDER, a folder of ``svg-mppi bench closed-loop`` (or se
 joined by ``+``: one benchmark run in parts, each part its own rooms); rows are
 compared over the rooms every folder has finished (pairs, so a half-run folder does not
 compare other rooms). Prints the table of
-:func:`svg_mppi_ros.bench.closed_loop.estimation_table`.
+:func:`svg_mppi_ros.bench.tables.estimation_table`.
 """
 
 import sys
 
-from svg_mppi_ros.bench.closed_loop import estimation_table, read_results, summarise
+from svg_mppi_ros.bench.results import read_results
+from svg_mppi_ros.bench.tables import estimation_table, summarise
 
 
 def main(arguments):

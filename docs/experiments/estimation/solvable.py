@@ -17,7 +17,7 @@ How many wrong-belief rooms can any method solve: plan on the truth, not the bel
     .venv/bin/python docs/experiments/estimation/solvable.py --rooms 55
 
 For rooms 0..N-1 with the beliefs of ``bench closed-loop --belief-noise S
---immovable-fraction F`` (the same draws: :func:`svg_mppi_ros.runner.believed_world`), SVG plans once with every box at
+--immovable-fraction F`` (the same draws: :func:`svg_mppi_ros.simulation.runner.believed_world`), SVG plans once with every box at
 its true mass (a 400 kg box is then immovable), with the margin fallback ``run`` uses;
 and the ceiling oracle of test/oracle.py (every truly movable box removed, the robot's
 half-width + 1 cm from the rest) says whether the robot fits at all. A room neither
@@ -35,8 +35,8 @@ sys.path.insert(0, str(REPO / 'test'))
 
 from oracle import robot_fits_without_movables  # noqa: E402
 from svg_mppi_ros.planning import FALLBACK_MARGIN, make_planner, PlannerSettings  # noqa: E402
-from svg_mppi_ros.runner import believed_world, RunSettings  # noqa: E402
-from svg_mppi_ros.scenario import random_room  # noqa: E402
+from svg_mppi_ros.simulation.runner import believed_world, RunSettings  # noqa: E402
+from svg_mppi_ros.simulation.scenario import random_room  # noqa: E402
 
 
 def truth(world):

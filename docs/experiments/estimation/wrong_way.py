@@ -17,15 +17,15 @@ Count the boxes whose belief is on the wrong side of the threshold, in the wrong
     .venv/bin/python docs/experiments/estimation/wrong_way.py --rooms 50
 
 With the beliefs of ``bench closed-loop --belief-noise 0.5 --immovable-fraction 0.2``
-(the same draws: :func:`svg_mppi_ros.runner.believed_world`): boxes believed at least
+(the same draws: :func:`svg_mppi_ros.simulation.runner.believed_world`): boxes believed at least
 the threshold that truly weigh less (no push ever teaches the estimator those: the
 planner never sends the robot to them), and boxes believed lighter that weigh more.
 """
 
 import argparse
 
-from svg_mppi_ros.runner import believed_world, RunSettings
-from svg_mppi_ros.scenario import random_room
+from svg_mppi_ros.simulation.runner import believed_world, RunSettings
+from svg_mppi_ros.simulation.scenario import random_room
 
 
 def main():

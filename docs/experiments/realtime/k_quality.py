@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from svg_mppi_ros.bench.closed_loop import read_results
+from svg_mppi_ros.bench.results import read_results
 
 BENCH = Path(__file__).resolve().parents[2] / 'bench'
 KS = (32, 64, 128, 256)

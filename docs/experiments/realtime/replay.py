@@ -28,18 +28,18 @@ if os.environ.get("OLD"):
 import pickle, time
 import numpy as np
 import svg_mppi_ros.physics.planar as planar
-from svg_mppi_ros.mppi.rollout import PhysicsRollouts
+from svg_mppi_ros.mppi.clones import PhysicsRollouts
 
 pb = planar.pb
 mode = sys.argv[1]
 if mode == 'record':
     from svg_mppi_ros.bench.mppi import obstacles_now
-    from svg_mppi_ros.controller import Controller, ControllerSettings, make_engine
+    from svg_mppi_ros.mppi.controller import Controller, ControllerSettings, make_engine
     from svg_mppi_ros.mppi.batch import RobotState
     from svg_mppi_ros.mppi.optimizer import MPPISettings
     from svg_mppi_ros.planning import make_planner
-    from svg_mppi_ros.scenario import random_room
-    from svg_mppi_ros.sim import Simulator
+    from svg_mppi_ros.simulation.scenario import random_room
+    from svg_mppi_ros.simulation.simulator import Simulator
     K = int(sys.argv[3]); seeds = [int(s) for s in sys.argv[4].split(',')]; cycles = int(sys.argv[5])
     settings = ControllerSettings(mppi=MPPISettings(samples=K, horizon=25))
     rec = []

@@ -29,8 +29,8 @@ import statistics
 import sys
 from pathlib import Path
 
-from svg_mppi_ros.bench.closed_loop import read_results
-from svg_mppi_ros.scenario import random_room
+from svg_mppi_ros.bench.results import read_results
+from svg_mppi_ros.simulation.scenario import random_room
 
 HEAVY_KG = 10.0
 

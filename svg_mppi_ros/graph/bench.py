@@ -31,8 +31,8 @@ import rclpy
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 
+from svg_mppi_ros.graph.bringup import default_params_file, find_executable
 from svg_mppi_ros.nodes import qos, topics
-from svg_mppi_ros.nodes.bringup import default_params_file, find_executable
 from svg_mppi_ros.nodes.commands import KINDS
 from svg_mppi_ros.nodes.common import resolve_world_file
 from svg_mppi_ros.text import json_text

@@ -38,7 +38,7 @@ import tempfile
 import time
 from typing import Sequence
 
-from svg_mppi_ros.nodes.bringup import default_params_file, find_executable
+from svg_mppi_ros.graph.bringup import default_params_file, find_executable
 from svg_mppi_ros.nodes.process import held_start_prefix, NODES
 from svg_mppi_ros.share import resolve_world_file
 from svg_mppi_ros.text import json_text

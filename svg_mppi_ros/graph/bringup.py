@@ -296,7 +296,7 @@ def run_bringup(sim: bool, world_file: str | None, params_file: str | None,
                'bag': str(bag) if bag else None}
     if png and bag is not None and (bag / 'metadata.yaml').exists():
         from svg_mppi_ros.bench.figures import save_run_figure
-        from svg_mppi_ros.nodes.bag import run_from_bag
+        from svg_mppi_ros.bench.bags import run_from_bag
         from svg_mppi_ros.planning import PlannerSettings
         run = run_from_bag(bag, world)
         save_run_figure(png, world, run, PlannerSettings())

@@ -11,36 +11,24 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""World model: robot, box obstacles and room, loaded from and saved to YAML."""
+"""World files: YAML in, a checked :class:`~svg_mppi_ros.world.model.World` out, and back."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
 import difflib
-import enum
 import math
 from pathlib import Path
-import re
 from typing import Any, Mapping, Sequence
 
+from svg_mppi_ros.geometry import obstacle_corners, separation
 from svg_mppi_ros.text import short as _short
+from svg_mppi_ros.world.model import Bounds, BoxObstacle, DEFAULT_FRICTION, DINGO_MASS, \
+    DINGO_SIZE, Pose2D, Robot, World
+from svg_mppi_ros.world.strict_yaml import count_values, flow_depth, StrictLoader, yaml_error
 import yaml
 
-__all__ = [
-    'Bounds', 'BoxObstacle', 'DEFAULT_FRICTION', 'GOAL_TOLERANCE', 'MASS_THRESHOLD', 'Movability',
-    'Pose2D',
-    'Robot', 'World', 'WorldFileError',
-    'load_world', 'parse_world', 'save_world', 'world_to_dict',
-]
-
-DEFAULT_FRICTION = 0.3
-DINGO_SIZE = (0.517, 0.517, 0.3)
-DINGO_MASS = 17.5
-# The paper's maximum pushable mass [kg]: an obstacle believed at or above it is never
-# pushed, by any planner, clone policy or the monitor (each settings object's default).
-MASS_THRESHOLD = 30.0
-# The robot counts as arrived within this distance of the goal [m].
-GOAL_TOLERANCE = 0.30
+__all__ = ['FORMAT_DOC', 'load_world', 'parse_world', 'save_world', 'valid_ros_name',
+           'world_to_dict', 'WorldFileError']
 
 # What a world file may hold. A room is a lab or a building floor, not a continent: the
 # limits keep a typo (1e300, a name pasted a million times, a YAML bomb) from reaching the
@@ -61,22 +49,6 @@ MAX_DESCRIPTION = 10_000
 WALL_REACH = 1.0            # [m] how far outside the bounds an obstacle (a wall) may lie
 OVERLAP_DEPTH = 0.02        # [m] boxes this far into each other are touching (or Vicon noise)
 
-
-class Movability(enum.Enum):
-    """
-    How a method reads obstacle masses, in its planner and in its clones alike.
-
-    ``CONTINUOUS`` (SVG, SVG-MPPI): every box its believed mass; passage nodes weighed by
-    mass (Eq. 1-2). ``BINARY`` (BVG, B-RRT and their MPPI): movable or not; passage nodes
-    at the gap midpoints at no cost, movable boxes one nominal mass in the clones.
-    ``NONE`` (NVG, NVG-MPPI): everything fixed.
-    """
-
-    CONTINUOUS = 'continuous'
-    BINARY = 'binary'
-    NONE = 'none'
-
-
 # Where every field of a world file is described, for the validator's messages.
 FORMAT_DOC = 'docs/world_format.md'
 
@@ -91,157 +63,6 @@ class WorldFileError(ValueError):
         where = f'{source}: {field_path}' if field_path else source
         super().__init__(f'{where}: {message}')
 
-
-@dataclass(frozen=True, slots=True)
-class Pose2D:
-    """Planar pose: position x, y [m] and heading yaw [rad] (REP 103)."""
-
-    x: float
-    y: float
-    yaw: float = 0.0
-
-    @property
-    def xy(self) -> tuple[float, float]:
-        return (self.x, self.y)
-
-
-@dataclass(frozen=True, slots=True)
-class Bounds:
-    """Axis-aligned room extent [m]."""
-
-    x_min: float
-    x_max: float
-    y_min: float
-    y_max: float
-
-    def contains(self, x: float, y: float, tol: float = 1e-9) -> bool:
-        """
-        Tell whether (x, y) lies inside the room (boundary included).
-
-        :param tol: slack in metres.
-        """
-        return (self.x_min - tol <= x <= self.x_max + tol
-                and self.y_min - tol <= y <= self.y_max + tol)
-
-    @property
-    def width(self) -> float:
-        return self.x_max - self.x_min
-
-    @property
-    def height(self) -> float:
-        return self.y_max - self.y_min
-
-
-@dataclass(frozen=True, slots=True)
-class Robot:
-    """The holonomic base (a Dingo-O by default)."""
-
-    name: str = 'dingo'
-    topic: str = '/vicon/dingo'
-    start: Pose2D = Pose2D(0.0, 0.0, 0.0)
-    size: tuple[float, float, float] = DINGO_SIZE
-    mass: float = DINGO_MASS
-
-
-@dataclass(frozen=True, slots=True)
-class BoxObstacle:
-    """
-    An oriented box obstacle.
-
-    ``mass`` is the planner's belief, ``true_mass`` what the simulator uses. A static
-    obstacle (a wall, fixed furniture) never moves; its mass may be ``None``.
-    """
-
-    name: str
-    size: tuple[float, float, float]
-    pose: Pose2D
-    mass: float | None
-    topic: str = ''
-    true_mass: float | None = None
-    friction: float = DEFAULT_FRICTION
-    static: bool = False
-
-    def is_movable(self, mass_threshold: float) -> bool:
-        """
-        Tell whether the planner believes the box can be pushed.
-
-        Movable means not static and believed mass strictly below the threshold
-        (paper Sec. III-A: at or above the max pushable mass it is not pushed).
-        """
-        return (not self.static) and self.mass is not None and self.mass < mass_threshold
-
-    @property
-    def simulated_mass(self) -> float | None:
-        """Mass the simulator uses: ``true_mass`` if given, else the belief."""
-        return self.true_mass if self.true_mass is not None else self.mass
-
-
-@dataclass(frozen=True, slots=True)
-class World:
-    """A room with a robot, a goal and box obstacles; every pose in ``frame_id``."""
-
-    name: str
-    bounds: Bounds
-    goal: tuple[float, float]
-    robot: Robot
-    obstacles: tuple[BoxObstacle, ...] = ()
-    frame_id: str = 'map'
-    description: str = ''
-    source: str = field(default='<memory>', compare=False)
-
-    def obstacle(self, name: str) -> BoxObstacle:
-        """
-        Return the obstacle called ``name``.
-
-        :raises KeyError: if there is none.
-        """
-        for obstacle in self.obstacles:
-            if obstacle.name == name:
-                return obstacle
-        raise KeyError(f'no obstacle named {name!r} in world {self.name!r}')
-
-    def with_obstacle_mass(self, name: str, mass: float) -> World:
-        """
-        Return a copy in which the planner believes ``name`` has ``mass`` kg.
-
-        Used when the movability monitor marks an obstacle non-movable.
-        """
-        self.obstacle(name)
-        obstacles = tuple(replace(o, mass=mass) if o.name == name else o for o in self.obstacles)
-        return replace(self, obstacles=obstacles)
-
-    def goal_problem(self, x: float, y: float) -> str | None:
-        """
-        Return why (x, y) cannot be a goal, or ``None``.
-
-        A goal must be finite, inside the bounds and outside every static obstacle's
-        footprint (movable ones may be pushed off it).
-        """
-        if not (math.isfinite(x) and math.isfinite(y)):
-            return f'goal ({x}, {y}) is not finite'
-        if not self.bounds.contains(x, y):
-            b = self.bounds
-            return (f'goal ({x:.2f}, {y:.2f}) is outside the room: x in [{b.x_min:g}, '
-                    f'{b.x_max:g}], y in [{b.y_min:g}, {b.y_max:g}]')
-        for o in self.obstacles:
-            if not o.static:
-                continue
-            c, s = math.cos(o.pose.yaw), math.sin(o.pose.yaw)
-            dx, dy = x - o.pose.x, y - o.pose.y
-            if (abs(c * dx + s * dy) < o.size[0] / 2
-                    and abs(-s * dx + c * dy) < o.size[1] / 2):
-                return f'goal ({x:.2f}, {y:.2f}) is inside static obstacle {o.name}'
-        return None
-
-    def with_obstacle_poses(self, poses: Mapping[str, Pose2D]) -> World:
-        """Return a copy with some obstacles moved to new poses (e.g. from Vicon)."""
-        obstacles = tuple(replace(o, pose=poses[o.name]) if o.name in poses else o
-                          for o in self.obstacles)
-        return replace(self, obstacles=obstacles)
-
-
-# ---------------------------------------------------------------------------------------
-# Parsing and validation
 
 _TOP_KEYS = ('name', 'description', 'frame_id', 'bounds', 'goal', 'robot', 'obstacles')
 _ROBOT_KEYS = ('name', 'topic', 'start', 'size', 'mass')
@@ -445,7 +266,6 @@ def parse_world(data: Any, source: str = '<memory>') -> World:
 
 def _depth(a: BoxObstacle, b: BoxObstacle | Robot) -> float:
     """How far two footprints are in each other [m] (the shortest move that parts them)."""
-    from svg_mppi_ros.geometry import separation
     pose_b = b.pose if isinstance(b, BoxObstacle) else b.start
     move = separation((a.pose.x, a.pose.y, a.pose.yaw), a.size[:2],
                       (pose_b.x, pose_b.y, pose_b.yaw), b.size[:2])
@@ -465,8 +285,6 @@ def _check_layout(reader: _Reader, bounds: Bounds, goal: Sequence[float], robot:
     """
     from shapely.geometry import Point, Polygon, box as rectangle
     from shapely.strtree import STRtree
-
-    from svg_mppi_ros.geometry import obstacle_corners
 
     room = rectangle(bounds.x_min - WALL_REACH, bounds.y_min - WALL_REACH,
                      bounds.x_max + WALL_REACH, bounds.y_max + WALL_REACH)
@@ -551,67 +369,6 @@ def _parse_obstacle(reader: _Reader, value: Any, path: str, max_side: float) -> 
                        true_mass=true_mass, friction=friction, static=static)
 
 
-class _StrictLoader(yaml.SafeLoader):
-    """A safe YAML loader that refuses duplicate keys (YAML would keep the last one)."""
-
-
-def _construct_mapping(loader: _StrictLoader, node: yaml.MappingNode,
-                       deep: bool = False) -> dict:
-    loader.flatten_mapping(node)
-    mapping: dict = {}
-    for key_node, value_node in node.value:
-        key = loader.construct_object(key_node, deep=deep)
-        try:
-            hash(key)
-        except TypeError:
-            raise yaml.constructor.ConstructorError(
-                None, None, f'a mapping key must be a plain value, got {_short(key)}',
-                key_node.start_mark) from None
-        if key in mapping:
-            raise yaml.constructor.ConstructorError(
-                None, None, f'duplicate key {_short(key, 40)} (YAML would silently keep the '
-                            f'last value)', key_node.start_mark)
-        mapping[key] = loader.construct_object(value_node, deep=deep)
-    return mapping
-
-
-_StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG,
-                              _construct_mapping)
-
-
-def _count_values(data: Any, budget: int) -> None:
-    """Walk the document as YAML aliases expand it; raise ``ValueError`` past ``budget``."""
-    stack = [data]
-    count = 0
-    while stack:
-        item = stack.pop()
-        count += 1
-        if count > budget:
-            raise ValueError(budget)
-        if isinstance(item, dict):
-            stack.extend(item.keys())
-            stack.extend(item.values())
-        elif isinstance(item, (list, tuple)):
-            stack.extend(item)
-
-
-def _flow_depth(text: str) -> int:
-    """Return the deepest nesting of ``[`` and ``{`` (PyYAML scans deep flow nesting slowly)."""
-    depth = deepest = 0
-    for match in re.finditer(r'[][{}]', text):
-        depth = depth + 1 if match.group() in '[{' else max(0, depth - 1)
-        deepest = max(deepest, depth)
-    return deepest
-
-
-def _yaml_error(error: yaml.YAMLError) -> str:
-    """One line for a YAML error: what is wrong and where (PyYAML's text spans lines)."""
-    mark = getattr(error, 'problem_mark', None) or getattr(error, 'context_mark', None)
-    problem = getattr(error, 'problem', None) or str(error).splitlines()[0]
-    where = f' at line {mark.line + 1}, column {mark.column + 1}' if mark is not None else ''
-    return f'not valid YAML{where}: {_short(str(problem), 120)}'
-
-
 def load_world(path: str | Path) -> World:
     """
     Load and validate a world file.
@@ -641,13 +398,13 @@ def load_world(path: str | Path) -> World:
                                          f'file is YAML') from None
     if '\x00' in text:
         raise WorldFileError(source, '', 'holds a NUL character; a world file is YAML text')
-    if _flow_depth(text) > MAX_DEPTH:
+    if flow_depth(text) > MAX_DEPTH:
         raise WorldFileError(source, '', f'nested more than {MAX_DEPTH} levels deep')
     try:
-        data = yaml.load(text, Loader=_StrictLoader)  # noqa: S506 (a SafeLoader)
-        _count_values(data, MAX_VALUES)
+        data = yaml.load(text, Loader=StrictLoader)  # noqa: S506 (a SafeLoader)
+        count_values(data, MAX_VALUES)
     except yaml.YAMLError as error:
-        raise WorldFileError(source, '', _yaml_error(error)) from None
+        raise WorldFileError(source, '', yaml_error(error)) from None
     except ValueError:
         raise WorldFileError(source, '', f'expands to more than {MAX_VALUES} values (YAML '
                                          f'aliases?); a world file is far smaller') from None

@@ -25,9 +25,11 @@ import numpy as np
 from svg_mppi_ros.geometry import FloatArray
 from svg_mppi_ros.mppi.anytime import AnytimeSettings, SampleBudget
 from svg_mppi_ros.mppi.batch import RobotState
+from svg_mppi_ros.mppi.clones import PhysicsRollouts
 from svg_mppi_ros.mppi.optimizer import MPPI, MPPIResult, MPPISettings
 from svg_mppi_ros.mppi.policy import NOMINAL_MASS, scene_bodies
-from svg_mppi_ros.mppi.rollout import ParallelRollouts, PhysicsRollouts, RolloutEngine
+from svg_mppi_ros.mppi.rollout import RolloutEngine
+from svg_mppi_ros.mppi.workers import ParallelRollouts
 from svg_mppi_ros.physics.planar import RobotModel
 from svg_mppi_ros.world import BoxObstacle, GOAL_TOLERANCE, MASS_THRESHOLD, Movability, Robot
 
