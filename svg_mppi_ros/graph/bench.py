@@ -18,7 +18,6 @@ from __future__ import annotations
 import math
 import os
 from pathlib import Path
-import signal
 import subprocess
 import sys
 import tempfile
@@ -31,7 +30,8 @@ import rclpy
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 
-from svg_mppi_ros.graph.bringup import default_params_file, find_executable
+from svg_mppi_ros.graph.bringup import default_params_file, find_executable, \
+    stop_processes
 from svg_mppi_ros.nodes import qos, topics
 from svg_mppi_ros.nodes.commands import KINDS
 from svg_mppi_ros.nodes.common import resolve_world_file
@@ -110,18 +110,6 @@ def _start(name: str, params: Sequence[str], logs: Path, session: bool = True
         log.close()
 
 
-def _stop(processes: Sequence[subprocess.Popen]) -> None:
-    for proc in processes:
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGINT)
-    for proc in processes:
-        try:
-            proc.wait(10)
-        except subprocess.TimeoutExpired:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait(5)
-
-
 def _summary(values: Sequence[float]) -> dict[str, float]:
     a = np.asarray(values, float)
     return {'median': float(np.median(a)), 'p95': float(np.percentile(a, 95)),
@@ -177,7 +165,7 @@ def command_gaps(world_file: str, command_rate: float, duration: float, command_
         for hog in processes[4:]:
             hog.kill()
             hog.wait(5)
-        _stop(processes[:4])
+        stop_processes(processes[:4])
         probe.close()
     with probe.lock:
         arrivals = [t for t, _ in probe.commands if t0 <= t <= t1]

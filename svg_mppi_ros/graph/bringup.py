@@ -32,7 +32,8 @@ from svg_mppi_ros.nodes.process import held_popen
 from svg_mppi_ros.text import json_text
 from svg_mppi_ros.world import GOAL_TOLERANCE
 
-__all__ = ['Bringup', 'BringupResult', 'find_executable', 'ROBOT_NODES', 'SIM_NODES']
+__all__ = ['Bringup', 'BringupResult', 'find_executable', 'ROBOT_NODES', 'SIM_NODES',
+           'stop_processes']
 
 ROBOT_NODES = ('global_planner', 'controller', 'movability_monitor')
 SIM_NODES = ('mock_vicon',) + ROBOT_NODES
@@ -58,6 +59,19 @@ def find_executable(name: str) -> list[str]:
     if found:
         return [found]
     return [sys.executable, '-m', f'svg_mppi_ros.nodes.{name}']
+
+
+def stop_processes(processes: Sequence[subprocess.Popen]) -> None:
+    """Ctrl-C each process group still running, then wait; SIGKILL one that outlasts 10 s."""
+    for proc in processes:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGINT)
+    for proc in processes:
+        try:
+            proc.wait(10)
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait(5)
 
 
 def default_params_file() -> Path:

@@ -38,7 +38,8 @@ import tempfile
 import time
 from typing import Sequence
 
-from svg_mppi_ros.graph.bringup import default_params_file, find_executable
+from svg_mppi_ros.graph.bringup import default_params_file, find_executable, \
+    stop_processes
 from svg_mppi_ros.nodes.process import held_start_prefix, NODES
 from svg_mppi_ros.share import resolve_world_file
 from svg_mppi_ros.text import json_text
@@ -77,18 +78,6 @@ def _start(name: str, params: Sequence[str], log_path: Path, how: str = 'launch'
     with open(log_path, 'w', encoding='utf-8') as log:
         return subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=_environment(),
                                 start_new_session=True)
-
-
-def _stop(processes: Sequence[subprocess.Popen]) -> None:
-    for proc in processes:
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGINT)
-    for proc in processes:
-        try:
-            proc.wait(10)
-        except subprocess.TimeoutExpired:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait(5)
 
 
 def _catches_sigint(pid: int) -> bool:
@@ -164,7 +153,7 @@ def ctrl_c_cycles(node: str, world_file: str, cycles: int, logs: Path,
         for k in range(cycles):
             if node == 'controller':
                 if 'mock_vicon' in support:
-                    _stop([support['mock_vicon']])
+                    stop_processes([support['mock_vicon']])
                 support['mock_vicon'] = _start('mock_vicon', [wf],
                                                logs / f'{node}_support_mock_vicon_{k}.log')
             log_path = logs / f'{node}_{k:03d}.log'
@@ -224,7 +213,7 @@ def ctrl_c_cycles(node: str, world_file: str, cycles: int, logs: Path,
                 except ProcessLookupError:
                     pass
     finally:
-        _stop(list(support.values()))
+        stop_processes(list(support.values()))
     return summarise(node, rows, ready_times)
 
 
