@@ -187,7 +187,7 @@ def test_no_progress_needs_a_small_spread_and_a_command():
 
 def test_a_mark_that_leaves_no_way_undoes_earlier_marks_oldest_first():
     from conftest import WORLDS
-    from svg_mppi_ros.monitoring.monitor import beliefs_to_try, marks_of
+    from svg_mppi_ros.monitoring.replanning import beliefs_to_try, marks_of
     from svg_mppi_ros.world import load_world
     original = load_world(WORLDS / 'hallway.yaml')
     masses = {n: original.obstacle(n).mass for n in ('box_a', 'box_b', 'box_c')}
@@ -249,7 +249,7 @@ def test_without_odometry_it_judges_deviation_from_the_poses_alone():
 
 
 def test_kept_marks_are_given_back_only_when_nothing_else_gives_a_path():
-    from svg_mppi_ros.monitoring.monitor import replan_after_mark
+    from svg_mppi_ros.monitoring.replanning import replan_after_mark
     from svg_mppi_ros.world import Bounds, Robot, World
     world = World('w', Bounds(-5, 5, -5, 5), (4.0, 0.0), Robot(),
                   (box('a', 1.0), box('b', 2.0), box('c', 3.0)))

@@ -18,18 +18,15 @@ from __future__ import annotations
 from collections import deque
 from dataclasses import dataclass
 import math
-from typing import Callable, Collection, Sequence, TypeVar
+from typing import Sequence
 
 import numpy as np
 from shapely.geometry import Polygon
 
 from svg_mppi_ros.geometry import box_corners, FloatArray, obstacle_corners
-from svg_mppi_ros.world import BoxObstacle, MASS_THRESHOLD, World
+from svg_mppi_ros.world import BoxObstacle, MASS_THRESHOLD
 
-__all__ = ['beliefs_to_try', 'marks_of', 'MonitorEvent', 'MonitorSettings', 'MovabilityMonitor',
-           'obstacle_in_contact', 'replan_after_mark']
-
-T = TypeVar('T')
+__all__ = ['MonitorEvent', 'MonitorSettings', 'MovabilityMonitor', 'obstacle_in_contact']
 
 STALLED = 'stalled'
 DEVIATING = 'deviating'
@@ -278,93 +275,3 @@ def obstacle_in_contact(pose: FloatArray, robot_size: tuple[float, float],
         if d <= contact_distance and (best[1] is None or d < best[1]):
             best = (o.name, float(d))
     return best
-
-
-def beliefs_to_try(marked: World, before: World, original: World,
-                   earlier: Sequence[str] = ()) -> list[tuple[World, str]]:
-    """
-    Return the beliefs to plan with after a mark, in order, each with why it is tried.
-
-    First with the obstacle marked immovable. If that leaves no path, with the mark
-    kept and one earlier mark undone, oldest first (beyond the paper: the robot has
-    given up on every way through, and the box it gave up on first may have been
-    jammed rather than immovable; without this a robot could hover in front of one gap
-    for minutes while the new mark was undone again and again). Then without this mark
-    (the obstacle may be jammed rather than immovable); if still none, with every earlier
-    mark forgotten (``original``). A belief identical to the one before it is not tried twice.
-
-    :param earlier: the obstacles marked before this one, oldest first.
-    """
-    tries = [(marked, 'marked immovable')]
-    for name in earlier:
-        mass = original.obstacle(name).mass
-        if marked.obstacle(name).mass != mass:
-            tries.append((marked.with_obstacle_mass(name, mass),
-                          f'marked immovable, {name} movable again'))
-    tries += [(before, 'it stays movable'), (original, 'every mark forgotten')]
-    out: list[tuple[World, str]] = []
-    for belief, why in tries:
-        if not out or belief is not out[-1][0]:
-            out.append((belief, why))
-    return out
-
-
-def marks_of(belief: World, original: World, order: Sequence[str]) -> list[str]:
-    """
-    Return the obstacles ``belief`` holds heavier than ``original`` does, in ``order``.
-
-    :param order: names in the order they were marked (names not marked are skipped).
-    """
-    return [n for n in dict.fromkeys(order)
-            if belief.obstacle(n).mass != original.obstacle(n).mass]
-
-
-def replan_after_mark(marked: World, before: World, original: World, name: str | None,
-                      marks: Sequence[str],
-                      attempt: Callable[[World, str, bool], T | None],
-                      tell: Callable[[str], None] | None = None,
-                      stop: Callable[[], bool] | None = None,
-                      kept: Collection[str] = ()
-                      ) -> tuple[World, T | None, list[str]]:
-    """
-    Plan again after the monitor named ``name``: try each belief until one gives a plan.
-
-    The one replanning step of the closed-loop runner and the planner node. The beliefs
-    come from :func:`beliefs_to_try` (the mark; then earlier marks undone one at a time;
-    then the mark undone; then every mark forgotten), and ``attempt(belief, why, last)``
-    plans with one (``last``: no other try follows) and returns its result, or ``None``
-    for no path. ``tell`` hears why each later belief is tried; ``stop`` ends the tries
-    (shutting down).
-
-    :param marked: the beliefs with ``name`` marked immovable (``before`` if no name).
-    :param marks: the obstacles marked before, oldest first.
-    :param kept: marks given back last (beyond the paper: boxes the mass estimator
-        found probably immovable; a push it has weighed is no jam). They are left out
-        of ``marks`` and of the result, and stay marked in every belief tried, ``name``
-        too if it is one of them, but the last: every mark forgotten, theirs too (the
-        planner keeps more room from an immovable box than the robot may need, so a way
-        the planner does not see may still exist).
-    :return: the belief last tried, the result (``None``: no belief gave a path) and the
-        obstacles marked now, oldest first (``kept`` ones left out).
-    """
-    earlier = [n for n in marks if n != name and n not in kept]
-    everything = original
-    for n in kept:
-        original = original.with_obstacle_mass(n, marked.obstacle(n).mass)
-    if name is not None and name in kept:
-        before = marked
-    tries = beliefs_to_try(marked, before, original, earlier)
-    if kept:
-        tries.append((everything, "every mark forgotten, the estimator's too"))
-    belief, result = marked, None
-    for k, (belief, why) in enumerate(tries):
-        if k and tell is not None:
-            tell(why)
-        if stop is not None and stop():
-            break
-        result = attempt(belief, why, k == len(tries) - 1)
-        if result is not None:
-            break
-    named = [name] if name and name not in kept else []
-    return belief, result, marks_of(belief, original,
-                                    [*(n for n in marks if n not in kept), *named])

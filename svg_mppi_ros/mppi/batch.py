@@ -16,13 +16,15 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 from numpy.typing import NDArray
 
 from svg_mppi_ros.geometry import FloatArray
 
-__all__ = ['BodyOutcome', 'PhysicsBudget', 'RobotState', 'RolloutBatch', 'body_to_world',
+__all__ = ['BodyOutcome', 'MARGIN_ALL', 'PhysicsBudget',
+           'RobotState', 'RolloutBatch', 'body_to_world',
            'integrate_kinematic', 'select_for_physics']
 
 
@@ -145,41 +147,53 @@ def integrate_kinematic(pose: FloatArray, controls: FloatArray, dt: float
     return states, world
 
 
+# A physics margin at or above this sends every rollout that reaches a body to physics:
+# contact-free costs are bounded sums of distances, angles and commands over the horizon
+# and never differ by so much, so no rollout needs pricing to be chosen.
+MARGIN_ALL = 1e9
+
+
 @dataclass(frozen=True, slots=True)
 class PhysicsBudget:
     """
     Which contact rollouts deserve physics, when not all can have it.
 
-    :param priority: each rollout's contact-free cost (K,); lower is more promising.
-    :param margin: rollouts costing more than the best plus this are not simulated.
+    :param margin: rollouts whose contact-free cost exceeds the best by more than this are
+        not simulated (at or above :data:`MARGIN_ALL`: none is turned away by cost).
     :param most: at most this many rollouts are simulated (best first).
-    :param free: the contact-free prediction the priority was scored on, as returned by
-        :func:`integrate_kinematic` for the same controls; the engine starts from it
-        instead of integrating again (and may overwrite it).
+    :param price: each rollout's contact-free cost (K,) from the controls and the
+        contact-free prediction (states, world-frame velocities), as
+        :func:`integrate_kinematic` returns it; called only when the budget can turn a
+        rollout away.
     """
 
-    priority: FloatArray
     margin: float
     most: int
-    free: tuple[FloatArray, FloatArray] | None = None
+    price: Callable[[FloatArray, FloatArray, FloatArray], FloatArray]
+
+    def can_turn_away(self, contacts: int) -> bool:
+        """Tell whether ``contacts`` rollouts that reach a body need pricing to choose."""
+        return contacts > self.most or self.margin < MARGIN_ALL
 
 
-def select_for_physics(first: NDArray[np.intp], horizon: int, budget: PhysicsBudget | None
+def select_for_physics(first: NDArray[np.intp], horizon: int, budget: PhysicsBudget | None,
+                       priority: Callable[[], FloatArray] = lambda: np.zeros(0)
                        ) -> tuple[NDArray[np.intp], NDArray[np.bool_]]:
     """
     Pick the rollouts to simulate among those that reach a body (``first`` < T).
 
     Contact-free rollouts need no physics and are always valid. Of the others, those
-    within ``margin`` of the best contact-free cost of the whole batch are simulated, best
-    first, up to ``most``; the rest are marked invalid.
+    within ``margin`` of the best contact-free cost of the whole batch (``priority()``,
+    asked for only when the budget can turn one away) are simulated, best first, up to
+    ``most``; the rest are marked invalid.
 
     :return: indices to simulate (ascending) and the validity of every rollout.
     """
     contact = np.nonzero(first < horizon)[0]
     valid = np.ones(len(first), dtype=bool)
-    if budget is None or len(contact) == 0:
+    if budget is None or len(contact) == 0 or not budget.can_turn_away(len(contact)):
         return contact, valid
-    cost = budget.priority
+    cost = priority()
     best = float(np.min(cost))
     ranked = contact[np.argsort(cost[contact], kind='stable')]
     ranked = ranked[cost[ranked] <= best + budget.margin][:max(budget.most, 0)]

@@ -22,7 +22,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from svg_mppi_ros.geometry import FloatArray
-from svg_mppi_ros.mppi.batch import integrate_kinematic, PhysicsBudget, RobotState, RolloutBatch
+from svg_mppi_ros.mppi.batch import PhysicsBudget, RobotState, RolloutBatch
 from svg_mppi_ros.mppi.critics import (ContactForceCritic, ControlCritic, Critic, CriticData,
                                        CRITICS, PathClearanceCritic, ProgressCritic,
                                        RotationCritic, WaypointDistanceCritic)
@@ -287,34 +287,38 @@ class MPPI:
         w = np.exp(-shifted / self.settings.temperature)
         return w / np.sum(w)
 
-    def physics_budget(self, state: RobotState, controls: FloatArray, waypoints: FloatArray
-                       ) -> PhysicsBudget | None:
+    def physics_budget(self, waypoints: FloatArray) -> PhysicsBudget | None:
         """
-        Rank the rollouts by their contact-free cost, for the engine's physics budget.
+        Return the engine's physics budget: how many contact rollouts it may simulate.
 
         Contact-free rollouts are exact without physics. Of those that reach a body, only
         the ones within ``physics_margin`` of the best contact-free cost are worth
         simulating (contact only slows the robot and adds force), at most
-        ``physics_max`` of the batch; ``None`` when the margin is infinite.
+        ``physics_max`` of the batch; ``None`` when the margin is infinite. The budget
+        says how to price a rollout, and the engine prices the batch only when the
+        budget can turn one away (never at the defaults).
         """
-        margin = self.settings.physics_margin
-        if not np.isfinite(margin):
+        s = self.settings
+        if not np.isfinite(s.physics_margin):
             return None
-        k = len(controls)
-        free, world = integrate_kinematic(state.pose, controls, self.settings.dt)
-        batch = RolloutBatch(controls, free, controls.copy(), np.zeros(controls.shape[:2]),
-                             np.zeros(k))
-        total = sum(self.score(batch, waypoints).values())
-        # Scoring is done with them: the engine may continue these arrays in place.
-        return PhysicsBudget(total, margin, max(1, int(self.settings.physics_max * k)),
-                             (free, world))
+
+        def price(controls: FloatArray, states: FloatArray, world: FloatArray) -> FloatArray:
+            k = len(controls)
+            free = RolloutBatch(controls, states, controls.copy(),
+                                np.zeros(controls.shape[:2]), np.zeros(k))
+            return sum(self.score(free, waypoints).values())
+        return PhysicsBudget(s.physics_margin, max(1, int(s.physics_max * s.samples)), price)
 
     def step(self, state: RobotState, waypoints: FloatArray,
              scene: Sequence[SceneBody] = ()) -> MPPIResult:
-        """Run one update from ``state`` along ``waypoints``; return the command."""
+        """
+        Run one update from ``state`` along ``waypoints``; return the command.
+
+        Sample around the warm start; roll out (the engine decides which rollouts need
+        physics); score every critic once; weigh (softmax); shift the plan by a step.
+        """
         controls = self.sample()
-        full = self.engine.rollout(state, controls, scene,
-                                   self.physics_budget(state, controls, waypoints))
+        full = self.engine.rollout(state, controls, scene, self.physics_budget(waypoints))
         chosen = (np.arange(len(controls)) if full.valid is None
                   else np.nonzero(full.valid)[0])
         batch = full.subset(chosen)

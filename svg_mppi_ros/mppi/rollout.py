@@ -31,7 +31,7 @@ from svg_mppi_ros.geometry import FloatArray
 from svg_mppi_ros.mppi.batch import integrate_kinematic, PhysicsBudget, RobotState, RolloutBatch
 from svg_mppi_ros.physics.planar import BodySpec
 
-__all__ = ['kinematic_rollout', 'KinematicRollouts', 'RolloutEngine', 'SceneBody',
+__all__ = ['KinematicRollouts', 'RolloutEngine', 'SceneBody',
            'world_to_body']
 
 
@@ -54,15 +54,6 @@ class RolloutEngine(Protocol):
                 budget: PhysicsBudget | None = None) -> RolloutBatch: ...
 
     def close(self) -> None: ...
-
-
-def kinematic_rollout(start: RobotState, controls: FloatArray, dt: float,
-                      budget: PhysicsBudget | None) -> tuple[FloatArray, FloatArray]:
-    """Return the contact-free prediction: the budget's if it brought one, else a new one."""
-    if budget is not None and budget.free is not None and \
-            budget.free[0].shape[:2] == (controls.shape[0], controls.shape[1] + 1):
-        return budget.free
-    return integrate_kinematic(start.pose, controls, dt)
 
 
 def world_to_body(poses: FloatArray, world: FloatArray) -> FloatArray:

@@ -22,9 +22,9 @@ from typing import Sequence
 import numpy as np
 from numpy.typing import NDArray
 from svg_mppi_ros.geometry import box_corners, ConvexSet, FloatArray, inflate_box
-from svg_mppi_ros.mppi.batch import BodyOutcome, PhysicsBudget, RobotState, RolloutBatch, \
-    select_for_physics
-from svg_mppi_ros.mppi.rollout import kinematic_rollout, SceneBody, world_to_body
+from svg_mppi_ros.mppi.batch import BodyOutcome, integrate_kinematic, PhysicsBudget, RobotState, \
+    RolloutBatch, select_for_physics
+from svg_mppi_ros.mppi.rollout import SceneBody, world_to_body
 from svg_mppi_ros.physics.planar import RobotModel
 
 __all__ = ['body_outcome', 'BodySelector', 'ContactScreen', 'near_bodies', 'placement',
@@ -56,9 +56,11 @@ class Screened:
            scene: Sequence[SceneBody], budget: PhysicsBudget | None) -> Screened:
         """Screen a batch for ``engine`` (its reach, dt, horizon, screen and selector)."""
         near = near_bodies(scene, start.pose, engine.reach)
-        states, world = kinematic_rollout(start, controls, engine.dt, budget)
+        states, world = integrate_kinematic(start.pose, controls, engine.dt)
         first, touched = engine.screen.first_contact(states, near)
-        contact, valid = select_for_physics(first, engine.horizon, budget)
+        contact, valid = select_for_physics(
+            first, engine.horizon, budget,
+            lambda: budget.price(controls, states.copy(), world.copy()))
         held = engine.selector.select(near, touched[contact])
         return cls(near, states, world, first, touched, contact, valid, held)
 

@@ -32,10 +32,11 @@ from rclpy.node import Node
 from rclpy.serialization import deserialize_message
 from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import String
-from svg_mppi_ros.monitoring.beliefs import apply_estimates, with_explored
+from svg_mppi_ros.monitoring.belief_format import records_from_message
+from svg_mppi_ros.monitoring.belief_state import BeliefState, parse_mark_request, Status
 from svg_mppi_ros.monitoring.estimation import EstimationSettings, MassEstimate
 from svg_mppi_ros.nodes import qos, topics
-from svg_mppi_ros.nodes.conversions import estimates_from_message, explored_names, \
+from svg_mppi_ros.nodes.conversions import beliefs_message, estimates_from_message, \
     stamp_seconds, waypoints_from_path
 from svg_mppi_ros.nodes.process import block_sigint, capture_stop_signals
 from svg_mppi_ros.poses import (MAX_PATH_POSES, measured_pose, observed_world, ObservedWorld,
@@ -44,10 +45,9 @@ from svg_mppi_ros.share import package_share, resolve_world_file
 from svg_mppi_ros.text import short
 from svg_mppi_ros.world import load_world, World, WorldFileError
 
-__all__ = ['EstimateInput', 'NodeStartError', 'PoseInput', 'block_sigint',
-           'load_world_parameter',
-           'mark_non_movable', 'now_seconds', 'package_share', 'resolve_world_file', 'run_node',
-           'tracked_bodies']
+__all__ = ['BeliefInput', 'NodeStartError', 'PoseInput', 'block_sigint',
+           'load_world_parameter', 'now_seconds', 'package_share', 'resolve_world_file',
+           'run_node', 'tracked_bodies']
 
 
 class NodeStartError(RuntimeError):
@@ -153,20 +153,6 @@ RCLError = rclpy_implementation.RCLError
 
 def _never(msg: PoseStamped) -> None:
     """Stand in for a callback no executor will call (the subscriptions are polled)."""
-
-
-def mark_non_movable(beliefs: World, name: str, mass: float
-                     ) -> tuple[World, float | None] | None:
-    """
-    Return the beliefs with obstacle ``name`` at ``mass``, and its believed mass before.
-
-    ``None`` when the world has no such obstacle (a name from another world file).
-    """
-    try:
-        before = beliefs.obstacle(name).mass
-    except KeyError:
-        return None
-    return beliefs.with_obstacle_mass(name, mass), before
 
 
 class PoseInput:
@@ -345,99 +331,121 @@ def run_node(make: Callable[[], Node],
 SPIN_TURN = 0.1
 
 
-class EstimateInput:
+class BeliefInput:
     """
-    The mass beliefs the movability monitor publishes, for the planner and the controller.
+    A node's :class:`~svg_mppi_ros.monitoring.belief_state.BeliefState`, kept up by the graph.
 
-    Subscribes to ``svg_mppi/mass_beliefs`` (latched); :meth:`apply` gives a belief the
-    estimated masses by the closed loop's rule
-    (:func:`svg_mppi_ros.monitoring.beliefs.apply_estimates`): boxes ever named on
-    ``svg_mppi/non_movable`` keep their marks, or the world file's mass once a mark is
-    given back. Without a publisher (``mass_estimation`` off) nothing changes.
+    The planner owns the records (``owner``) and publishes them on ``svg_mppi/beliefs``
+    (:meth:`publish`); the controller and the monitor follow them, and believe the mark
+    requests on ``svg_mppi/non_movable`` they send or hear until the planner has
+    answered them. The estimates come from ``svg_mppi/mass_beliefs`` unless the node
+    makes them (``estimates``: false, the monitor). Every access takes :attr:`lock`.
 
-    The boxes the planner offers by exploring (``explore_probability``, on
-    ``svg_mppi/explored``) weigh just under the threshold
-    (:func:`svg_mppi_ros.monitoring.beliefs.with_explored`) until marked.
-
-    :param on_change: called after each accepted message, with the estimates.
-    :param explored_topic: subscribe to ``svg_mppi/explored`` (false: the planner, which
-        publishes it, sets :attr:`explored` itself).
+    :param on_estimates: called after each accepted estimates message.
+    :param on_answer: a follower's: called with the planner's answer when it answers a
+        request this node sent.
     """
 
-    def __init__(self, node: Node, world: World, mass_threshold: Callable[[], float],
-                 on_change: Callable[[dict[str, MassEstimate]], None] | None = None,
-                 lock: threading.Lock | None = None, explored_topic: bool = True) -> None:
+    def __init__(self, node: Node, world: World, non_movable_mass: float, threshold: float,
+                 owner: bool = False, estimates: bool = True,
+                 on_estimates: Callable[[], None] | None = None,
+                 on_answer: Callable[[str], None] | None = None) -> None:
         self.node = node
-        self.world = world
-        self.original = {o.name: o.mass for o in world.obstacles}
-        self.threshold = mass_threshold
-        self.on_change = on_change
-        self.lock = lock or threading.Lock()
-        self.estimates: dict[str, MassEstimate] = {}
-        self.named: set[str] = set()
-        self.explored: frozenset[str] = frozenset()
+        self.lock = threading.Lock()
+        self.state = BeliefState(world, non_movable_mass, threshold,
+                                 EstimationSettings().immovable_probability)
+        self.owner = owner
+        self.on_estimates = on_estimates
+        self.on_answer = on_answer
         self.heard = False            # a message from the estimator has arrived
-        self.immovable_probability = EstimationSettings().immovable_probability
-        node.create_subscription(DiagnosticArray, topics.MASS_BELIEFS, self._on_beliefs,
-                                 qos.latched(1))
-        if explored_topic:
-            node.create_subscription(String, topics.EXPLORED, self._on_explored,
+        self.epoch = str(time.time_ns())
+        if estimates:
+            node.create_subscription(DiagnosticArray, topics.MASS_BELIEFS,
+                                     self._on_estimates, qos.latched(1))
+        if owner:
+            self.publisher = node.create_publisher(DiagnosticArray, topics.BELIEFS,
+                                                   qos.latched(1))
+        else:
+            node.create_subscription(DiagnosticArray, topics.BELIEFS, self._on_records,
                                      qos.latched(1))
+            node.create_subscription(String, topics.NON_MOVABLE, self._on_request,
+                                     qos.LATCHED_NAMES)
 
-    def note_named(self, name: str) -> None:
-        """Remember a box named on ``svg_mppi/non_movable``."""
+    def configure(self, non_movable_mass: float, threshold: float) -> None:
+        """Take changed parameters."""
         with self.lock:
-            self.named.add(name)
+            self.state.non_movable_mass = float(non_movable_mass)
+            self.state.threshold = float(threshold)
 
-    def _on_beliefs(self, msg: DiagnosticArray) -> None:
+    def request(self, text: str, own: bool = False) -> tuple[str, str] | None:
+        """
+        Note a follower's mark request; return (name, reason), ``None`` if refused.
+
+        A box of another world file is refused with a warning.
+        """
+        name, reason = parse_mark_request(text)
+        with self.lock:
+            known = name in self.state.boxes
+            if known:
+                self.state.request(name, reason, own)
+        if not known:
+            self.node.get_logger().warning(
+                f'{topics.NON_MOVABLE}: no obstacle named {short(name)}; ignored',
+                throttle_duration_sec=5.0)
+            return None
+        return name, reason
+
+    def _on_request(self, msg: String) -> None:
+        self.request(msg.data)
+
+    def _on_records(self, msg: DiagnosticArray) -> None:
+        parsed = records_from_message(msg)
+        if parsed is None:
+            return
+        records, epoch, version, answer = parsed
+        with self.lock:
+            waiting = set(self.state.pending())
+            taken = self.state.follow(records, epoch, version)
+            answered = waiting - set(self.state.pending())
+        if taken and answered and self.on_answer is not None:
+            self.on_answer(answer)
+
+    def _on_estimates(self, msg: DiagnosticArray) -> None:
         estimates, problems = estimates_from_message(msg)
         for problem in problems:
             self.node.get_logger().warning(f'{topics.MASS_BELIEFS}: {problem}; ignored',
                                            throttle_duration_sec=5.0)
-        known = {n: e for n, e in estimates.items() if n in self.original}
         with self.lock:
-            self.estimates = known
+            self.state.set_estimates(estimates)
             self.heard = True
-        if self.on_change is not None:
-            self.on_change(known)
+        if self.on_estimates is not None:
+            self.on_estimates()
 
-    def _on_explored(self, msg: String) -> None:
-        names = explored_names(msg)
-        unknown = sorted(names - set(self.original))
-        if unknown:
-            self.node.get_logger().warning(
-                f'{topics.EXPLORED}: no obstacle named {short(", ".join(unknown))} in the '
-                'world file; ignored', throttle_duration_sec=5.0)
-        self.set_explored(names & set(self.original))
-
-    def set_explored(self, names) -> None:
-        """Take ``names`` as the boxes exploring offers."""
+    def set_estimates(self, estimates: dict[str, MassEstimate]) -> None:
+        """Take estimates the node made itself (the monitor's estimator)."""
         with self.lock:
-            self.explored = frozenset(names)
+            self.state.set_estimates(estimates)
 
-    def probably_immovable(self) -> set[str]:
-        """
-        Return the boxes named immovable that the estimator finds probably heavy.
-
-        The marks a replan keeps (:func:`svg_mppi_ros.monitoring.monitor.replan_after_mark`). A box
-        probably heavy but never named is one the robot moves (the estimator names only
-        stalled boxes): it stays movable.
-        """
+    def snapshot(self) -> tuple[World, World, set[str]]:
+        """Return the marked world, the clones' view of it, and the boxes declared."""
         with self.lock:
-            return {n for n, e in self.estimates.items()
-                    if e.updates and e.p_immovable >= self.immovable_probability
-                    and n in self.named}
+            return (self.state.marked_world(), self.state.clone_view(),
+                    self.state.declared())
 
-    def snapshot(self) -> tuple[dict[str, MassEstimate], set[str], frozenset[str]]:
-        """Return copies of the estimates, the names marked and the boxes explored."""
+    def summary(self) -> str:
+        """Return the boxes not believed as the world file says, ``box=STATUS`` by name."""
         with self.lock:
-            return dict(self.estimates), set(self.named), self.explored
+            return ','.join(f'{n}={self.state.status(n).name}' for n in sorted(self.state.boxes)
+                            if self.state.status(n) is not Status.AS_FILE)
 
-    def apply(self, beliefs: World) -> World:
-        """Return ``beliefs`` with the estimated masses."""
-        estimates, named, explored = self.snapshot()
-        if not estimates and not explored:
-            return beliefs
-        world = apply_estimates(beliefs, self.original, estimates, named, self.threshold(),
-                                self.immovable_probability)
-        return with_explored(world, beliefs, self.original, explored, named, self.threshold())
+    def clone_view(self, marked: World) -> World:
+        """Return the clones' beliefs of ``marked`` (a marked world at the current poses)."""
+        with self.lock:
+            return self.state.clone_view(marked)
+
+    def publish(self, answer: str) -> None:
+        """Publish the records (the owner), with the answer to the last request."""
+        with self.lock:
+            msg = beliefs_message(self.state, self.epoch, answer,
+                                  self.node.get_clock().now().to_msg())
+        self.publisher.publish(msg)

@@ -27,17 +27,15 @@ import numpy as np
 from rcl_interfaces.msg import SetParametersResult
 import rclpy
 from rclpy.node import Node
-from std_msgs.msg import String
 from svg_mppi_ros.geometry import FloatArray
 from svg_mppi_ros.mppi.batch import RobotState
 from svg_mppi_ros.mppi.controller import Controller, ControllerSettings, make_engine
 from svg_mppi_ros.nodes import params, qos, topics
 from svg_mppi_ros.nodes.commands import CommandPublisher, KINDS
-from svg_mppi_ros.nodes.common import block_sigint, checked_waypoints, \
-    EstimateInput, load_world_parameter, mark_non_movable, NodeStartError, now_seconds, \
-    PATH_BYTES, PoseInput, Repeats, run_node, subscribe_bounded
+from svg_mppi_ros.nodes.common import BeliefInput, block_sigint, checked_waypoints, \
+    load_world_parameter, NodeStartError, now_seconds, PATH_BYTES, PoseInput, Repeats, \
+    run_node, subscribe_bounded
 from svg_mppi_ros.nodes.conversions import rollout_markers
-from svg_mppi_ros.text import short
 from svg_mppi_ros.world import Movability, World
 from visualization_msgs.msg import MarkerArray
 
@@ -80,7 +78,6 @@ class ControllerNode(Node):
                                  'step needs a command')
         self.poses = PoseInput(self, self.world)
         self.refusals = Repeats()
-        self.beliefs = self.world
         self.lock = threading.Lock()
         self.waypoints: FloatArray | None = None
         self.decision: Decision | None = None
@@ -103,11 +100,10 @@ class ControllerNode(Node):
         self.diag_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, 10)
         subscribe_bounded(self, Path, topics.PATH, self._on_path, qos.LATCHED_PATH,
                           PATH_BYTES, self._path_refused)
-        self.create_subscription(String, topics.NON_MOVABLE, self._on_non_movable,
-                                 qos.LATCHED_NAMES)
-        # The movability monitor's mass estimates (mass_estimation), for the clones.
-        self.estimates = EstimateInput(self, self.world,
-                                       lambda: float(self.values['mass_threshold']))
+        # The planner's beliefs, the mark requests it has not answered yet and the
+        # monitor's mass estimates: what the clones believe.
+        self.beliefs = BeliefInput(self, self.world, float(self.values['non_movable_mass']),
+                                   float(self.values['mass_threshold']))
         capacity = max(int(self.values['max_samples']), self.settings.mppi.samples)
         with block_sigint():
             engine = make_engine(replace(self.settings.mppi, samples=capacity),
@@ -160,6 +156,7 @@ class ControllerNode(Node):
         with self.lock:
             self.values = values
             self.pending = self._settings(values)
+        self.beliefs.configure(float(values['non_movable_mass']), float(values['mass_threshold']))
         self.get_logger().info('parameters changed: ' + ', '.join(
             f'{p.name}={p.value}' for p in changes) + '; used from the next cycle')
 
@@ -186,21 +183,6 @@ class ControllerNode(Node):
         text = f'path refused: {why}; stopped until a valid path comes'
         if self.refusals.fresh(text):
             self.get_logger().error(text)
-
-    def _on_non_movable(self, msg: String) -> None:
-        mass = float(self.values['non_movable_mass'])
-        with self.lock:
-            marked = mark_non_movable(self.beliefs, msg.data, mass)
-            if marked is not None:
-                self.beliefs, before = marked
-        if marked is None:
-            text = f'non_movable: no obstacle named {short(msg.data)}; ignored'
-            if self.refusals.fresh(text):
-                self.get_logger().warning(text)
-            return
-        self.estimates.note_named(msg.data)
-        self.get_logger().info(f'{msg.data} is not movable: mass {before} -> {mass} kg in the '
-                               'clones')
 
     # -- the two loops ------------------------------------------------------------------
 
@@ -263,12 +245,12 @@ class ControllerNode(Node):
             if self._problem(now) is not None:
                 return
             waypoints = self.waypoints
-            beliefs = self.beliefs
             pending, self.pending = self.pending, None
         if pending is not None:
             self.core.configure(pending)
-        beliefs = self.estimates.apply(beliefs)
-        observed = self.poses.observe(beliefs, now, float(self.values['non_movable_mass']))
+        marked, _, _ = self.beliefs.snapshot()
+        observed = self.poses.observe(marked, now, float(self.values['non_movable_mass']))
+        observed = replace(observed, world=self.beliefs.clone_view(observed.world))
         self.held, self.unknown = observed.held, observed.unknown
         robot = self.poses.book.latest(self.world.robot.name)
         state = RobotState(robot.pose.copy(), self.poses.book.velocity(self.world.robot.name))
@@ -301,7 +283,8 @@ class ControllerNode(Node):
                    KeyValue(key='command_type_reason', value=self.command_why),
                    KeyValue(key='command_subscribers', value=str(self.command.subscribers)),
                    KeyValue(key='held_obstacles', value=','.join(self.held)),
-                   KeyValue(key='unknown_obstacles', value=','.join(self.unknown))]
+                   KeyValue(key='unknown_obstacles', value=','.join(self.unknown)),
+                   KeyValue(key='beliefs', value=self.beliefs.summary())]
         late = False
         if len(times) == 0:
             status.message = f'MPPI idle: {self.last_reason or "waiting"}'

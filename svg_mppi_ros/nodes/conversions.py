@@ -25,15 +25,17 @@ from nav_msgs.msg import Odometry, Path
 import numpy as np
 from std_msgs.msg import ColorRGBA, Header, String
 from svg_mppi_ros.geometry import FloatArray, yaw_of_quaternion
-from svg_mppi_ros.monitoring.belief_format import ESTIMATE_KEYS, ESTIMATE_PREFIX, \
-    estimates_from_message
+from svg_mppi_ros.monitoring.belief_format import BELIEF_PREFIX, BELIEFS_HEADER, \
+    ESTIMATE_KEYS, ESTIMATE_PREFIX, estimates_from_message
+from svg_mppi_ros.monitoring.belief_state import BeliefState, Status
 from svg_mppi_ros.monitoring.estimation import MassEstimate
 from svg_mppi_ros.planning import NodeKind, RoadMap
 from svg_mppi_ros.world import BoxObstacle, MASS_THRESHOLD
 from visualization_msgs.msg import Marker, MarkerArray
 
 __all__ = [
-    'command_from_twist', 'estimate_markers', 'estimates_from_message', 'estimates_message',
+    'beliefs_message', 'command_from_twist', 'estimate_markers', 'estimates_from_message',
+    'estimates_message',
     'explored_message', 'explored_names', 'graph_markers', 'obstacle_markers', 'odometry',
     'path_message',
     'pose_from_message', 'pose_message', 'quaternion_from_yaw', 'rollout_markers',
@@ -243,6 +245,36 @@ def estimates_message(estimates: Sequence[MassEstimate], stamp: Time,
         values = (e.mass, e.low, e.high, e.p_immovable, e.pushed_s, e.updates)
         status.values = [KeyValue(key=k, value=repr(float(v)) if k != 'updates' else str(v))
                          for k, v in zip(ESTIMATE_KEYS, values)]
+        msg.status.append(status)
+    return msg
+
+
+def beliefs_message(state: BeliefState, epoch: str, answer: str, stamp: Time
+                    ) -> DiagnosticArray:
+    """
+    Return the planner's records as ``svg_mppi/beliefs``: a header, then one status a box.
+
+    The header (``svg_mppi: beliefs``) holds the ``epoch`` (the planner's start) and the
+    ``version``, its message the planner's last answer; each box's status is named
+    ``svg_mppi: belief of <box>``, its message the status, WARN while marked.
+    """
+    msg = DiagnosticArray()
+    msg.header.stamp = stamp
+    marks = ', '.join(state.marks() + sorted(state.declared())) or 'none'
+    header = DiagnosticStatus(name=BELIEFS_HEADER, message=answer,
+                              hardware_id=state.world.robot.name)
+    header.values = [KeyValue(key='epoch', value=epoch),
+                     KeyValue(key='version', value=str(state.version)),
+                     KeyValue(key='immovable', value=marks)]
+    msg.status.append(header)
+    for record in state.records():
+        box = record['box']
+        status = DiagnosticStatus(name=BELIEF_PREFIX + box, hardware_id=box)
+        kind = Status[record['status']]
+        status.level = (DiagnosticStatus.WARN if kind in (Status.MARKED, Status.ESTIMATED)
+                        else DiagnosticStatus.OK)
+        status.message = kind.value + (f": {record['reason']}" if record['reason'] else '')
+        status.values = [KeyValue(key=k, value=v) for k, v in record.items() if k != 'box']
         msg.status.append(status)
     return msg
 

@@ -27,12 +27,12 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
-from svg_mppi_ros.monitoring.beliefs import explorable, remaining_path, route_cost_change
+from svg_mppi_ros.monitoring.belief_state import parse_mark_request, Status
 from svg_mppi_ros.monitoring.estimation import EstimationSettings, MassBelief
-from svg_mppi_ros.monitoring.monitor import replan_after_mark
+from svg_mppi_ros.monitoring.replanning import Replanner, ReplanSettings
 from svg_mppi_ros.nodes import params, qos, topics
-from svg_mppi_ros.nodes.common import EstimateInput, load_world_parameter, mark_non_movable, \
-    now_seconds, PoseInput, Repeats, run_node
+from svg_mppi_ros.nodes.common import BeliefInput, load_world_parameter, now_seconds, \
+    PoseInput, Repeats, run_node
 from svg_mppi_ros.nodes.conversions import explored_message, graph_markers, \
     obstacle_markers, path_message, pose_from_message
 from svg_mppi_ros.planning import make_planner, Planner
@@ -61,8 +61,6 @@ class GlobalPlanner(Node):
         self.world: World = load_world_parameter(self)
         self.values = params.read(self, params.PLANNER)
         self.planner: Planner = self._make_planner()
-        self.beliefs = self.world
-        self.marks: list[str] = []     # obstacles believed non-movable, oldest mark first
         self.goal: tuple[float, float] | None = (
             tuple(self.world.goal) if self.values['plan_on_start'] else None)
         self.poses = PoseInput(self, self.world)
@@ -76,13 +74,18 @@ class GlobalPlanner(Node):
         self.graph_pub = self.create_publisher(MarkerArray, topics.GRAPH, qos.latched(1))
         self.obstacles_pub = self.create_publisher(MarkerArray, topics.OBSTACLES, qos.MARKERS)
         self.create_subscription(PoseStamped, topics.GOAL, self._on_goal, 10)
+        # A mark request: one plan, its answer in the records on svg_mppi/beliefs.
         self.create_subscription(String, topics.NON_MOVABLE, self._on_non_movable,
                                  qos.LATCHED_NAMES)
-        # The movability monitor's mass estimates (mass_estimation): planned with, and a
-        # replan when they change the route's cost by replan_hysteresis.
-        self.estimates = EstimateInput(self, self.world,
-                                       lambda: float(self.values['mass_threshold']),
-                                       on_change=self._on_estimates, explored_topic=False)
+        # The beliefs this node owns, with the movability monitor's mass estimates
+        # (mass_estimation): planned with, and a replan when they change the route's
+        # cost by replan_hysteresis.
+        self.beliefs = BeliefInput(self, self.world, float(self.values['non_movable_mass']),
+                                   float(self.values['mass_threshold']), owner=True,
+                                   on_estimates=self._on_estimates)
+        self.replanner = Replanner(self.beliefs.state, self._replan_settings(),
+                                   self._plan_with, self._p_light)
+        self.trail_now = np.zeros((1, 2))
         # Exploring (explore_probability): the boxes offered, for the controller's clones
         # and the monitor's estimator; the estimator's prior for a box never pushed.
         self.explored_pub = self.create_publisher(String, topics.EXPLORED, qos.latched(1))
@@ -90,8 +93,6 @@ class GlobalPlanner(Node):
         self.priors: dict[str, MassBelief] = {}
         self.explore_warned = False
         self.planned_failed_unexplored = False   # no path, and no estimator to explore yet
-        self.route: np.ndarray | None = None          # the path last published
-        self.route_masses: dict[str, float] = {}      # the masses it was planned with
         self.route_kept_said = False                  # 'route kept' logged for this route
         self.create_service(Trigger, topics.REPLAN, self._on_replan)
         self.create_service(Trigger, topics.CANCEL, self._on_cancel)
@@ -117,9 +118,17 @@ class GlobalPlanner(Node):
     def _check_parameters(self, changes) -> SetParametersResult:
         return params.screen(params.PLANNER, self.values, changes, params.planner_settings)
 
+    def _replan_settings(self) -> ReplanSettings:
+        v = self.values
+        return ReplanSettings(float(v['replan_hysteresis']), float(v['explore_probability']),
+                              float(v['safety_margin']), float(v['node_cost_scale']))
+
     def _apply_parameters(self, changes) -> None:
         self.values = params.read(self, params.PLANNER)
         self.planner = self._make_planner()
+        self.beliefs.configure(float(self.values['non_movable_mass']),
+                               float(self.values['mass_threshold']))
+        self.replanner.settings = self._replan_settings()
         self.get_logger().info('parameters changed: ' + ', '.join(
             f'{p.name}={p.value}' for p in changes) + '; planning again')
         self.plan('parameters changed')
@@ -186,36 +195,31 @@ class GlobalPlanner(Node):
         self.plan('new goal')
 
     def _on_non_movable(self, msg: String) -> None:
-        name = msg.data
-        mass = float(self.values['non_movable_mass'])
-        marked = mark_non_movable(self.beliefs, name, mass)
-        if marked is None:
+        """Mark the box of a request and plan once (the fallbacks of replanning.py)."""
+        name, reason = parse_mark_request(msg.data)
+        state = self.beliefs.state
+        if name not in state.boxes:
             text = f'non_movable: no obstacle named {short(name)}; ignored'
             if self.refusals.fresh(text):
                 self.get_logger().warning(text)
             return
-        self.estimates.note_named(name)
-        if marked[1] == mass:
+        mass = float(self.values['non_movable_mass'])
+        before = state.marked_world().obstacle(name).mass
+        already = state.status(name) in (Status.MARKED, Status.ESTIMATED)
+        state.answer(name)
+        if already:
+            self.beliefs.publish(f'{name} was marked already ({reason})')
             return
-        previous = self.beliefs
-        self.beliefs, before = marked
-        self.get_logger().info(f'{name} is not movable: believed mass {before} -> {mass} kg')
-        # As the closed-loop runner does (monitor.replan_after_mark): a mark that leaves no
-        # way first undoes one earlier mark at a time, oldest first, then itself, then
-        # every earlier one; only the last try publishes a failure.
+        self.get_logger().info(f'{name} is not movable: believed mass {before} -> {mass} kg '
+                               f'({reason})')
+        if self.waiting or self.goal is None:
+            state.mark(name, reason)          # planned with once there is a plan to make
+            self.beliefs.publish(f'{name} marked ({reason}); not planned: no poses or goal yet')
+            return
+        _, message = self.plan(f'{name}: {reason}', after_event=True, mark=name, reason=reason)
+        self.beliefs.publish(message)
 
-        def attempt(beliefs: World, why: str, last: bool) -> bool | None:
-            self.beliefs = beliefs
-            ok, _ = self.plan(f'{name}: {why}', publish_failure=last)
-            return True if ok or self.waiting else None
-
-        self.beliefs, _, self.marks = replan_after_mark(
-            self.beliefs, previous, self.world, name, self.marks, attempt,
-            tell=lambda why: self.get_logger().warning(f'no path with {name} non-movable: '
-                                                       f'{why}'),
-            stop=lambda: not self.context.ok(), kept=self.estimates.probably_immovable())
-
-    def _on_estimates(self, estimates) -> None:
+    def _on_estimates(self) -> None:
         """
         Plan again if the estimates changed the rest of the route's cost enough.
 
@@ -224,7 +228,7 @@ class GlobalPlanner(Node):
         """
         if self.waiting or self.goal is None:
             return
-        if self.route is None:
+        if self.replanner.route is None:
             if (self.planned_failed_unexplored and
                     float(self.values['explore_probability']) > 0.0):
                 self.planned_failed_unexplored = False
@@ -233,18 +237,13 @@ class GlobalPlanner(Node):
         robot = self.poses.book.latest(self.world.robot.name)
         if robot is None:
             return
-        world = self.current_world()
-        threshold = float(self.values['mass_threshold'])
-        now = {o.name: float(o.mass) for o in world.obstacles if o.is_movable(threshold)}
-        change = route_cost_change(remaining_path(self.route, robot.pose[:2]), world.obstacles,
-                                   float(self.values['safety_margin']), self.route_masses, now,
-                                   float(self.values['replan_hysteresis']),
-                                   float(self.values['node_cost_scale']))
+        change = self.replanner.cost_change(self.current().world, robot.pose[:2])
         if change is not None:
-            # As the closed-loop runner does: with no other path the route stays.
+            # With no other path the route stays.
             self.plan(f"mass estimates changed the route's push cost by {change:+.1f}",
-                      publish_failure=False, explore=False)
-        elif now != self.route_masses and not self.route_kept_said:
+                      publish_failure=False, for_cost=True)
+        elif (self.beliefs.state.movable_masses() != self.replanner.route_masses
+              and not self.route_kept_said):
             self.route_kept_said = True             # once per route: estimates stream
             self.get_logger().info(
                 "mass estimates changed the route's push cost by at most replan_hysteresis "
@@ -252,7 +251,7 @@ class GlobalPlanner(Node):
 
     def _on_replan(self, request: Trigger.Request, response: Trigger.Response
                    ) -> Trigger.Response:
-        ok, message = self.plan('replan requested')
+        ok, message = self.plan('replan requested', after_event=True, reason='replan requested')
         response.success = ok
         response.message = message
         return response
@@ -270,22 +269,33 @@ class GlobalPlanner(Node):
     # -- planning -----------------------------------------------------------------------
 
     def current(self):
-        """Return the beliefs at the latest measured poses (:class:`ObservedWorld`)."""
-        return self.poses.observe(self.beliefs, now_seconds(self),
+        """Return the marked beliefs at the latest measured poses (:class:`ObservedWorld`)."""
+        return self.poses.observe(self.beliefs.state.marked_world(), now_seconds(self),
                                   float(self.values['non_movable_mass']))
 
     def current_world(self) -> World:
-        """Return the beliefs (mass estimates applied) at the latest measured poses."""
-        return self.estimates.apply(self.current().world)
+        """Return what the planner believes (estimates, offers) at the latest poses."""
+        return self.beliefs.state.planner_view(self.current().world)
 
-    def plan(self, why: str, publish_failure: bool = True,
-             explore: bool = True) -> tuple[bool, str]:
+    def _at_poses(self, marked: World) -> World:
+        return self.poses.observe(marked, now_seconds(self),
+                                  float(self.values['non_movable_mass'])).world
+
+    def _plan_with(self, world: World):
+        return plan_with_retreat(self.planner, world, self.trail_now, goal=self.goal,
+                                 cancelled=lambda: not self.context.ok())
+
+    def plan(self, why: str, publish_failure: bool = True, explore: bool = True,
+             for_cost: bool = False, after_event: bool = False, mark: str | None = None,
+             reason: str = '') -> tuple[bool, str]:
         """
-        Plan from the robot's latest pose; publish the path.
+        Plan from the robot's latest pose; publish the path, and the beliefs.
 
-        With no path, explore (:meth:`_explore`) if ``explore``; then, with none still,
-        publish an empty path (the controller stops), unless ``publish_failure`` is false
-        (the caller has another try, or keeps the route it has).
+        ``after_event``: a mark request (``mark``, ``reason``) or a replan call, with the
+        fallbacks of :meth:`Replanner.after_mark`; ``for_cost``: the estimates changed
+        the route's cost (no exploring, the route stays if no other is found). Otherwise
+        one plan, exploring if ``explore``. With no path, publish an empty path (the
+        controller stops), unless ``publish_failure`` is false (the route stays).
         """
         if self.waiting:
             missing = ', '.join(self.poses.book.missing())
@@ -300,18 +310,26 @@ class GlobalPlanner(Node):
         robot = self.poses.book.latest(self.world.robot.name)
         if problem is not None or robot is None:
             return False, f'not planned: {problem}'
-        world = self.current_world()
         t0 = time.perf_counter()
-        trail = np.array([*self.trail, np.array(robot.pose[:2], float)])
-        plan = plan_with_retreat(self.planner, world, trail, goal=self.goal,
-                                 cancelled=lambda: not self.context.ok())
-        if plan is None and explore and self.context.ok():
-            explored, explored_world = self._explore(trail)
-            if explored is not None:
-                plan, world = explored, explored_world
+        self.trail_now = np.array([*self.trail, np.array(robot.pose[:2], float)])
+        replanner = self.replanner
+        if after_event:
+            plan = replanner.after_mark(
+                mark, reason, self._at_poses,
+                tell=lambda text: self.get_logger().warning(
+                    f'no path with {mark or "the current beliefs"} non-movable: {text}'),
+                stop=lambda: not self.context.ok())
+        elif for_cost:
+            plan = replanner.replan_for_cost(self.current().world)
+        else:
+            plan = replanner.attempt(self.current().world, explore and self.context.ok())
+            if plan is not None:
+                replanner.take(plan)
         elapsed = time.perf_counter() - t0
         if not self.context.ok():
             return False, 'not planned: shutting down'
+        if replanner.last_offer:
+            self._tell_offer(replanner.last_offer)
         stamp = self.get_clock().now().to_msg()
         if plan is None:
             message = (f'{why}: no path from ({robot.pose[0]:.2f}, {robot.pose[1]:.2f}) to '
@@ -320,16 +338,13 @@ class GlobalPlanner(Node):
                 self.get_logger().info(message)
                 return False, message
             self.path_pub.publish(path_message(np.zeros((0, 2)), self.world.frame_id, stamp))
-            self.route = None               # no route for the estimates to reprice
+            replanner.route = None          # no route for the estimates to reprice
             message += '; published an empty path, the robot stops'
             self.get_logger().error(message)
+            self.beliefs.publish(message)
             return False, message
         self.path_pub.publish(path_message(plan.waypoints, self.world.frame_id, stamp))
         self.graph_pub.publish(graph_markers(plan.roadmap, self.world.frame_id, stamp))
-        threshold = float(self.values['mass_threshold'])
-        self.route = plan.path
-        self.route_masses = {o.name: float(o.mass) for o in world.obstacles
-                             if o.is_movable(threshold)}
         self.route_kept_said = False
         self.planned_once = True
         if plan.lead_in:
@@ -339,35 +354,29 @@ class GlobalPlanner(Node):
                    f"graph's {plan.roadmap.passage_count} passage nodes, "
                    f'{elapsed * 1e3:.0f} ms')
         self.get_logger().info(message)
+        self.beliefs.publish(message)
         return True, message
 
-    def _explore(self, trail: np.ndarray):
+    def _p_light(self) -> dict[str, float]:
         """
-        With no path: offer the boxes that may be light as movable, and plan again.
+        Return each box's probability of being light, for exploring (``explore_probability``).
 
-        Beyond the paper (``explore_probability``), as the closed-loop runner's
-        ``--explore``: :func:`svg_mppi_ros.monitoring.beliefs.explorable` names the boxes, from the
-        monitor's estimates or, for a box never pushed, the estimator's prior. They stay
-        offered (on ``svg_mppi/explored``) if that finds a path; a truly heavy one is then
-        marked by the estimator. Only with an estimator publishing (``mass_estimation`` on
-        the monitor): otherwise the 30 s monitor alone would find it out.
-
-        :return: the plan or ``None``, and the beliefs planned with.
+        Beyond the paper: from the monitor's estimates or, for a box never pushed, the
+        estimator's prior. Only with an estimator publishing (``mass_estimation`` on the
+        monitor): otherwise the 30 s monitor alone would find a heavy box out, and
+        nothing is offered.
         """
-        probability = float(self.values['explore_probability'])
-        if probability <= 0.0:
-            return None, None
-        if not self.estimates.heard:
+        if not self.beliefs.heard:
             self.planned_failed_unexplored = True      # plan again when they come
             if not self.explore_warned:
                 self.explore_warned = True
                 self.get_logger().warning(
-                    f'explore_probability is {probability:g} but no estimates have come on '
-                    f'{self.resolve_topic_name(topics.MASS_BELIEFS)} (mass_estimation on the '
-                    'monitor): not exploring until they do')
-            return None, None
+                    f'explore_probability is {self.values["explore_probability"]:g} but no '
+                    f'estimates have come on {self.resolve_topic_name(topics.MASS_BELIEFS)} '
+                    '(mass_estimation on the monitor): not exploring until they do')
+            return {}
         threshold = float(self.values['mass_threshold'])
-        estimates, named, explored = self.estimates.snapshot()
+        estimates = self.beliefs.state.estimates
         p_light = {}
         for o in self.world.obstacles:
             if o.static or o.mass is None:
@@ -377,18 +386,12 @@ class GlobalPlanner(Node):
                 p_light[o.name] = 1.0 - e.p_immovable
             else:
                 p_light[o.name] = 1.0 - self._prior(o.name, o.mass).p_above(threshold)
-        offer = explorable(self.current().world, self.estimates.original, p_light,
-                           explored | named, threshold, probability)
-        if not offer:
-            return None, None
-        offered = explored | set(offer)
-        self.estimates.set_explored(offered)
-        world = self.current_world()
-        plan = plan_with_retreat(self.planner, world, trail, goal=self.goal,
-                                 cancelled=lambda: not self.context.ok())
-        if plan is None:
-            self.estimates.set_explored(explored)
-            return None, None
+        return p_light
+
+    def _tell_offer(self, offer: dict[str, tuple[float, float]]) -> None:
+        """Say which boxes exploring offers: the log, ``svg_mppi/explored``, /diagnostics."""
+        threshold = float(self.values['mass_threshold'])
+        offered = self.beliefs.state.offered()
         self.explored_pub.publish(explored_message(offered))
         text = ('no path with these beliefs; trying boxes that may be light: '
                 + ', '.join(f'{n} ({mass:.0f} kg, p = {light:.2f} of under {threshold:.0f} kg)'
@@ -403,7 +406,6 @@ class GlobalPlanner(Node):
         diag = DiagnosticArray(status=[status])
         diag.header.stamp = self.get_clock().now().to_msg()
         self.diag_pub.publish(diag)
-        return plan, world
 
     def _prior(self, name: str, mass: float) -> MassBelief:
         """Return the estimator's prior for ``name`` (the monitor's, by the same params)."""

@@ -22,14 +22,15 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
-from svg_mppi_ros.monitoring.beliefs import estimated_beliefs, estimated_mark
+from svg_mppi_ros.monitoring.belief_state import mark_request
+from svg_mppi_ros.monitoring.beliefs import ESTIMATED, estimated_mark
 from svg_mppi_ros.monitoring.estimator import MassEstimator
 from svg_mppi_ros.monitoring.monitor import MonitorEvent, MovabilityMonitor
 from svg_mppi_ros.nodes import params, qos, topics
 from svg_mppi_ros.nodes.commands import CommandSubscriber
-from svg_mppi_ros.nodes.common import checked_waypoints, load_world_parameter, \
-    mark_non_movable, now_seconds, PATH_BYTES, PoseInput, run_node, subscribe_bounded
-from svg_mppi_ros.nodes.conversions import estimate_markers, estimates_message, explored_names
+from svg_mppi_ros.nodes.common import BeliefInput, checked_waypoints, \
+    load_world_parameter, now_seconds, PATH_BYTES, PoseInput, run_node, subscribe_bounded
+from svg_mppi_ros.nodes.conversions import estimate_markers, estimates_message
 from svg_mppi_ros.world import World
 from visualization_msgs.msg import MarkerArray
 
@@ -43,11 +44,14 @@ class MovabilityMonitorNode(Node):
     Desired velocity from ``cmd_vel`` (Twist or TwistStamped, whichever the controller
     publishes), wheel velocity from ``odom``, measured motion from the robot's pose
     stamps. When a condition has held for ``tau_replan``, or the robot has got nowhere
-    for ``progress_window`` (beyond the paper), it publishes the obstacle in contact on
-    ``svg_mppi/non_movable`` and calls ``svg_mppi/replan`` asynchronously, retrying every
-    ``retry_period`` while the planner is absent. Without odometry it says so once and
-    judges what needs no wheel velocities: deviating (from pose differences) and no
-    progress.
+    for ``progress_window`` (beyond the paper), it requests the mark of the obstacle in
+    contact on ``svg_mppi/non_movable`` (the box, then the reason; latched, so a planner
+    that starts late takes it), which the planner answers with one plan and its records
+    on ``svg_mppi/beliefs``; with no obstacle to name it calls ``svg_mppi/replan``
+    asynchronously, retrying every ``retry_period`` while the planner is absent. It
+    judges with the beliefs the controller's clones use. Without odometry it says so
+    once and judges what needs no wheel velocities: deviating (from pose differences)
+    and no progress.
 
     With ``mass_estimation`` (beyond the paper) it also runs the mass estimator
     (:class:`svg_mppi_ros.monitoring.estimator.MassEstimator`) on every judged cycle: the latest
@@ -56,8 +60,8 @@ class MovabilityMonitorNode(Node):
     ``/diagnostics`` and ``svg_mppi/mass_markers`` (RViz text); a box that probably
     weighs at least ``mass_threshold`` is marked as the conditions mark one, at once.
     The estimator lives here because this node already sees what it needs (poses and
-    commands) and owns the marks, and its replays then cost the controller's MPPI thread
-    nothing.
+    commands) and requests the marks, and its replays then cost the controller's MPPI
+    thread nothing.
     """
 
     def __init__(self) -> None:
@@ -67,7 +71,12 @@ class MovabilityMonitorNode(Node):
         self.values = params.read(self, params.MONITOR)
         self.core = MovabilityMonitor(params.monitor_settings(self.values))
         self.poses = PoseInput(self, self.world)
-        self.beliefs = self.world
+        # The planner's beliefs and the mark requests it has not answered yet; the
+        # estimates are this node's own.
+        self.beliefs = BeliefInput(self, self.world, float(self.values['non_movable_mass']),
+                                   float(self.values['mass_threshold']), estimates=False,
+                                   on_answer=self._answered)
+        self.mark_sent: float | None = None     # a mark request the planner has not answered
         self.started: float | None = None    # first judged (the clock may start late)
         self.desired: tuple[float, np.ndarray] | None = None
         self.wheels: tuple[float, np.ndarray] | None = None
@@ -80,7 +89,6 @@ class MovabilityMonitorNode(Node):
         self.estimator: MassEstimator | None = None
         if self.values['mass_estimation']:
             self.estimator = MassEstimator(self.world, params.estimation_settings(self.values))
-        self.declared: set[str] = set()
         self.command_since: np.ndarray = np.zeros(3)      # in force since the last cycle
         self.add_on_set_parameters_callback(self._check_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
@@ -91,8 +99,6 @@ class MovabilityMonitorNode(Node):
         self.odom_sub = self.create_subscription(Odometry, topics.ODOM, self._on_odom, 10)
         subscribe_bounded(self, Path, topics.PATH, self._on_path, qos.LATCHED_PATH,
                           PATH_BYTES, self._path_refused)
-        self.create_subscription(String, topics.NON_MOVABLE, self._on_non_movable,
-                                 qos.LATCHED_NAMES)
         self.create_timer(1.0 / float(self.values['rate']), self._judge)
         self.create_timer(float(self.values['retry_period']), self._call_replan)
         self.create_timer(float(self.values['diagnostics_period']), self._diagnose)
@@ -102,10 +108,6 @@ class MovabilityMonitorNode(Node):
             self.markers_pub = self.create_publisher(MarkerArray, topics.MASS_MARKERS,
                                                      qos.MARKERS)
             self.create_timer(float(self.values['beliefs_period']), self._publish_beliefs)
-            # The boxes the planner offers by exploring: movable for the estimator's marks.
-            self.explored: set[str] = set()
-            self.create_subscription(String, topics.EXPLORED, self._on_explored,
-                                     qos.latched(1))
         self.get_logger().info(f'world {self.world.name}; tau_replan '
                                f'{self.core.settings.tau_replan:g} s, no-progress window '
                                f'{self.core.settings.progress_window:g} s; wheel odometry '
@@ -117,6 +119,8 @@ class MovabilityMonitorNode(Node):
     def _apply_parameters(self, changes) -> None:
         self.values = params.read(self, params.MONITOR)
         self.core.settings = params.monitor_settings(self.values)
+        self.beliefs.configure(float(self.values['non_movable_mass']),
+                               float(self.values['mass_threshold']))
 
     # -- inputs -------------------------------------------------------------------------
 
@@ -137,11 +141,6 @@ class MovabilityMonitorNode(Node):
     def _path_refused(self, why: str) -> None:
         self.goal = None
         self.core.reset()
-
-    def _on_non_movable(self, msg: String) -> None:
-        marked = mark_non_movable(self.beliefs, msg.data, float(self.values['non_movable_mass']))
-        if marked is not None:
-            self.beliefs = marked[0]
 
     # -- judging ------------------------------------------------------------------------
 
@@ -180,17 +179,15 @@ class MovabilityMonitorNode(Node):
         at_goal = self.goal is not None and float(np.hypot(
             robot.pose[0] - self.goal[0], robot.pose[1] - self.goal[1])) <= float(
             self.values['goal_tolerance'])
-        observed = self.poses.observe(self.beliefs, now, float(self.values['non_movable_mass']))
-        event = self.core.update(robot.stamp, desired, wheels, robot.pose,
-                                 observed.world.obstacles, self.world.robot.size[:2],
-                                 goal_reached=at_goal)
+        marked, _, _ = self.beliefs.snapshot()
+        observed = self.poses.observe(marked, now, float(self.values['non_movable_mass']))
+        believed = self.beliefs.clone_view(observed.world)     # as the controller's clones
+        event = self.core.update(robot.stamp, desired, wheels, robot.pose, believed.obstacles,
+                                 self.world.robot.size[:2], goal_reached=at_goal)
         if event is not None:
             self._fire(event)
         if self.estimator is not None:
             self._estimate(robot.stamp, robot.pose, observed.world, desired)
-
-    def _on_explored(self, msg: String) -> None:
-        self.explored = explored_names(msg) & {o.name for o in self.world.obstacles}
 
     def _estimate(self, t: float, robot: np.ndarray, observed: World,
                   desired: np.ndarray) -> None:
@@ -200,11 +197,12 @@ class MovabilityMonitorNode(Node):
         self.command_since = np.asarray(desired, float).copy()
         if not changed:
             return
-        threshold = float(self.values['mass_threshold'])
-        original = {o.name: o.mass for o in self.world.obstacles}
-        believed = estimated_beliefs(self.beliefs, original, self.estimator, self.declared,
-                                     self.explored, threshold)
-        mark = estimated_mark(t, self.estimator, believed, self.declared, threshold)
+        self.beliefs.set_estimates(self.estimator.summaries())
+        with self.beliefs.lock:
+            believed = self.beliefs.state.planner_view()
+            declared = self.beliefs.state.declared()
+        mark = estimated_mark(t, self.estimator, believed, declared,
+                              float(self.values['mass_threshold']))
         if mark is not None:
             self._fire(mark[0], why=mark[1])
 
@@ -217,7 +215,8 @@ class MovabilityMonitorNode(Node):
         if estimates:
             self.diag_pub.publish(msg)
         if estimates and self.markers_pub.get_subscription_count():
-            observed = self.poses.observe(self.beliefs, now_seconds(self),
+            marked, _, _ = self.beliefs.snapshot()
+            observed = self.poses.observe(marked, now_seconds(self),
                                           float(self.values['non_movable_mass']))
             self.markers_pub.publish(estimate_markers(estimates, observed.world.obstacles,
                                                       self.world.frame_id, stamp, threshold))
@@ -238,30 +237,40 @@ class MovabilityMonitorNode(Node):
                          KeyValue(key='command_topic', value=self.commands.topic),
                          KeyValue(key='command_type', value=self.commands.kind),
                          KeyValue(key='timer_s', value=f'{self.core.timer_s:.2f}'),
-                         KeyValue(key='replans', value=str(len(self.events)))]
+                         KeyValue(key='replans', value=str(len(self.events))),
+                         KeyValue(key='beliefs', value=self.beliefs.summary())]
         msg = DiagnosticArray(status=[status])
         msg.header.stamp = self.get_clock().now().to_msg()
         self.diag_pub.publish(msg)
 
     def _fire(self, event: MonitorEvent, why: str | None = None) -> None:
+        """
+        Explain the event; request the mark of the box it names, or a replan if none.
+
+        A mark request (``svg_mppi/non_movable``: the box, then the reason) is itself the
+        request to plan again: the planner answers it with one plan and its records.
+        """
         self.events.append(event)
+        after = float(self.values['non_movable_mass'])
+        before = None
+        if event.obstacle is not None:
+            marked, _, _ = self.beliefs.snapshot()
+            before = marked.obstacle(event.obstacle).mass
         if why is not None:
-            after = float(self.values['non_movable_mass'])
-            self.beliefs, before = mark_non_movable(self.beliefs, event.obstacle, after)
+            reason = f'{ESTIMATED}: {why}'
             text = f'{why}: not movable, believed mass {before} -> {after} kg; replanning'
-            self.name_pub.publish(String(data=event.obstacle))
         elif event.obstacle is None:
+            reason = ''
             text = (f'{event.condition} for {event.held_s:.1f} s but no movable obstacle '
                     f'within {self.core.settings.contact_distance:g} m: replanning from '
                     'the current poses')
-            before = after = None
+            after = None
         else:
-            after = float(self.values['non_movable_mass'])
-            self.beliefs, before = mark_non_movable(self.beliefs, event.obstacle, after)
+            reason = (f'{event.condition} for {event.held_s:.1f} s, '
+                      f'{event.distance_m:.3f} m away')
             text = (f'{event.condition} for {event.held_s:.1f} s while touching '
                     f'{event.obstacle} ({event.distance_m:.3f} m away): not movable, '
                     f'believed mass {before} -> {after} kg; replanning')
-            self.name_pub.publish(String(data=event.obstacle))
         self.get_logger().warning(text)
         status = DiagnosticStatus(level=DiagnosticStatus.WARN,
                                   name='svg_mppi: movability monitor', message=text,
@@ -274,14 +283,31 @@ class MovabilityMonitorNode(Node):
         diag = DiagnosticArray(status=[status])
         diag.header.stamp = self.get_clock().now().to_msg()
         self.diag_pub.publish(diag)
-        self.replan_pending = text
-        self._call_replan()
+        if event.obstacle is None:
+            self.replan_pending = text
+            self._call_replan()
+            return
+        request = mark_request(event.obstacle, reason)
+        self.beliefs.request(request, own=True)
+        self.mark_sent = now_seconds(self)
+        self.name_pub.publish(String(data=request))
+
+    def _answered(self, answer: str) -> None:
+        """Log the planner's answer to this node's mark requests (its records give it)."""
+        self.mark_sent = None
+        self.get_logger().info(f'planner answered: {answer}')
 
     def _call_replan(self) -> None:
         """Call svg_mppi/replan if a replan is owed; never wait for the answer."""
+        now = now_seconds(self)
+        if self.mark_sent is not None and \
+                now - self.mark_sent > 5 * float(self.values['retry_period']):
+            self.get_logger().warning(
+                f'no answer on {self.resolve_topic_name(topics.BELIEFS)} to the mark of '
+                f'{", ".join(self.beliefs.state.pending())} yet: the request stays latched on '
+                f'{self.name_pub.topic_name} for the planner', throttle_duration_sec=5.0)
         if self.replan_pending is None:
             return
-        now = now_seconds(self)
         service = self.replan.service_name
         if self.replan_sent is not None:
             if now - self.replan_sent < 5 * float(self.values['retry_period']):

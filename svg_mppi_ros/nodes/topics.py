@@ -13,7 +13,7 @@
 # limitations under the License.
 """Every topic and service name of the graph: relative, so a namespace moves them all."""
 
-__all__ = ['CANCEL', 'CLOCK', 'CMD_VEL', 'DIAGNOSTICS', 'EXPLORED', 'GOAL', 'GRAPH',
+__all__ = ['BELIEFS', 'CANCEL', 'CLOCK', 'CMD_VEL', 'DIAGNOSTICS', 'EXPLORED', 'GOAL', 'GRAPH',
            'MASS_BELIEFS', 'MASS_MARKERS', 'NON_MOVABLE', 'OBSTACLES', 'ODOM', 'PATH', 'REPLAN',
            'ROLLOUTS']
 
@@ -25,7 +25,8 @@ PATH = 'svg_mppi/path'
 GRAPH = 'svg_mppi/graph'
 OBSTACLES = 'svg_mppi/obstacles'
 ROLLOUTS = 'svg_mppi/rollouts'
-NON_MOVABLE = 'svg_mppi/non_movable'
+NON_MOVABLE = 'svg_mppi/non_movable'        # std_msgs/String, latched: a mark request
+BELIEFS = 'svg_mppi/beliefs'               # diagnostic_msgs/DiagnosticArray, latched
 MASS_BELIEFS = 'svg_mppi/mass_beliefs'      # diagnostic_msgs/DiagnosticArray, latched
 MASS_MARKERS = 'svg_mppi/mass_markers'      # visualization_msgs/MarkerArray, text per box
 EXPLORED = 'svg_mppi/explored'              # std_msgs/String, latched: names, one a line

@@ -22,13 +22,13 @@ import time
 import zlib
 
 import numpy as np
-from shapely.geometry import Polygon
 
-from svg_mppi_ros.geometry import box_corners, FloatArray
-from svg_mppi_ros.monitoring.beliefs import estimated_beliefs, estimated_mark, explorable, \
-    remaining_path, route_cost_change
+from svg_mppi_ros.geometry import FloatArray
+from svg_mppi_ros.monitoring.belief_state import BeliefState
+from svg_mppi_ros.monitoring.beliefs import ESTIMATED, estimated_mark
 from svg_mppi_ros.monitoring.estimator import MassEstimator
-from svg_mppi_ros.monitoring.monitor import MonitorEvent, MovabilityMonitor, replan_after_mark
+from svg_mppi_ros.monitoring.monitor import MonitorEvent, MovabilityMonitor
+from svg_mppi_ros.monitoring.replanning import ESTIMATES_CHANGED, Replanner, ReplanSettings
 from svg_mppi_ros.mppi.batch import RobotState
 from svg_mppi_ros.mppi.controller import Controller, ControllerSettings, make_engine
 from svg_mppi_ros.mppi.policy import NOMINAL_MASS
@@ -37,6 +37,7 @@ from svg_mppi_ros.physics.planar import RobotModel
 from svg_mppi_ros.planning import make_planner, Plan, PlannerSettings
 from svg_mppi_ros.planning.retreat import plan_with_retreat
 from svg_mppi_ros.planning.waypoints import path_length
+from svg_mppi_ros.simulation.recognition import Recognition
 from svg_mppi_ros.simulation.runs import METHODS, PAPER_BINARY_MASS, PAPER_METHODS, PROTOCOLS, \
     RunResult, RunSettings, with_tau
 from svg_mppi_ros.simulation.scenario import with_wrong_beliefs
@@ -48,10 +49,6 @@ __all__ = ['METHODS', 'PROTOCOLS', 'RunResult', 'RunSettings', 'believed_world',
 
 
 log = logging.getLogger(__name__)
-
-# The condition of a replan for a route's changed cost (the estimator's mark:
-# monitoring.beliefs.ESTIMATED; the monitor's conditions: monitor.py).
-ESTIMATES_CHANGED = 'estimates changed'
 
 
 def _plan(world: World, name: str, settings: PlannerSettings, seed: int,
@@ -96,7 +93,7 @@ def run_closed_loop(world: World, settings: RunSettings = RunSettings(),
     retraces the trail to it, :func:`svg_mppi_ros.planning.retreat.plan_with_retreat`).
     If the mark leaves no path, one earlier mark at a time is undone (oldest first), then
     the obstacle stays movable, and if there is still none, every earlier mark is
-    forgotten as well (:func:`svg_mppi_ros.monitoring.monitor.replan_after_mark`). Stops at the
+    forgotten as well (:func:`svg_mppi_ros.monitoring.replanning.replan_after_mark`). Stops at the
     goal, at the timeout, when no path exists, or when the robot makes no progress for
     ``stuck_s``. Simulated time throughout.
 
@@ -128,17 +125,14 @@ class _ClosedLoop:
         self.replans = settings.replan and (not paper or settings.method == 'svg-mppi')
         self.nominal_mass = PAPER_BINARY_MASS if paper else NOMINAL_MASS
         self.sim = Simulator(world, settings.sim)
-        self.belief = world
         self.state = self.sim.state
         self.start_obstacles = self.state.obstacles.copy()
         self.names = [o.name for o in world.obstacles]
         self.planner_time = 0.0
-        self.plan: Plan | None = None
         self.trajectory = [self.state.robot.copy()]
         self.obstacle_trajectory = [self.state.obstacles.copy()]
         self.paths: list[FloatArray] = []
         self.events: list[MonitorEvent] = []
-        self.marks: list[str] = []      # obstacles believed immovable now, oldest first
         self.forces: list[float] = []
         self.force_all = 0.0          # every body's |Fx| + |Fy|, summed over steps [N]
         self.force_paper = 0.0        # the same since the last replan
@@ -149,108 +143,60 @@ class _ClosedLoop:
         self.update_ms: list[float] = []
         # Beyond the paper (mass_estimation): the estimator and what it decided.
         self.threshold = settings.planner.mass_threshold
-        self.original_mass = {o.name: o.mass for o in world.obstacles}
         self.estimator: MassEstimator | None = None
         if settings.mass_estimation:
             self.estimator = MassEstimator(
                 world, replace(settings.estimation, mass_threshold=self.threshold),
                 RobotModel(mass=world.robot.mass, size=world.robot.size))
+        self.beliefs = BeliefState(world, settings.non_movable_mass, self.threshold,
+                                   settings.estimation.immovable_probability)
+        p = settings.planner
+        self.replanner = Replanner(
+            self.beliefs, ReplanSettings(settings.replan_hysteresis,
+                                         settings.explore_probability, p.safety_margin,
+                                         p.node_cost_scale),
+            self._plan, None if self.estimator is None else self._p_light)
+        self.trail = self.state.robot[None, :2]
         self.rng = np.random.default_rng(settings.seed + 1)
-        self.declared: set[str] = set()       # boxes the estimator called immovable
-        self.explored: set[str] = set()       # boxes believed immovable offered as movable
-        self.plan_masses: dict[str, float] = {}
         self.estimation_ms: list[float] = []
         self.belief_history: list[tuple[float, str, float, float, float]] = []
-        # Boxes believed movable that truly are not: when first touched, when marked.
-        self.heavy = {o.name for o in world.obstacles if o.is_movable(self.threshold)
-                      and (o.simulated_mass or 0.0) >= self.threshold}
-        self.first_touch: dict[str, float] = {}
-        self.marked_at: dict[str, float] = {}
+        self.recognition = Recognition(world, self.threshold,
+                                       settings.monitor.contact_distance)
 
-    def _plan(self, belief: World, trail: FloatArray) -> Plan | None:
+    @property
+    def plan(self) -> Plan | None:
+        """Return the route followed."""
+        return self.replanner.route
+
+    def _plan(self, belief: World) -> Plan | None:
         plan, elapsed = _plan(belief, self.planner_name, self.settings.planner,
-                              self.settings.seed, trail)
+                              self.settings.seed, self.trail)
         self.planner_time += elapsed
         return plan
 
-    def first_plan(self) -> bool:
-        """Plan from the start; tell whether there is a path."""
-        self.plan = self._attempt(self.belief, self.state.robot[None, :2])
-        if self.plan is not None:
-            self.paths.append(self.plan.path)
-            self.plan_masses = self._movable_masses(self.belief)
-        return self.plan is not None
+    def _p_light(self) -> dict[str, float]:
+        return {n: 1.0 - b.p_above(self.threshold) for n, b in self.estimator.beliefs.items()}
 
-    def _attempt(self, belief: World, trail: FloatArray) -> Plan | None:
-        """
-        Plan with ``belief`` as estimated; if no path, explore (``explore_probability``).
-
-        Exploring offers the boxes :meth:`_explorable` names as movable, just under the
-        threshold, and plans again; they stay offered if that finds a path.
-        """
-        plan = self._plan(self._estimated(belief), trail)
-        if plan is not None or self.settings.explore_probability <= 0.0:
-            return plan
-        offer = self._explorable(belief)
-        if not offer:
-            return None
-        self.explored |= set(offer)
-        plan = self._plan(self._estimated(belief), trail)
-        if plan is None:
-            self.explored -= set(offer)
-            return None
-        log.info('t=%.1f s: no path with these beliefs; trying boxes that may be light: %s',
-                 self.state.t, ', '.join(f'{n} ({mass:.0f} kg, p = {light:.2f} of under '
-                                         f'{self.threshold:.0f} kg)'
-                                         for n, (mass, light) in offer.items()))
+    def _attempt(self, marked: World, explore: bool = True) -> Plan | None:
+        plan = self.replanner.attempt(marked, explore)
+        self._tell_offer()
         return plan
 
-    def _explorable(self, belief: World) -> dict[str, tuple[float, float]]:
-        """
-        Return the boxes to offer the planner: believed mass [kg] and p(lighter), by name.
+    def _tell_offer(self) -> None:
+        offer = self.replanner.last_offer
+        if offer:
+            log.info('t=%.1f s: no path with these beliefs; trying boxes that may be light: '
+                     '%s', self.state.t, ', '.join(
+                         f'{n} ({mass:.0f} kg, p = {light:.2f} of under '
+                         f'{self.threshold:.0f} kg)' for n, (mass, light) in offer.items()))
 
-        Those the world file believes immovable that no mark has touched (their belief
-        is the world file's), the estimator has not called immovable, and whose posterior
-        probability of weighing less than the threshold is at least
-        ``explore_probability``.
-        """
-        if self.estimator is None:
-            return {}
-        p_light = {n: 1.0 - b.p_above(self.threshold)
-                   for n, b in self.estimator.beliefs.items()}
-        return explorable(belief, self.original_mass, p_light, self.explored | self.declared,
-                          self.threshold, self.settings.explore_probability)
-
-    def _estimated(self, belief: World) -> World:
-        """
-        Return ``belief`` with the estimator's masses (:func:`apply_estimates`).
-
-        A box offered by exploring (:meth:`_attempt`) and not marked since weighs just
-        under the threshold, unless the estimator has found it probably light.
-        """
-        if self.estimator is None:
-            return belief
-        return estimated_beliefs(belief, self.original_mass, self.estimator, self.declared,
-                                 self.explored, self.threshold)
-
-    def _clone_world(self) -> World:
-        """
-        Return the beliefs the controller's clones use.
-
-        The planner's, except that a box the estimator marked stays immovable in the
-        clones even when a fallback gave its mark back to the planner: the planner may
-        need a way past it that its margins do not see, but MPPI should go past it, not
-        push it (the controller node does the same: it never forgets a mark).
-        """
-        world = self._estimated(self.belief)
-        for name in self.declared:
-            if world.obstacle(name).mass != self.settings.non_movable_mass:
-                world = world.with_obstacle_mass(name, self.settings.non_movable_mass)
-        return world
-
-    def _movable_masses(self, belief: World) -> dict[str, float]:
-        return {o.name: float(o.mass) for o in self._estimated(belief).obstacles
-                if o.is_movable(self.threshold)}
+    def first_plan(self) -> bool:
+        """Plan from the start; tell whether there is a path."""
+        plan = self._attempt(self.beliefs.marked_world())
+        if plan is not None:
+            self.replanner.take(plan)
+            self.paths.append(plan.path)
+        return plan is not None
 
     def no_path(self) -> RunResult:
         """Return the result of a run that found no path to start with."""
@@ -280,9 +226,12 @@ class _ClosedLoop:
     def _poses(self) -> dict[str, Pose2D]:
         return {n: Pose2D(*self.state.obstacles[j]) for j, n in enumerate(self.names)}
 
+    def _at_poses(self, belief: World) -> World:
+        return belief.with_obstacle_poses(self._poses())
+
     def step(self) -> bool:
         """Take one control step: command, simulate, judge, replan; tell whether to go on."""
-        obstacles = self._clone_world().with_obstacle_poses(self._poses()).obstacles
+        obstacles = self._at_poses(self.beliefs.clone_view()).obstacles
         state = self.state
         command = self.controller.update(RobotState(state.robot, state.velocity), obstacles,
                                          self.plan.waypoints)
@@ -302,7 +251,7 @@ class _ClosedLoop:
         elif state.t - self.best_t > self.settings.stuck_s:
             self.reason = 'stuck'
             return False
-        self._touch(state)
+        self.recognition.touch(state, self.world.robot.size)
         changed = self._observe(command) if self.estimator is not None else []
         event = self.monitor.update(state.t, command, state.wheel_velocity, state.robot,
                                     obstacles, self.world.robot.size[:2])
@@ -312,28 +261,15 @@ class _ClosedLoop:
             return self.replan(event)
         if not changed:
             return True
-        believed = self._estimated(self.belief)
-        mark = estimated_mark(state.t, self.estimator, believed, self.declared, self.threshold)
+        mark = estimated_mark(state.t, self.estimator, self.beliefs.planner_view(),
+                              set(self.beliefs.declared()), self.threshold)
         if mark is not None:
             log.info('t=%.1f s: %s', state.t, mark[1])
-            return self.replan(mark[0])
-        if self._cost_changed(believed):
-            return self._replan_for_cost(believed)
+            return self.replan(mark[0], f'{ESTIMATED}: {mark[1]}')
+        if self.replanner.cost_change(self._at_poses(self.beliefs.marked_world()),
+                                      self.state.robot[:2]) is not None:
+            return self._replan_for_cost()
         return True
-
-    def _touch(self, state) -> None:
-        """Note when the robot first touches each box that is heavier than believed."""
-        if not self.heavy:
-            return
-        robot = self.world.robot
-        footprint = Polygon(box_corners(state.robot[0], state.robot[1], state.robot[2],
-                                        robot.size[0], robot.size[1]))
-        for j, o in enumerate(self.world.obstacles):
-            if o.name in self.heavy and o.name not in self.first_touch \
-                    and o.name not in self.marked_at:
-                shape = Polygon(box_corners(*state.obstacles[j], o.size[0], o.size[1]))
-                if footprint.distance(shape) <= self.settings.monitor.contact_distance:
-                    self.first_touch[o.name] = state.t
 
     def _observe(self, command: FloatArray) -> list[str]:
         """Feed the estimator this cycle's poses, with a Vicon's noise on them."""
@@ -345,64 +281,49 @@ class _ClosedLoop:
         t0 = time.perf_counter()
         changed = self.estimator.observe(self.state.t, robot, poses, command)
         if changed:
+            self.beliefs.set_estimates(self.estimator.summaries())
             self.estimation_ms.append(1000.0 * (time.perf_counter() - t0))
             for name in changed:
                 b = self.estimator.beliefs[name]
                 self.belief_history.append((self.state.t, name, b.most_probable(), *b.interval()))
         return changed
 
-    def _cost_changed(self, believed: World) -> bool:
-        """Tell whether the estimates moved the route's Eq. 2 cost by the hysteresis."""
-        p = self.settings.planner
-        return route_cost_change(
-            remaining_path(self.plan.path, self.state.robot[:2]),
-            believed.with_obstacle_poses(self._poses()).obstacles, p.safety_margin,
-            self.plan_masses, self._movable_masses(self.belief),
-            self.settings.replan_hysteresis, p.node_cost_scale) is not None
-
-    def _replan_for_cost(self, believed: World) -> bool:
+    def _replan_for_cost(self) -> bool:
         """Plan again with the estimates; keep the plan if none is found."""
         t = self.state.t
-        self.plan_masses = self._movable_masses(self.belief)
-        plan = self._plan(believed.with_obstacle_poses(self._poses()),
-                          np.array(self.trajectory)[:, :2])
+        self.trail = np.array(self.trajectory)[:, :2]
+        plan = self.replanner.replan_for_cost(self._at_poses(self.beliefs.marked_world()))
         if plan is None:
             log.info("t=%.1f s: the estimates changed the route's cost; no other path, "
                      'keeping it', t)
             return True
         log.info("t=%.1f s: the estimates changed the route's push cost; planned again", t)
         self.events.append(MonitorEvent(t, ESTIMATES_CHANGED, 0.0, None, None))
-        self.plan = plan
         self.paths.append(plan.path)
         return True
 
-    def replan(self, event: MonitorEvent) -> bool:
+    def replan(self, event: MonitorEvent, reason: str | None = None) -> bool:
         """Mark the obstacle the monitor named and plan again; False if no path is left."""
         s, t = self.settings, self.state.t
         self.events.append(event)
-        before = marked = self.belief
         if event.obstacle is not None:
             log.info('t=%.1f s: %s for %.1f s, %s is not movable (%.1f -> %.1f kg)',
                      event.t, event.condition, event.held_s, event.obstacle,
-                     before.obstacle(event.obstacle).mass or math.nan, s.non_movable_mass)
-            marked = before.with_obstacle_mass(event.obstacle, s.non_movable_mass)
-            self.marked_at.setdefault(event.obstacle, t)
-        poses = self._poses()
-        trail = np.array(self.trajectory)[:, :2]
-        self.belief, plan, marks = replan_after_mark(
-            marked, before, self.world, event.obstacle, self.marks,
-            lambda belief, why, last: self._attempt(belief.with_obstacle_poses(poses), trail),
-            tell=lambda why: log.info('t=%.1f s: no path; %s', t, why), kept=self.declared)
+                     self.beliefs.marked_world().obstacle(event.obstacle).mass or math.nan,
+                     s.non_movable_mass)
+            self.recognition.marked(event.obstacle, t)
+        self.trail = np.array(self.trajectory)[:, :2]
+        plan = self.replanner.after_mark(
+            event.obstacle, reason or event.condition, self._at_poses,
+            tell=lambda why: log.info('t=%.1f s: no path; %s', t, why))
+        self._tell_offer()
         if plan is None:
             self.reason = 'no path after replanning'
             return False
-        self.marks = marks
         if plan.lead_in:
             log.info('t=%.1f s: no path from here; back %.1f m along the trail first', t,
                      path_length(plan.path[:plan.lead_in + 1]))
-        self.plan = plan
         self.paths.append(plan.path)
-        self.plan_masses = self._movable_masses(self.belief)
         self.force_paper = 0.0            # the released benchmark's exec_net_forces = 0.0
         self.controller.mppi.reset()
         self.monitor.reset()
@@ -432,13 +353,9 @@ class _ClosedLoop:
             obstacle_trajectory=np.array(self.obstacle_trajectory),
             forces=np.array(self.forces), force_all_kN=self.force_all / 1000.0,
             force_paper_kN=self.force_paper / 1000.0,
-            box_displacement_m=float(sum(pushes.values())), recognised_s=self._recognised(),
+            box_displacement_m=float(sum(pushes.values())), recognised_s=self.recognition.delays(),
             beliefs=self._beliefs(), belief_history=tuple(self.belief_history),
             update_ms_p95=_p95(self.update_ms), estimation_ms_p95=_p95(self.estimation_ms))
-
-    def _recognised(self) -> dict[str, float | None]:
-        return {n: (self.marked_at[n] - t if n in self.marked_at else None)
-                for n, t in self.first_touch.items()}
 
     def _beliefs(self) -> dict[str, list[float]]:
         if self.estimator is None:

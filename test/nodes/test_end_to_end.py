@@ -20,6 +20,7 @@ from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Path as PathMsg
 import numpy as np
 from std_msgs.msg import String
+from svg_mppi_ros.monitoring.belief_state import parse_mark_request
 
 REPO = Path(__file__).resolve().parents[2]
 WORLDS = REPO / 'config' / 'worlds'
@@ -92,7 +93,7 @@ def test_replan_world_monitor_names_the_box_and_the_robot_arrives(graph, probe):
     start_all(graph, world, 'tau_replan:=3.0', 'mass_estimation:=false')   # the paper's
     names = probe.wait_for(lambda: probe.messages('/svg_mppi/non_movable'), 120,
                            'a non-movable obstacle')
-    assert names[0][1].data == 'upper_box'
+    assert parse_mark_request(names[0][1].data)[0] == 'upper_box'   # the box, then why
     paths = probe.wait_for(lambda: len(probe.messages('/svg_mppi/path')) >= 2 and
                            probe.messages('/svg_mppi/path'), 30, 'a new path')
     first = np.array([[p.pose.position.x, p.pose.position.y] for p in paths[0][1].poses])
@@ -165,7 +166,7 @@ def test_mass_estimation_marks_a_heavy_box_that_stands_up_to_the_push(graph, pro
     probe.node.create_timer(0.08, drive)
     names = probe.wait_for(lambda: probe.messages('/svg_mppi/non_movable'), 60,
                            'a non-movable obstacle')
-    assert names[0][1].data == 'upper_box'
+    assert parse_mark_request(names[0][1].data)[0] == 'upper_box'   # the box, then why
     explained = wait_for_explanation(probe, 'the mark explained on /diagnostics')
     values = {kv.key: kv.value for kv in explained[0].values}
     assert values['condition'] == 'estimated immovable'
@@ -216,7 +217,8 @@ def test_mass_estimation_turns_the_robot_from_the_heavy_box_and_it_arrives(graph
                            10, 'a text marker over upper_box')
     assert 'kg' in texts[-1]
     probe.wait_for(distance_to((3.5, 0.0), probe, '/vicon/dingo'), 150, 'the goal')
-    marks = [m.data for _, m in probe.messages('/svg_mppi/non_movable')]
+    marks = [parse_mark_request(m.data)[0]
+             for _, m in probe.messages('/svg_mppi/non_movable')]
     rerouted = 'mass estimates changed the route' in graph.log('global_planner')
     assert rerouted or 'upper_box' in marks
     for status in [d.status[0] for _, d in probe.messages('/diagnostics')
@@ -327,7 +329,8 @@ def test_an_explored_box_that_is_heavy_is_marked_by_the_estimator(graph, probe, 
     explored = start_exploring(graph, probe, world)
     assert explored == {'upper_box', 'lower_box'}
     probe.wait_for(distance_to((3.5, 0.0), probe, '/vicon/dingo'), 150, 'the goal')
-    marks = [m.data for _, m in probe.messages('/svg_mppi/non_movable')]
+    marks = [parse_mark_request(m.data)[0]
+             for _, m in probe.messages('/svg_mppi/non_movable')]
     assert 'lower_box' not in marks
     if 'upper_box' in marks:                # it went the upper way first
         # marked by the estimator ("upper_box: 58 kg likely ..."), not by a window

@@ -101,6 +101,66 @@ def test_planner_replans_around_a_box_named_non_movable(graph, probe, tmp_path):
                    'upper_box movable again', 5)
 
 
+def beliefs_of(probe, node):
+    """Return ``node``'s latest beliefs: ``box=STATUS`` of every box not as the file says."""
+    prefix = 'svg_mppi: belief of '
+    if node == 'global_planner':
+        msgs = probe.messages('/svg_mppi/beliefs')
+        if not msgs:
+            return None
+        out = []
+        for st in msgs[-1][1].status:
+            status = {kv.key: kv.value for kv in st.values}.get('status')
+            if st.name.startswith(prefix) and status != 'AS_FILE':
+                out.append(f'{st.name[len(prefix):]}={status}')
+        return ','.join(sorted(out))
+    name = {'controller': 'svg_mppi: controller',
+            'movability_monitor': 'svg_mppi: movability monitor'}[node]
+    for _, msg in reversed(probe.messages('/diagnostics')):
+        for st in msg.status:
+            values = {kv.key: kv.value for kv in st.values}
+            if st.name == name and 'beliefs' in values:
+                return values['beliefs']
+    return None
+
+
+@pytest.mark.parametrize('first, second', [('upper_box', 'lower_box'),
+                                           ('lower_box', 'upper_box')])
+def test_planner_controller_and_monitor_believe_the_same_marks(graph, probe, first, second):
+    """
+    Two mark requests back to back: the second leaves no way, so the first is undone.
+
+    The planner decides (one plan per request); the controller and the monitor hear the
+    requests and the planner's records in whatever order DDS delivers them, and end
+    with the planner's beliefs: ``second`` marked, ``first`` as the world file says.
+    """
+    from diagnostic_msgs.msg import DiagnosticArray
+    from svg_mppi_ros.monitoring.belief_state import mark_request
+    replan = REPO / 'config' / 'worlds' / 'replan.yaml'
+    probe.subscribe(PathMsg, '/svg_mppi/path', latched())
+    probe.subscribe(DiagnosticArray, '/svg_mppi/beliefs', latched())
+    probe.subscribe(DiagnosticArray, '/diagnostics')
+    graph.start('mock_vicon', f'world_file:={replan}')
+    graph.start('global_planner', f'world_file:={replan}', 'plan_on_start:=true')
+    graph.start('controller', f'world_file:={replan}', 'diagnostics_period:=0.5')
+    graph.start('movability_monitor', f'world_file:={replan}', 'tau_replan:=300.0',
+                'progress_window:=0.0', 'mass_estimation:=false', 'diagnostics_period:=0.5')
+    probe.wait_for(lambda: probe.messages('/svg_mppi/path'), 60, 'a first path')
+    nodes = ('global_planner', 'controller', 'movability_monitor')
+    probe.wait_for(lambda: all(beliefs_of(probe, n) == '' for n in nodes), 30,
+                   'every node reporting its beliefs')
+    names = probe.node.create_publisher(String, '/svg_mppi/non_movable', latched(100))
+    names.publish(String(data=mark_request(first, 'stalled for 30.0 s')))
+    names.publish(String(data=mark_request(second, 'no progress for 25.0 s')))
+    expected = f'{second}=MARKED'
+    probe.wait_for(lambda: all(beliefs_of(probe, n) == expected for n in nodes), 60,
+                   f'planner, controller and monitor all believing {expected}')
+    graph.wait_log('global_planner', f'no path with {second} non-movable: marked immovable, '
+                   f'{first} movable again', 5)
+    # One plan per request: the first path and one more for each mark.
+    assert len(probe.messages('/svg_mppi/path')) == 3
+
+
 def test_goal_outside_the_room_or_in_a_wall_is_refused(graph, probe):
     probe.subscribe(PathMsg, '/svg_mppi/path', latched())
     graph.start('mock_vicon', f'world_file:={HALLWAY}')
