@@ -20,7 +20,7 @@ from dataclasses import replace
 import math
 from typing import Sequence
 
-from svg_mppi_ros.planning import FALLBACK_MARGIN, PlannerSettings
+from svg_mppi_ros.planning import PlannerSettings
 
 __all__ = ['add_run_settings', 'add_settings', 'add_world_source', 'cost_weights', 'METHODS',
            'names_of', 'planner_settings', 'PROTOCOLS', 'run_settings']
@@ -35,7 +35,7 @@ def planner_settings(args: argparse.Namespace) -> PlannerSettings:
     return PlannerSettings(safety_margin=args.safety_margin, mass_threshold=args.mass_threshold,
                            waypoint_spacing=args.waypoint_spacing,
                            fallback_margin=getattr(args, 'fallback_margin', None) or None,
-                           count_backing=args.backing, node_cost_scale=args.node_cost_scale,
+                           count_backing=args.count_backing, node_cost_scale=args.node_cost_scale,
                            midpoint_fallback=args.midpoint_fallback,
                            edge_cost=args.edge_cost, eq1_shift=args.eq1_shift,
                            keep_off=args.keep_off, rrt_connect=args.rrt_connect,
@@ -81,58 +81,70 @@ def cost_weights(text: str):
 def run_settings(args: argparse.Namespace, seed: int):
     """Closed-loop settings from the shared ``run`` / ``bench closed-loop`` options."""
     from svg_mppi_ros.mppi.optimizer import MPPISettings
-    from svg_mppi_ros.simulation.runner import RunSettings, with_tau
-    settings = RunSettings(timeout_s=args.timeout, seed=seed, planner=planner_settings(args),
-                           replan=not args.no_replan,
-                           mppi=MPPISettings(samples=args.samples, seed=seed,
-                                             weights=cost_weights(args.weights),
-                                             physics_iterations=args.physics_iterations,
-                                             clearance_measure=args.clearance_measure,
-                                             sampler=args.sampler))
+    from svg_mppi_ros.simulation.runs import preset, with_tau
+    settings = preset(args.preset, timeout_s=args.timeout, seed=seed,
+                      planner=planner_settings(args), replan=not args.no_replan,
+                      mppi=MPPISettings(samples=args.samples, seed=seed,
+                                        weights=cost_weights(args.weights),
+                                        physics_iterations=args.physics_iterations,
+                                        clearance_measure=args.clearance_measure,
+                                        sampler=args.sampler))
+    if args.mass_estimation is not None:
+        settings = replace(settings, mass_estimation=args.mass_estimation == 'on')
+    if args.explore is not None:
+        settings = replace(settings, explore_probability=args.explore)
     if not (math.isfinite(args.belief_noise) and args.belief_noise >= 0.0):
         raise SystemExit(f'--belief-noise: expected a number >= 0, got {args.belief_noise}')
-    if not (0.0 <= args.explore <= 1.0):
-        raise SystemExit(f'--explore: expected a probability in [0, 1], got {args.explore}')
+    if not (0.0 <= settings.explore_probability <= 1.0):
+        raise SystemExit('--explore: expected a probability in [0, 1], got '
+                         f'{settings.explore_probability}')
     if not (0.0 <= args.immovable_fraction <= 1.0):
         raise SystemExit('--immovable-fraction: expected a fraction in [0, 1], got '
                          f'{args.immovable_fraction}')
     settings = replace(with_tau(settings, args.tau_replan), clones=args.clones or '',
-                       protocol=args.protocol, mass_estimation=args.mass_estimation == 'on',
-                       belief_noise=args.belief_noise,
+                       protocol=args.protocol, belief_noise=args.belief_noise,
                        immovable_fraction=args.immovable_fraction,
-                       believe_truth=args.believe_truth,
-                       explore_probability=args.explore)
+                       believe_truth=args.believe_truth)
     return replace(settings, monitor=replace(
         settings.monitor, progress_window=args.progress_window,
         progress_radius=args.progress_radius,
         progress_name_distance=args.progress_name_distance))
 
 
+def flag(parser: argparse.ArgumentParser, settings: type, field: str, name: str | None = None,
+         note: str = '', **extra) -> None:
+    """
+    Add the flag of setting ``field`` of the dataclass ``settings``.
+
+    Its default, choices and help are the field's (svg_mppi_ros/settings.py); ``note``
+    is added to the help. A bool becomes ``--x/--no-x``; ``name`` defaults to the
+    field's, dashed.
+    """
+    from svg_mppi_ros.settings import default_of, spec_of
+    spec, default = spec_of(settings, field), default_of(settings, field)
+    text = (spec.text() + (f' {note}' if note else '')).replace('%', '%%')
+    text += ' (default %(default)s)'
+    option = '--' + (name or field.replace('_', '-'))
+    if isinstance(default, bool):
+        parser.add_argument(option, action=argparse.BooleanOptionalAction, default=default,
+                            help=text, **extra)
+        return
+    kind = str if spec.choices or isinstance(default, str) else type(default or 0.0)
+    parser.add_argument(option, type=kind, default=default, choices=spec.choices or None,
+                        help=text, **extra)
+
+
 def add_run_settings(parser: argparse.ArgumentParser) -> None:
     from svg_mppi_ros.monitoring.monitor import MonitorSettings
-    from svg_mppi_ros.mppi.optimizer import CLEARANCE_MEASURES, MPPISettings
-    from svg_mppi_ros.mppi.sampling import SAMPLERS
+    from svg_mppi_ros.mppi.optimizer import MPPISettings
+    from svg_mppi_ros.simulation.runs import PRESETS, RunSettings
     add_settings(parser)
-    parser.add_argument('--fallback-margin', type=float, default=FALLBACK_MARGIN,
-                        help='plan at this smaller r when r finds no path; 0 = never '
-                        '(default %(default)s: half the robot width + 1.5 mm)')
-    parser.add_argument('--samples', type=int, default=MPPISettings().samples,
-                        help="MPPI samples K (default %(default)s, the controller's)")
-    parser.add_argument('--physics-iterations', type=int,
-                        default=MPPISettings().physics_iterations,
-                        help='solver iterations of the clones of the controller (default '
-                        '%(default)s; the simulator uses 20)')
-    parser.add_argument('--sampler', choices=SAMPLERS, default=MPPISettings().sampler,
-                        help='how control noise is drawn: halton-spline (scrambled, '
-                        'moment-matched), halton-spline-shifted (the sampler before '
-                        '2026-12-17) or gaussian (default %(default)s)')
-    parser.add_argument('--clearance-measure', choices=CLEARANCE_MEASURES,
-                        default=MPPISettings().clearance_measure,
-                        help="how the path-clearance term measures a box's reach towards "
-                        'the path: footprint (its extent along the direction to the path) or '
-                        'circle (its circumscribed radius) (default %(default)s)')
-    parser.add_argument('--timeout', type=float, default=300.0,
-                        help='simulated seconds per run (default %(default)s)')
+    flag(parser, PlannerSettings, 'fallback_margin')
+    flag(parser, MPPISettings, 'samples', note="(the controller's)")
+    flag(parser, MPPISettings, 'physics_iterations', note='(the simulator uses 20)')
+    flag(parser, MPPISettings, 'sampler')
+    flag(parser, MPPISettings, 'clearance_measure')
+    flag(parser, RunSettings, 'timeout_s', 'timeout')
     parser.add_argument('--protocol', choices=PROTOCOLS, default=PROTOCOLS[0],
                         help='physical: every method replans, force on the robot, never '
                         "reset; paper: the authors' released benchmark (BVG by fewest "
@@ -146,35 +158,23 @@ def add_run_settings(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--no-replan', action='store_true',
                         help="ignore the movability monitor: plan once (as the paper's "
                         'baselines may have run)')
-    parser.add_argument('--tau-replan', type=float, default=30.0,
-                        help='seconds a condition must hold before replanning (default 30)')
-    parser.add_argument('--progress-window', type=float,
-                        default=MonitorSettings().progress_window,
-                        help='replan when the robot gets nowhere (stays within '
-                        '--progress-radius) for this many seconds; 0 = off, the paper '
-                        '(default %(default)s)')
-    parser.add_argument('--progress-radius', type=float,
-                        default=MonitorSettings().progress_radius,
-                        help='see --progress-window [m] (default %(default)s)')
-    parser.add_argument('--progress-name-distance', type=float,
-                        default=MonitorSettings().progress_name_distance,
-                        help='a no-progress replan marks the nearest movable obstacle '
-                        'within this distance of the robot [m] (default %(default)s)')
-    parser.add_argument('--mass-estimation', choices=('on', 'off'), default='on',
+    for name in ('tau_replan', 'progress_window', 'progress_radius', 'progress_name_distance'):
+        flag(parser, MonitorSettings, name)
+    parser.add_argument('--preset', choices=tuple(PRESETS), default='robot',
+                        help="robot: the robot's defaults (the nodes'); paper: the paper's "
+                        'method, the monitor alone (--mass-estimation off --explore 0), as '
+                        'the Table I commands run it (default %(default)s)')
+    parser.add_argument('--mass-estimation', choices=('on', 'off'), default=None,
                         help='beyond the paper: learn each box mass from the pushes, use '
                         'the estimates in the clones and the planner, mark a box immovable '
-                        "when it probably is (default %(default)s; off: the paper's "
-                        'monitor alone, as Table I)')
-    parser.add_argument('--belief-noise', type=float, default=0.0, metavar='S',
-                        help='wrong beliefs: each movable box believed at its true mass '
-                        'times lognormal(0, S) (default %(default)s: the world file)')
-    parser.add_argument('--immovable-fraction', type=float, default=0.0, metavar='F',
-                        help='wrong beliefs: this fraction of the boxes believed movable '
-                        'truly weigh 400 kg (default %(default)s)')
-    parser.add_argument('--explore', type=float, default=0.2, metavar='P',
+                        "when it probably is (default: the preset's; robot: on)")
+    flag(parser, RunSettings, 'belief_noise', metavar='S')
+    flag(parser, RunSettings, 'immovable_fraction', metavar='F')
+    parser.add_argument('--explore', type=float, default=None, metavar='P',
                         help='with --mass-estimation on: when no path is found, offer the '
                         'planner the boxes believed immovable that are light with '
-                        'probability >= P, and plan again (default %(default)s; 0: never)')
+                        "probability >= P, and plan again (default: the preset's; robot: "
+                        f'{RunSettings().explore_probability:g}; 0: never)')
     parser.add_argument('--believe-truth', action='store_true',
                         help='an oracle: after --belief-noise and --immovable-fraction, the '
                         'planner and the clones are told the true masses (what a perfect '
@@ -205,33 +205,11 @@ def add_world_source(parser: argparse.ArgumentParser) -> None:
 
 
 def add_settings(parser: argparse.ArgumentParser) -> None:
-    defaults = PlannerSettings()
-    parser.add_argument('--safety-margin', type=float, default=defaults.safety_margin,
-                        help='obstacle inflation r [m] (default %(default)s)')
-    parser.add_argument('--mass-threshold', type=float, default=defaults.mass_threshold,
-                        help='max pushable mass [kg] (default %(default)s)')
-    parser.add_argument('--waypoint-spacing', type=float, default=defaults.waypoint_spacing,
-                        help='waypoint interval [m] (default %(default)s)')
-    parser.add_argument('--node-cost-scale', type=float, default=defaults.node_cost_scale,
-                        help='SVG: metres of path one kg of Eq. 2 node cost is worth '
-                        '(default %(default)s, the paper)')
-    parser.add_argument('--backing', action='store_true',
+    for name in ('safety_margin', 'mass_threshold', 'waypoint_spacing', 'node_cost_scale'):
+        flag(parser, PlannerSettings, name)
+    parser.add_argument('--backing', action='store_true', dest='count_backing',
                         help='SVG, beyond the paper: weigh a pushed box with what lies in '
                         'the way it must move (default: its own mass, Eq. 2 as published)')
-    parser.add_argument('--rrt-time-budget', type=float, default=defaults.rrt_time_budget,
-                        help='B-RRT (connect) wall-time budget [s] (default %(default)s; '
-                        'the paper: 1.12 s)')
-    for name, text in (
-            ('midpoint_fallback', 'SVG, beyond the paper: with no path through Eq. 1 nodes, '
-             'plan again with passage nodes at the gap midpoints'),
-            ('eq1_shift', 'SVG: place passage nodes by Eq. 1; --no-eq1-shift, an ablation: '
-             'at the gap midpoints, weighed by Eq. 2'),
-            ('edge_cost', 'SVG, beyond the paper: an edge pays Eq. 2 for every box it passes '
-             'deeper into the margin of than its ends'),
-            ('keep_off', "SVG and BVG, beyond the paper: passage nodes keep the robot's "
-             'half-width + 1 cm from immovable obstacles; not yet measured in Table I'),
-            ('rrt_connect', 'B-RRT: two trees joined by CONNECT, then shortcut '
-             '(--no-rrt-connect: one tree with goal bias, as earlier versions)')):
-        parser.add_argument('--' + name.replace('_', '-'), action=argparse.BooleanOptionalAction,
-                            default=getattr(defaults, name),
-                            help=text + ' (default %(default)s)')
+    flag(parser, PlannerSettings, 'rrt_time_budget')
+    for name in ('midpoint_fallback', 'eq1_shift', 'edge_cost', 'keep_off', 'rrt_connect'):
+        flag(parser, PlannerSettings, name)

@@ -186,3 +186,18 @@ def test_an_unanswered_request_is_believed_and_an_older_record_is_ignored():
     assert follower.status('lower_box') is Status.MARKED and follower.pending() == []
     assert not follower.follow(*records[0])          # older: ignored
     assert follower.follow(records[0][0], 'restarted', 0)   # a new owner: taken
+
+
+def test_an_offer_that_led_to_a_mark_is_not_made_again():
+    world = load_world(REPLAN).with_obstacle_mass('upper_box', 35.0) \
+        .with_obstacle_mass('lower_box', 60.0)
+    b = state(world)
+    r = replanner(b, explore=0.2, p_light=lambda: {'upper_box': 0.39, 'lower_box': 0.01})
+    r.take(r.attempt(b.marked_world()))
+    assert b.status('upper_box') is Status.OFFERED
+    # The robot stalls on it: marked; no way is left, so the fallback undoes the mark,
+    # but the box is not offered again: the robot is not sent back to it.
+    assert r.after_mark('upper_box', 'stalled for 30.0 s', lambda w: w) is None
+    assert b.status('upper_box') is Status.AS_FILE
+    assert b.planner_view().obstacle('upper_box').mass == 35.0
+    assert r.offer_for(b.marked_world()) == {}

@@ -249,8 +249,8 @@ def test_mppi_seed_and_oracle_reach_the_benchmark_settings(tmp_path, monkeypatch
 
 
 def test_run_and_bench_learn_masses_and_explore_unless_told_off():
-    # Measured better (docs/experiments/estimation.md): on by default; off is the
-    # paper's monitor alone, as Table I ran, and RunSettings() stays the paper's method.
+    # Measured better (docs/experiments/estimation.md): on by default, as on the robot;
+    # the paper preset is the monitor alone, as Table I ran.
     from svg_mppi_ros.cli import build_parser
     from svg_mppi_ros.options import run_settings
     from svg_mppi_ros.simulation.runner import RunSettings
@@ -260,4 +260,8 @@ def test_run_and_bench_learn_masses_and_explore_unless_told_off():
         assert (on.mass_estimation, on.explore_probability) == (True, 0.2)
         off = run_settings(parse([*argv, '--mass-estimation', 'off', '--explore', '0']), 0)
         assert (off.mass_estimation, off.explore_probability) == (False, 0.0)
-    assert (RunSettings().mass_estimation, RunSettings().explore_probability) == (False, 0.0)
+    assert (RunSettings().mass_estimation, RunSettings().explore_probability) == (True, 0.2)
+    paper = run_settings(parse(['run', 'w.yaml', '--preset', 'paper']), 0)
+    assert (paper.mass_estimation, paper.explore_probability) == (False, 0.0)
+    assert paper == replace(run_settings(parse(['run', 'w.yaml']), 0), mass_estimation=False,
+                            explore_probability=0.0)

@@ -312,7 +312,7 @@ def test_closed_loop_calls_the_heavy_door_immovable_at_once_and_goes_round():
     from svg_mppi_ros.monitoring.beliefs import ESTIMATED
     from svg_mppi_ros.simulation.runner import run_closed_loop, RunSettings
     settings = RunSettings(timeout_s=80.0, stuck_s=30.0, mass_estimation=True,
-                           mppi=MPPISettings(samples=32, seed=0))
+                           explore_probability=0.0, mppi=MPPISettings(samples=32, seed=0))
     result = run_closed_loop(barrier_world(), settings)
     assert result.reached
     assert [e.condition for e in result.events] == [ESTIMATED]
@@ -341,7 +341,7 @@ def test_exploring_tries_a_box_believed_heavy_when_it_is_the_only_way():
     from svg_mppi_ros.mppi.optimizer import MPPISettings
     from svg_mppi_ros.simulation.runner import run_closed_loop, RunSettings
     settings = RunSettings(timeout_s=60.0, stuck_s=30.0, mass_estimation=True,
-                           mppi=MPPISettings(samples=32, seed=0))
+                           explore_probability=0.0, mppi=MPPISettings(samples=32, seed=0))
     world = closed_door_world(35.0, 8.0)
     assert run_closed_loop(world, settings).reason == 'no path'
     result = run_closed_loop(world, replace(settings, explore_probability=0.2))

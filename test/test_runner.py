@@ -22,11 +22,13 @@ import pytest
 from svg_mppi_ros.cli import main
 from svg_mppi_ros.mppi.optimizer import MPPISettings
 from svg_mppi_ros.simulation.runner import run_closed_loop, RunSettings, with_tau
+from svg_mppi_ros.simulation.runs import preset
 from svg_mppi_ros.world import load_world
 
 # The MPPI seed comes from conftest (SVG_MPPI_TEST_SEED): each closed loop must hold for
 # any seed; the spreads in the comments are over seeds 0-5, 100-102 and 200-202.
-QUICK = RunSettings(timeout_s=80.0, stuck_s=20.0, mppi=MPPISettings(seed=TEST_SEED))
+# The paper's method (the monitor alone), as Table I ran it.
+QUICK = preset('paper', timeout_s=80.0, stuck_s=20.0, mppi=MPPISettings(seed=TEST_SEED))
 
 
 def test_empty_room_is_crossed_without_contact():

@@ -150,7 +150,7 @@ class BagBeliefs:
 
 
 def beliefs_from_bag(bag: str | Path, world, settings=None, rate: float = 12.5,
-                     pose_timeout: float = 0.5) -> BagBeliefs:
+                     pose_timeout: float = 0.5, mass_threshold: float = 30.0) -> BagBeliefs:
     """
     Replay a recorded run into the mass estimator as the movability monitor ran it.
 
@@ -162,11 +162,11 @@ def beliefs_from_bag(bag: str | Path, world, settings=None, rate: float = 12.5,
     the two agree to the sampling of the poses, not to the bit.
 
     :param settings: :class:`svg_mppi_ros.monitoring.estimation.EstimationSettings` (the monitor's
-        defaults if ``None``).
+        defaults if ``None``); ``mass_threshold`` the planner's [kg].
     """
     settings = settings or EstimationSettings()
     path = Path(bag)
-    estimator = MassEstimator(world, settings)
+    estimator = MassEstimator(world, settings, mass_threshold=mass_threshold)
     reader = open_reader(path)
     typestore = get_typestore(Stores.ROS2_JAZZY)
     bodies = {world.robot.topic: world.robot.name}

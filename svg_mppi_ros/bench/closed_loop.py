@@ -29,7 +29,7 @@ from typing import Iterable, Sequence
 from svg_mppi_ros.bench.progress import Progress
 from svg_mppi_ros.bench.results import CSV_FIELDS, read_results
 from svg_mppi_ros.bench.tables import summarise
-from svg_mppi_ros.simulation.runner import RunSettings, with_tau
+from svg_mppi_ros.simulation.runs import preset, RunSettings, with_tau
 from svg_mppi_ros.text import finite_json, json_text
 
 __all__ = ['FolderLock', 'Job', 'benchmark_closed_loop', 'jobs_for', 'settings_for']
@@ -195,6 +195,9 @@ def _benchmark(jobs: Sequence[Job], settings: RunSettings, out: Path, workers: i
 # RunSettings fields added after results were stored, with the value all those had.
 _ADDED_FIELDS = {'mass_estimation': False, 'belief_noise': 0.0, 'immovable_fraction': 0.0,
                  'believe_truth': False, 'explore_probability': 0.0}
+# Fields removed since, with where they are now: the threshold is the planner's alone.
+_REMOVED_FIELDS = {('monitor', 'mass_threshold'): 'planner.mass_threshold',
+                   ('estimation', 'mass_threshold'): 'planner.mass_threshold'}
 # Fields that change nothing without the mass estimator.
 _ESTIMATOR_ONLY = ('estimation', 'vicon_noise', 'replan_hysteresis', 'explore_probability')
 
@@ -202,6 +205,9 @@ _ESTIMATOR_ONLY = ('estimation', 'vicon_noise', 'replan_hysteresis', 'explore_pr
 def _comparable(record: dict[str, object]) -> dict[str, object]:
     """Return settings as compared on resuming: fields added since filled, idle dropped."""
     out = {**_ADDED_FIELDS, **record}
+    for (part, name) in _REMOVED_FIELDS:
+        if isinstance(out.get(part), dict) and name in out[part]:
+            out[part] = {k: v for k, v in out[part].items() if k != name}
     if not out['mass_estimation']:
         for key in _ESTIMATOR_ONLY:
             out.pop(key, None)
@@ -253,8 +259,9 @@ def jobs_for(worlds: Sequence[tuple[str, int | None, str | None]], methods: Sequ
     return [Job(name, m, seed, path) for name, seed, path in worlds for m in methods]
 
 
-def settings_for(samples: int, timeout_s: float, tau_replan: float) -> RunSettings:
-    """Run settings of the benchmark (MPPI sample count, time limit, replan timer)."""
+def settings_for(samples: int, timeout_s: float, tau_replan: float,
+                 name: str = 'robot') -> RunSettings:
+    """Run settings of preset ``name`` with an MPPI sample count, time limit, replan timer."""
     from svg_mppi_ros.mppi.optimizer import MPPISettings
-    base = RunSettings(timeout_s=timeout_s, mppi=MPPISettings(samples=samples))
+    base = preset(name, timeout_s=timeout_s, mppi=MPPISettings(samples=samples))
     return with_tau(base, tau_replan)

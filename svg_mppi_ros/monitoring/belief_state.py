@@ -62,12 +62,17 @@ class Mark:
 
 @dataclass(frozen=True, slots=True)
 class BoxBelief:
-    """One box's record: its mark, exploring's offer, and a mark given back."""
+    """
+    One box's record: its mark, exploring's offer, a mark given back, and whether it was
+    ever marked (an offer that led to a mark is not made again, even once a fallback
+    has undone the mark).
+    """
 
     name: str
     mark: Mark | None = None
     offered: bool = False
     released: bool = False
+    marked_before: bool = False
 
     @property
     def status(self) -> Status:
@@ -76,7 +81,7 @@ class BoxBelief:
             return Status.ESTIMATED if self.mark.by_estimator else Status.MARKED
         if self.released:
             return Status.RELEASED
-        return Status.OFFERED if self.offered else Status.AS_FILE
+        return Status.OFFERED if self.offered and not self.marked_before else Status.AS_FILE
 
 
 def mark_request(name: str, reason: str) -> str:
@@ -136,8 +141,12 @@ class BeliefState:
                 if b.status in (Status.ESTIMATED, Status.RELEASED)}
 
     def offered(self) -> set[str]:
-        """Return the boxes exploring offers (their record; a mark may hide the offer)."""
+        """Return the boxes exploring has offered (a mark may have ended the offer since)."""
         return {n for n, b in self._records().items() if b.offered}
+
+    def offer_ended(self) -> set[str]:
+        """Return the boxes whose offer a mark ended: never offered again."""
+        return {n for n, b in self._records().items() if b.offered and b.marked_before}
 
     def marked_world(self) -> World:
         """Return the world file's beliefs with every marked box at the non-movable mass."""
@@ -159,7 +168,7 @@ class BeliefState:
         under the threshold unless the estimates make it lighter.
         """
         marked = self.marked_world() if marked is None else marked
-        declared, offered = self.declared(), self.offered()
+        declared, offered = self.declared(), self.offered() - self.offer_ended()
         world = marked
         if self.estimates:
             world = apply_estimates(marked, self.file_mass, self.estimates, declared,
@@ -202,7 +211,8 @@ class BeliefState:
             reason = b.mark.reason             # the estimator's mark stays the estimator's
         elif b.released:                       # called immovable once: it stays declared
             reason = f'{ESTIMATED} before, given back; then {reason}'
-        self.boxes[name] = replace(b, mark=Mark(reason, order), released=False)
+        self.boxes[name] = replace(b, mark=Mark(reason, order), released=False,
+                                   marked_before=True)
         self.version += 1
 
     def answer(self, name: str) -> None:
@@ -251,6 +261,7 @@ class BeliefState:
                         'order': str(b.mark.order if b.mark is not None else 0),
                         'offered': str(b.offered).lower(),
                         'released': str(b.released).lower(),
+                        'marked_before': str(b.marked_before).lower(),
                         'answered': str(self.answered.get(n, 0))})
         return out
 
@@ -271,7 +282,8 @@ class BeliefState:
             if r.get('status') in (Status.MARKED.name, Status.ESTIMATED.name):
                 mark = Mark(r.get('reason', ''), int(r.get('order', '0')))
             self.boxes[name] = BoxBelief(name, mark, r.get('offered') == 'true',
-                                         r.get('released') == 'true')
+                                         r.get('released') == 'true',
+                                         r.get('marked_before') == 'true')
             self.answered[name] = int(r.get('answered', '0'))
         self.epoch, self.version = epoch, version
         return True
@@ -306,5 +318,5 @@ class BeliefState:
             b = boxes[n]
             if b.mark is None:
                 boxes[n] = replace(b, mark=Mark(self._reasons.get(n, ''), 10 ** 9),
-                                   released=False)
+                                   released=False, marked_before=True)
         return boxes

@@ -40,6 +40,7 @@ import math
 import numpy as np
 
 from svg_mppi_ros.geometry import FloatArray
+from svg_mppi_ros.settings import check_ranges, setting
 from svg_mppi_ros.world import MASS_THRESHOLD
 
 __all__ = ['EstimationSettings', 'MassBelief', 'MassEstimate']
@@ -50,86 +51,65 @@ class EstimationSettings:
     """
     The mass estimator's numbers.
 
-    :param mass_min: lightest candidate mass [kg]; ``mass_max`` the heaviest.
-    :param points: candidates on the log grid between them (the prior's centre is added
-        when it is not on the grid, so the estimate before any push is the world file's).
-    :param prior_sigma: standard deviation of log mass about the world file's mass (0.5:
-        the believed mass is right to a factor 1.65, one sigma).
-    :param prior_outlier: weight of a log-uniform component over the whole grid: the
-        chance that the world file is wrong about this box altogether (a box believed
-        10 kg that is full of books). Without it a box that will not move is believed
-        just heavier than the robot can push, whatever it weighs.
-    :param position_noise: standard deviation of one cycle's predicted position against
-        the observed one [m]: the Vicon's noise plus how far the replay is from the world.
-        The replay is the simulator's own model (at the true mass it predicts to 1e-15 m),
-        so in simulation only the noise is left: with 1 mm and 4 mrad on every pose the
-        residual at the true mass is 3.5 mm RMS per axis and 6.0 mrad in yaw, heavy-tailed
-        at contacts (a corner rotated into a face). At 3 mm and 7 mrad a 25 kg box was
-        called immovable after 0.2 s of pushing; at 5 mm and 0.02 rad none was, and every
-        true mass ended in its interval (docs/experiments/estimation.md). A real base is
-        farther from its clone: raise both if the masses of boxes that move end up
-        outside their intervals.
-    :param yaw_noise: the same for yaw [rad].
-    :param contact_distance: a box within this distance of the robot's footprint at the
-        start of a cycle is replayed [m]; so is one that moved by ``motion_threshold``.
-    :param motion_threshold: displacement over one cycle that counts as moving [m].
-    :param neighbour_distance: obstacles within this distance of the box or the robot
-        are in the replay too (a box pushed into a wall, or into another box) [m].
-    :param immovable_probability: a box whose probability of weighing at least
-        ``mass_threshold`` passes this is reported immovable, if it is stalled too.
-    :param stall_time: a box is stalled when, over the cycles replayed in the last
-        ``stall_time`` seconds, it behaved more like the heaviest candidate than like the
-        heaviest candidate below ``mass_threshold`` by ``stall_evidence`` (the log
-        likelihood ratio of the two, summed over those cycles). Only a stalled box is
-        called immovable: a box the robot moves is movable, whatever the posterior says
-        it weighs (a box of 30-35 kg is over the planner's threshold and still pushable
-        by the Dingo's 150 N; docs/experiments/estimation.md). A robot resting against a
-        box without pushing it tells the two apart no more than it does against a wall,
-        so the ratio stays near 0 [s].
-    :param stall_evidence: see ``stall_time`` (3.0: 20 to 1).
-    :param mass_threshold: the planner's movability threshold [kg].
-    :param interval: probability mass of the reported interval (0.9: 5 % to 95 %).
-    :param max_dt: a gap between observations longer than this is not replayed [s].
+    The grid and prior of each box's posterior, the noise a replayed cycle is judged
+    with, which boxes a cycle replays, and when a box is called immovable
+    (docs/experiments/estimation.md measures the noise and the stall test).
     """
 
-    mass_min: float = 1.0
-    mass_max: float = 1000.0
-    points: int = 24
-    prior_sigma: float = 0.5
-    prior_outlier: float = 0.1
-    position_noise: float = 0.005
-    yaw_noise: float = 0.02
-    contact_distance: float = 0.05
-    motion_threshold: float = 0.005
-    neighbour_distance: float = 0.6
-    immovable_probability: float = 0.95
-    stall_time: float = 2.0
-    stall_evidence: float = 3.0
-    mass_threshold: float = MASS_THRESHOLD
-    interval: float = 0.9
-    max_dt: float = 0.25
+    mass_min: float = setting(1.0, 'Lightest candidate mass.', unit='kg', low=0.0, above=True)
+    mass_max: float = setting(1000.0, 'Heaviest candidate mass.', unit='kg', low=0.0,
+                              above=True)
+    points: int = setting(24, "Candidates on the log grid between them (the prior's centre "
+                          "is added, so the estimate before a push is the world file's).",
+                          low=2, high=1000)
+    prior_sigma: float = setting(0.5, "Spread of the world file's mass: standard deviation "
+                                 'of log mass (0.5: right to a factor 1.65).', low=0.0,
+                                 above=True, high=10.0)
+    prior_outlier: float = setting(0.1, 'Chance that the world file is wrong about a box '
+                                   'altogether (a log-uniform share of the prior; without '
+                                   'it a box that will not move is believed just heavier '
+                                   'than the robot can push).', low=0.0, high=1.0)
+    position_noise: float = setting(0.005, "One cycle's predicted against measured "
+                                    'position, standard deviation (Vicon noise and model '
+                                    'error: raise it on a robot whose boxes end outside '
+                                    'their intervals).', unit='m', low=0.0, above=True,
+                                    high=1.0)
+    yaw_noise: float = setting(0.02, 'The same for yaw.', unit='rad', low=0.0, above=True,
+                               high=3.0)
+    contact_distance: float = setting(0.05, 'A box this close to the robot footprint at '
+                                      'the start of a cycle is replayed (so is one that '
+                                      'moved by motion_threshold).', unit='m', low=0.0,
+                                      above=True)
+    motion_threshold: float = setting(0.005, 'Displacement over one cycle that counts as '
+                                      'moving.', unit='m', low=0.0, above=True)
+    neighbour_distance: float = setting(0.6, 'Obstacles this close to the box or the robot '
+                                        'are in the replay too (a box pushed into a wall).',
+                                        unit='m', low=0.0, above=True)
+    immovable_probability: float = setting(0.95, 'A box whose probability of weighing at '
+                                           'least mass_threshold passes this is called '
+                                           'immovable, once it is stalled too.', low=0.0,
+                                           above=True, high=1.0)
+    stall_time: float = setting(2.0, 'Only a stalled box is called immovable (one the robot '
+                                'moves is movable, whatever it weighs): the cycles replayed '
+                                'in the last this many seconds favour the heaviest '
+                                'candidate over the heaviest below mass_threshold by '
+                                'stall_evidence.', unit='s', low=0.0, above=True, high=60.0)
+    stall_evidence: float = setting(3.0, 'See stall_time: their log likelihood ratio (3: 20 '
+                                    'to 1).', low=0.0, above=True, high=100.0)
+    interval: float = setting(0.9, 'Probability mass of the reported interval (0.9: 5 % to '
+                              '95 %).', low=0.0, above=True, high=1.0)
+    max_dt: float = setting(0.25, 'A gap between observations longer than this is not '
+                            'replayed.', unit='s', low=0.0, above=True)
 
     def __post_init__(self) -> None:
-        for name in ('mass_min', 'mass_max', 'prior_sigma', 'position_noise', 'yaw_noise',
-                     'contact_distance', 'motion_threshold', 'neighbour_distance',
-                     'stall_time', 'stall_evidence', 'mass_threshold', 'max_dt'):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0):
-                raise ValueError(f'EstimationSettings.{name} must be a positive number, '
-                                 f'got {value!r}')
+        check_ranges(self)
         if self.mass_max <= self.mass_min:
             raise ValueError(f'EstimationSettings.mass_max ({self.mass_max}) must exceed '
                              f'mass_min ({self.mass_min})')
-        if self.points < 2:
-            raise ValueError(f'EstimationSettings.points must be at least 2, got {self.points}')
-        if not (0.0 <= self.prior_outlier <= 1.0):
-            raise ValueError('EstimationSettings.prior_outlier must be a probability in '
-                             f'[0, 1], got {self.prior_outlier!r}')
         for name in ('immovable_probability', 'interval'):
-            value = getattr(self, name)
-            if not (0.0 < value < 1.0):
+            if getattr(self, name) >= 1.0:
                 raise ValueError(f'EstimationSettings.{name} must be a probability in '
-                                 f'(0, 1), got {value!r}')
+                                 f'(0, 1), got {getattr(self, name)!r}')
 
 
 @dataclass(frozen=True, slots=True)
@@ -163,7 +143,8 @@ class MassBelief:
     """
 
     def __init__(self, name: str, prior_mass: float,
-                 settings: EstimationSettings = EstimationSettings()) -> None:
+                 settings: EstimationSettings = EstimationSettings(),
+                 mass_threshold: float = MASS_THRESHOLD) -> None:
         if not (math.isfinite(prior_mass) and prior_mass > 0):
             raise ValueError(f'{name}: the prior mass must be a positive number, '
                              f'got {prior_mass!r}')
@@ -171,6 +152,7 @@ class MassBelief:
         self.name = name
         self.prior_mass = float(prior_mass)
         self.settings = s
+        self.mass_threshold = float(mass_threshold)
         lo, hi = min(s.mass_min, prior_mass), max(s.mass_max, prior_mass)
         logs = np.log(np.geomspace(lo, hi, s.points))
         centre = math.log(prior_mass)
@@ -191,7 +173,7 @@ class MassBelief:
         # (t, log likelihood ratio heaviest : threshold) of the cycles replayed lately,
         # against the heaviest candidate below the threshold (-1: none, no stall test)
         self._stall: deque[tuple[float, float]] = deque()
-        below = int(np.searchsorted(logs, math.log(s.mass_threshold))) - 1
+        below = int(np.searchsorted(logs, math.log(self.mass_threshold))) - 1
         self.threshold_index = below if below < len(logs) - 1 else -1
 
     @property
@@ -271,15 +253,15 @@ class MassBelief:
         """Return the MAP, interval and probability of immovability as one record."""
         low, high = self.interval()
         return MassEstimate(self.name, self.most_probable(), low, high,
-                            self.p_above(self.settings.mass_threshold), self.contact_s,
+                            self.p_above(self.mass_threshold), self.contact_s,
                             self.updates)
 
     def describe(self) -> str:
         """Say it in one line: ``box_3: 400 kg likely (p = 0.97 ...) after 2.4 s of pushing``."""
-        p = self.p_above(self.settings.mass_threshold)
+        p = self.p_above(self.mass_threshold)
         lo, hi = self.interval()
         return (f'{self.name}: {self.median():.0f} kg likely (p = {p:.2f} of at least '
-                f'{self.settings.mass_threshold:g} kg; 90 % in {lo:.0f}-{hi:.0f} kg) after '
+                f'{self.mass_threshold:g} kg; 90 % in {lo:.0f}-{hi:.0f} kg) after '
                 f'{self.contact_s:.1f} s of pushing')
 
 

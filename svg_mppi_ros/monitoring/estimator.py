@@ -25,7 +25,7 @@ from shapely.geometry import Polygon
 from svg_mppi_ros.geometry import box_corners, FloatArray, obstacle_corners
 from svg_mppi_ros.monitoring.estimation import EstimationSettings, MassBelief, MassEstimate
 from svg_mppi_ros.physics.planar import BodySpec, CloneWorld, RobotModel
-from svg_mppi_ros.world import BoxObstacle, World
+from svg_mppi_ros.world import BoxObstacle, MASS_THRESHOLD, World
 
 __all__ = ['MassEstimator']
 
@@ -53,15 +53,19 @@ class MassEstimator:
     the robot are in the replay, movable ones at their current estimate.
 
     :param world: the boxes' sizes, frictions and believed masses (the priors' centres).
+    :param mass_threshold: the planner's: a box at or above it is immovable [kg].
     """
 
     def __init__(self, world: World, settings: EstimationSettings = EstimationSettings(),
-                 robot: RobotModel | None = None) -> None:
+                 robot: RobotModel | None = None,
+                 mass_threshold: float = MASS_THRESHOLD) -> None:
         self.world = world
         self.settings = settings
+        self.mass_threshold = float(mass_threshold)
         self.robot = robot or RobotModel(mass=world.robot.mass, size=world.robot.size)
         self.obstacles = world.obstacles
-        self.beliefs = {o.name: MassBelief(o.name, o.mass, settings) for o in world.obstacles
+        self.beliefs = {o.name: MassBelief(o.name, o.mass, settings, mass_threshold)
+                        for o in world.obstacles
                         if not o.static and o.mass is not None}
         self._count = max((len(b.log_masses) for b in self.beliefs.values()), default=1)
         self._clones: CloneWorld | None = None
@@ -92,7 +96,7 @@ class MassEstimator:
         """
         s = self.settings
         return [n for n, b in self.beliefs.items()
-                if b.updates and b.p_above(s.mass_threshold) >= s.immovable_probability
+                if b.updates and b.p_above(self.mass_threshold) >= s.immovable_probability
                 and b.stalled()]
 
     def reset_history(self) -> None:

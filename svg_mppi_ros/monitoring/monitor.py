@@ -24,6 +24,7 @@ import numpy as np
 from shapely.geometry import Polygon
 
 from svg_mppi_ros.geometry import box_corners, FloatArray, obstacle_corners
+from svg_mppi_ros.settings import check_ranges, setting
 from svg_mppi_ros.world import BoxObstacle, MASS_THRESHOLD
 
 __all__ = ['MonitorEvent', 'MonitorSettings', 'MovabilityMonitor', 'obstacle_in_contact']
@@ -37,59 +38,40 @@ NO_PROGRESS = 'no progress'
 @dataclass(frozen=True, slots=True)
 class MonitorSettings:
     """
-    Thresholds of Sec. III-C (defaults: the paper's).
+    Thresholds of Sec. III-C (the paper's epsilon, lambda, mu and tau), and the window.
 
-    :param epsilon: wheel speed below which the robot counts as stalled [m/s] (epsilon).
-    :param deviation: relative gap between measured and desired velocity that counts as
-        ineffective motion (lambda).
-    :param slip: wheel speed above which a robot that does not move is slipping [m/s] (mu).
-    :param tau_replan: how long a condition must hold before replanning [s].
-    :param contact_distance: how close an obstacle's footprint must be to the robot's to
-        count as the one being pushed [m].
-    :param progress_window: beyond the paper: fire when the robot, away from the goal,
-        has stayed within ``progress_radius`` of one spot for this long [s]; 0 turns it
-        off.
-    :param progress_radius: see ``progress_window`` [m]. 0.5 m: MPPI that will not push
-        a box hovers in front of it, 0.3-0.45 m from one spot (at 0.25 m five rooms of
-        Table I ran into the stuck limit; docs/experiments/closed_loop.md).
-    :param progress_name_distance: a no-progress event names the nearest movable obstacle
-        within this distance of the footprint, or ``contact_distance`` if that is larger
-        [m]. A robot that hovers in front of a box it will not push is near it, not on
-        it (0.1 m, ``contact_distance``, names only what it touches, as the paper's
-        conditions do).
-    :param progress_needs_command: count a window as no progress only if the robot was
-        asked to move (at or above ``epsilon``) on at least half its samples. Off by
-        default: MPPI that will not push a box often stands still in front of it,
-        commanding nothing, and that is the same failure as hovering. At the goal the
-        window never fires either way.
-    :param mass_threshold: an obstacle believed at or above this mass [kg] is never named
-        (the planner already goes round it): the one named is the nearest one still
-        believed movable. Beyond the paper; naming a box marked before changes nothing,
-        and a robot could name the same marked box again and again while the box in its
-        way, farther off, was never named. Default: the planner's threshold.
+    Beyond the paper, the no-progress window: a robot that rocks against a jammed box
+    flips the three conditions on and off, so their unbroken timer never reaches
+    tau_replan.
     """
 
-    epsilon: float = 0.1
-    deviation: float = 0.75
-    slip: float = 0.1
-    tau_replan: float = 30.0
-    contact_distance: float = 0.10
-    progress_window: float = 25.0
-    progress_radius: float = 0.50
-    progress_name_distance: float = 0.50
-    progress_needs_command: bool = False
-    mass_threshold: float = MASS_THRESHOLD
+    epsilon: float = setting(0.1, 'Stalled: wheel speed below epsilon while asked to move '
+                             '(Sec. III-C).', unit='m/s', low=0.0, above=True, high=10.0)
+    deviation: float = setting(0.75, 'Deviating: |measured - desired| above lambda '
+                               '|desired| (Sec. III-C).', low=0.0, above=True, high=10.0)
+    slip: float = setting(0.1, 'Slipping: wheels faster than mu while the robot stands '
+                          'still (Sec. III-C).', unit='m/s', low=0.0, above=True, high=10.0)
+    tau_replan: float = setting(30.0, 'A condition must hold this long before replanning.',
+                                unit='s', low=0.0, above=True, high=3600.0)
+    contact_distance: float = setting(0.10, 'An obstacle this close to the robot footprint '
+                                      'is the one being pushed.', unit='m', low=0.0,
+                                      above=True, high=2.0)
+    progress_window: float = setting(25.0, 'Beyond the paper: replan when the robot, away '
+                                     'from the goal, stays within progress_radius for this '
+                                     'long; 0 = off.', unit='s', low=0.0, high=3600.0)
+    progress_radius: float = setting(0.50, 'See progress_window (0.5: MPPI that will not '
+                                     'push a box hovers 0.3-0.45 m about one spot).',
+                                     unit='m', low=0.0, above=True, high=10.0)
+    progress_name_distance: float = setting(
+        0.50, 'A no-progress event names the nearest movable obstacle this close to the '
+        'robot footprint (a robot hovering in front of a box is near it, not on it).',
+        unit='m', low=0.0, above=True, high=10.0)
+    progress_needs_command: bool = setting(
+        False, 'No progress counts only if the robot was asked to move on half the window '
+        '(false: standing still in front of a box counts too).')
 
     def __post_init__(self) -> None:
-        for name in ('epsilon', 'deviation', 'slip', 'tau_replan', 'contact_distance',
-                     'progress_radius', 'progress_name_distance', 'mass_threshold'):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0):
-                raise ValueError(f'MonitorSettings.{name} must be a positive number, '
-                                 f'got {value!r}')
-        if not (math.isfinite(self.progress_window) and self.progress_window >= 0):
-            raise ValueError('MonitorSettings.progress_window must be a number >= 0 '
-                             f'(0: off), got {self.progress_window!r}')
+        check_ranges(self)
 
 
 @dataclass(frozen=True, slots=True)
@@ -132,8 +114,10 @@ class MovabilityMonitor:
     unbroken timer never reaches tau_replan; this one sees that it gets nowhere.
     """
 
-    def __init__(self, settings: MonitorSettings = MonitorSettings()) -> None:
+    def __init__(self, settings: MonitorSettings = MonitorSettings(),
+                 mass_threshold: float = MASS_THRESHOLD) -> None:
         self.settings = settings
+        self.mass_threshold = mass_threshold     # never named at or above it: fixed already
         self._since: float | None = None
         self._last_pose: FloatArray | None = None
         self._last_t: float | None = None
@@ -219,7 +203,7 @@ class MovabilityMonitor:
         if condition == NO_PROGRESS:
             reach = max(reach, self.settings.progress_name_distance)
         name, distance = obstacle_in_contact(pose, robot_size, obstacles, reach,
-                                             self.settings.mass_threshold)
+                                             self.mass_threshold)
         return MonitorEvent(t, condition, duration, name, distance)
 
     def _no_progress(self, t: float, pose: FloatArray, desired: FloatArray) -> float | None:

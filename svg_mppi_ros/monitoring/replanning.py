@@ -34,6 +34,7 @@ from typing import Callable, Collection, Mapping, Sequence, TypeVar
 from svg_mppi_ros.monitoring.belief_state import BeliefState
 from svg_mppi_ros.monitoring.beliefs import explorable, remaining_path, route_cost_change
 from svg_mppi_ros.planning import Plan
+from svg_mppi_ros.settings import check_ranges, setting
 from svg_mppi_ros.world import World
 
 __all__ = ['beliefs_to_try', 'ESTIMATES_CHANGED', 'marks_of', 'ReplanSettings', 'Replanner',
@@ -48,21 +49,22 @@ ESTIMATES_CHANGED = 'estimates changed'
 
 @dataclass(frozen=True, slots=True)
 class ReplanSettings:
-    """
-    What the policy needs of the planner's settings and the run's.
+    """What the policy needs: its own two settings, and the planner's margin and scale."""
 
-    :param hysteresis: plan again when new estimates move the rest of the route's cost
-        by more than this fraction of it (``replan_hysteresis``).
-    :param explore_probability: with no path, offer a box believed immovable whose
-        probability of being light is at least this; 0: never.
-    :param safety_margin: the planner's obstacle inflation r [m] (Eq. 2's margin).
-    :param node_cost_scale: metres of path one kg of Eq. 2 node cost is worth.
-    """
+    hysteresis: float = setting(0.25, 'Beyond the paper: plan again when the mass estimates '
+                                'change the Eq. 2 cost of the rest of the route by this '
+                                'share of its cost (length plus Eq. 2).', low=0.0, high=100.0)
+    explore_probability: float = setting(
+        0.2, "Beyond the paper, with the monitor's mass estimation: when no path is found, "
+        'offer as movable (just under mass_threshold) the boxes believed immovable whose '
+        'probability of weighing less is at least this (the estimates, or the prior for a '
+        'box never pushed; 0.2: a box believed up to about 48 kg); 0 = never.', low=0.0,
+        high=1.0)
+    safety_margin: float = 0.30           # the planner's r [m] (Eq. 2's margin)
+    node_cost_scale: float = 1.0          # the planner's metres per kg of Eq. 2
 
-    hysteresis: float
-    explore_probability: float
-    safety_margin: float
-    node_cost_scale: float = 1.0
+    def __post_init__(self) -> None:
+        check_ranges(self)
 
 
 class Replanner:

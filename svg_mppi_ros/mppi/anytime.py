@@ -21,6 +21,8 @@ import math
 
 import numpy as np
 
+from svg_mppi_ros.settings import check_ranges, setting
+
 __all__ = ['AnytimeSettings', 'SampleBudget']
 
 
@@ -29,40 +31,33 @@ class AnytimeSettings:
     """
     How K adapts so that an update fits its time.
 
-    :param update_budget: wall time one update may take [s] (0.8 x the 80 ms period).
-    :param min_samples: K never goes below this, however slow the scene.
-    :param max_samples: K never goes above this (at most the clones the engine holds).
-    :param window: the per-sample costs K is chosen from: the last this many updates.
-    :param quantile: the cost quantile of the window K is sized for.
-    :param headroom: the share of the budget that quantile may fill: what is left covers
-        updates slower than the quantile (sized for the 90 % quantile and the whole
-        budget, 5-20 % of the updates overran where the robot meets boxes;
-        docs/decisions.md).
-    :param growth: K grows at most by this factor (or one step) per update; it falls at
-        once.
-    :param step: K is a multiple of this (fewer distinct batch sizes).
+    K is sized for a quantile of the recent per-sample costs, with headroom for the
+    updates slower than it (sized for the 90 % quantile and the whole budget, 5-20 % of
+    the updates overran where the robot meets boxes; docs/decisions.md).
     """
 
-    update_budget: float = 0.064
-    min_samples: int = 16
-    max_samples: int = 128
-    window: int = 25
-    quantile: float = 0.95
-    headroom: float = 0.85
-    growth: float = 1.25
-    step: int = 8
+    update_budget: float = setting(0.064, 'Wall time an MPPI update may take with '
+                                   'adapt_samples (0.8 x the 80 ms period; scale it with '
+                                   'control_rate).', unit='s', low=0.0, above=True,
+                                   high=10.0)
+    min_samples: int = setting(16, 'Least K with adapt_samples.', low=2, high=4096)
+    max_samples: int = setting(128, 'Most K with adapt_samples (at most the clones the '
+                               'engine holds).', low=2, high=4096)
+    window: int = setting(25, 'K is chosen from the per-sample costs of the last this many '
+                          'updates.', low=1)
+    quantile: float = setting(0.95, 'The cost quantile of the window K is sized for.',
+                              low=0.0, above=True, high=1.0)
+    headroom: float = setting(0.85, 'The share of the budget that quantile may fill.',
+                              low=0.0, above=True, high=1.0)
+    growth: float = setting(1.25, 'K grows at most by this factor (or one step) per '
+                            'update; it falls at once.', low=1.0)
+    step: int = setting(8, 'K is a multiple of this (fewer distinct batch sizes).', low=1)
 
     def __post_init__(self) -> None:
-        if not (math.isfinite(self.update_budget) and self.update_budget > 0):
-            raise ValueError(f'AnytimeSettings: update_budget {self.update_budget} s, '
-                             'expected > 0')
-        if not 2 <= self.min_samples <= self.max_samples:
+        check_ranges(self)
+        if not self.min_samples <= self.max_samples:
             raise ValueError(f'AnytimeSettings: need 2 <= min_samples ({self.min_samples}) <= '
                              f'max_samples ({self.max_samples})')
-        if (self.window < 1 or not 0 < self.quantile <= 1 or not 0 < self.headroom <= 1
-                or self.growth < 1 or self.step < 1):
-            raise ValueError('AnytimeSettings: window >= 1, 0 < quantile <= 1, '
-                             '0 < headroom <= 1, growth >= 1 and step >= 1 expected')
 
     def capped(self, samples: int) -> AnytimeSettings:
         """Return these settings with K at most ``samples`` (min_samples lowered to fit)."""

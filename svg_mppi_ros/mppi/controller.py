@@ -31,6 +31,7 @@ from svg_mppi_ros.mppi.policy import NOMINAL_MASS, scene_bodies
 from svg_mppi_ros.mppi.rollout import RolloutEngine
 from svg_mppi_ros.mppi.workers import ParallelRollouts
 from svg_mppi_ros.physics.planar import RobotModel
+from svg_mppi_ros.settings import GOAL_TOLERANCE_SPEC, setting
 from svg_mppi_ros.world import BoxObstacle, GOAL_TOLERANCE, MASS_THRESHOLD, Movability, Robot
 
 __all__ = ['Controller', 'ControllerOutput', 'ControllerSettings', 'make_engine']
@@ -41,22 +42,18 @@ log = logging.getLogger(__name__)
 @dataclass(frozen=True, slots=True)
 class ControllerSettings:
     """
-    Controller parameters.
+    Controller parameters: MPPI's, when the goal is reached, the clones' movability.
 
-    :param goal_tolerance: distance to the last waypoint that counts as arrived [m].
-    :param policy: movability in the clones (continuous for SVG-MPPI).
-    :param mass_threshold: max pushable mass [kg] (binary policy).
-    :param nominal_mass: the binary policy's mass of every movable box [kg].
-    :param anytime: let K follow the measured update times (``mppi.samples`` is where it
-        starts); ``None`` keeps K fixed, as offline runs must to give the same result on
-        every machine.
+    ``anytime`` lets K follow the measured update times (``mppi.samples`` is where it
+    starts); ``None`` keeps K fixed, as offline runs must to give the same result on
+    every machine.
     """
 
     mppi: MPPISettings = field(default_factory=MPPISettings)
-    goal_tolerance: float = GOAL_TOLERANCE
-    policy: Movability = Movability.CONTINUOUS
-    mass_threshold: float = MASS_THRESHOLD
-    nominal_mass: float = NOMINAL_MASS
+    goal_tolerance: float = setting(GOAL_TOLERANCE, spec=GOAL_TOLERANCE_SPEC)
+    policy: Movability = Movability.CONTINUOUS     # continuous: SVG-MPPI's clones
+    nominal_mass: float = setting(NOMINAL_MASS, 'Mass of every movable box under the '
+                                  'binary policy.', unit='kg', low=0.1, high=1000.0)
     anytime: AnytimeSettings | None = None
 
 
@@ -111,8 +108,10 @@ class Controller:
     """
 
     def __init__(self, settings: ControllerSettings = ControllerSettings(),
-                 engine: RolloutEngine | None = None) -> None:
+                 engine: RolloutEngine | None = None,
+                 mass_threshold: float = MASS_THRESHOLD) -> None:
         self.settings = settings
+        self.mass_threshold = mass_threshold      # the planner's; the binary policy's line
         self.engine = engine if engine is not None else make_engine(settings.mppi)
         self.mppi = MPPI(settings.mppi, self.engine)
         self.budget = self._budget(settings)
@@ -160,7 +159,7 @@ class Controller:
             self.mppi.reset()
             self.last = ControllerOutput(zero, 'goal reached')
             return zero
-        scene = scene_bodies(obstacles, self.settings.policy, self.settings.mass_threshold,
+        scene = scene_bodies(obstacles, self.settings.policy, self.mass_threshold,
                              self.settings.nominal_mass)
         samples = self.mppi.settings.samples
         t0 = time.perf_counter()

@@ -22,14 +22,15 @@ import numpy as np
 from numpy.typing import NDArray
 
 from svg_mppi_ros.geometry import FloatArray
-from svg_mppi_ros.mppi.batch import PhysicsBudget, RobotState, RolloutBatch
+from svg_mppi_ros.mppi.batch import MARGIN_ALL, PhysicsBudget, RobotState, RolloutBatch
 from svg_mppi_ros.mppi.critics import (ContactForceCritic, ControlCritic, Critic, CriticData,
                                        CRITICS, PathClearanceCritic, ProgressCritic,
                                        RotationCritic, WaypointDistanceCritic)
 from svg_mppi_ros.mppi.critics.base import default_of, key_of
 from svg_mppi_ros.mppi.rollout import RolloutEngine, SceneBody
-from svg_mppi_ros.mppi.sampling import make_sampler
+from svg_mppi_ros.mppi.sampling import make_sampler, SAMPLERS
 from svg_mppi_ros.physics.planar import SOLVER_ITERATIONS
+from svg_mppi_ros.settings import check_ranges, setting
 
 __all__ = ['CLEARANCE_MEASURES', 'CostWeights', 'MPPI', 'MPPIResult', 'MPPISettings']
 
@@ -105,76 +106,53 @@ check_weights(CostWeights)
 @dataclass(frozen=True, slots=True)
 class MPPISettings:
     """
-    MPPI parameters (defaults: paper Sec. IV-A).
+    MPPI parameters (defaults: paper Sec. IV-A, K = 32 on two cores).
 
-    :param samples: K rollouts per update.
-    :param horizon: T steps per rollout.
-    :param dt: step [s]; must equal the control period (12.5 Hz).
-    :param temperature: lambda of the softmax weights.
-    :param noise_sigma: sampling standard deviation per axis (vx, vy, wz).
-    :param sampler: one of ``mppi.sampling.SAMPLERS``: ``halton-spline`` (scrambled,
-        moment-matched Halton splines), ``halton-spline-shifted`` (one shifted, unscrambled
-        Halton sequence, kept to reproduce figures stored with it) or ``gaussian``.
-    :param u_min: lower control limits; ``u_max`` the upper ones.
-    :param null_action: include a zero-command and an unperturbed warm-start sample.
-    :param physics_margin: of the rollouts that reach a body, only those whose
-        contact-free cost is within this much of the batch's best are simulated in
-        pybullet; the others get weight 0 (contact-free rollouts are exact and always
-        kept). ``inf`` simulates every rollout. Default: no limit (1e9, finite so that it
-        fits a ROS parameter range). A margin of 0.5 with ``physics_max`` 0.25 (the
-        earlier default, with K = 64) keeps the rollouts that look best without contact,
-        which are those that drive hardest into the boxes: every rollout left to score
-        was pushing, the force term could only choose among them, and the robot spent
-        half its time at its 150 N limit (docs/experiments/closed_loop.md).
-    :param physics_max: at most this fraction of the batch is simulated (best first):
-        a bound on the update's compute time whatever the scene. Default: all, at
-        K = 32, which costs what K = 64 with a quarter simulated did (31 ms median,
-        44 ms p95 in the paper's rooms on two cores).
-    :param waypoint_window: how many waypoints ahead of the robot the critics look for a
-        rollout's nearest one (4 x 0.5 m covers the 1.1 m a 2 s horizon can travel, with
-        room to spare); ``None`` searches the whole rest of the path.
-    :param physics_iterations: solver iterations of the clones' pybullet worlds. 20, as
-        the simulator uses and as box-pushes-box chains need (docs/physics.md: 1.4-5 cm
-        error at 10, under 0.3 cm at 20, for 16 % more time per clone-step); with 10 the
-        clones let a box wedged between the robot and a pillar give way, and MPPI pressed
-        on at over 200 N for seconds where the simulator held it.
-    :param clearance_measure: how the path-clearance term measures a box's reach towards
-        the path: ``footprint`` (its extent along the direction to the path) or
-        ``circle`` (its circumscribed radius, the term's first form; see
-        :class:`PathClearanceCritic`). Default ``circle``, as Table I was computed (the
-        footprint measure is compared with it in the README, "Path clearance").
+    The defaults simulate every rollout that reaches a body (a tighter physics budget
+    kept only the rollouts that drive hardest into the boxes, docs/experiments/
+    closed_loop.md), and give the clones the simulator's 20 solver iterations (at 10 a
+    wedged box gives way in the clones and not in the world, docs/physics.md).
     """
 
-    samples: int = 32
-    horizon: int = 25
-    dt: float = 0.08
-    temperature: float = 0.05
-    noise_sigma: tuple[float, float, float] = (0.25, 0.25, 0.35)
-    sampler: str = 'halton-spline'
-    u_min: tuple[float, float, float] = (-0.2, -0.2, -0.4)
-    u_max: tuple[float, float, float] = (0.4, 0.4, 0.4)
-    null_action: bool = True
-    physics_margin: float = 1e9
-    physics_max: float = 1.0
-    waypoint_window: int | None = 4
-    seed: int = 0
+    samples: int = setting(32, 'MPPI rollouts K per update.', low=2, high=4096)
+    horizon: int = setting(25, 'MPPI steps T per rollout.', low=1, high=200)
+    dt: float = setting(0.08, 'MPPI step; the control period (12.5 Hz).', unit='s', low=0.0,
+                        above=True, high=1.0)
+    temperature: float = setting(0.05, 'Softmax temperature lambda of the MPPI weights.',
+                                 low=0.0, above=True, high=100.0)
+    noise_sigma: tuple[float, float, float] = (0.25, 0.25, 0.35)   # per axis [m/s, m/s, rad/s]
+    sampler: str = setting('halton-spline', 'How control noise is drawn: smooth splines '
+                           'through scrambled, moment-matched Halton points; the same '
+                           'through one shifted Halton sequence (kept to reproduce stored '
+                           'figures); or white Gaussian noise.', choices=SAMPLERS)
+    u_min: tuple[float, float, float] = (-0.2, -0.2, -0.4)     # lower limits (vx, vy, wz)
+    u_max: tuple[float, float, float] = (0.4, 0.4, 0.4)        # upper limits
+    null_action: bool = setting(True, 'Include a zero-command and an unperturbed '
+                                'warm-start sample.')
+    physics_margin: float = setting(MARGIN_ALL, 'Rollouts that reach a body and whose '
+                                    'contact-free cost is within this of the best are '
+                                    'simulated in pybullet (1e9: all; inf: no budget).',
+                                    low=0.0)
+    physics_max: float = setting(1.0, 'At most this fraction of the batch is simulated.',
+                                 low=0.0, high=1.0)
+    waypoint_window: int | None = setting(4, 'Waypoints ahead of the robot the critics '
+                                          'search for the nearest (4 x 0.5 m covers a 2 s '
+                                          'horizon); None: the whole rest of the path.',
+                                          low=1)
+    seed: int = setting(0, 'Seed of the MPPI sampler.', low=0, high=2 ** 31 - 1)
     weights: CostWeights = field(default_factory=CostWeights)
-    physics_iterations: int = SOLVER_ITERATIONS
-    clearance_measure: str = 'circle'
+    physics_iterations: int = setting(SOLVER_ITERATIONS, 'Solver iterations of the clones '
+                                      '(20: box chains right to a few mm; 10: 16 % faster, '
+                                      'centimetres off).', low=1, high=200)
+    clearance_measure: str = setting('circle', "How the path-clearance cost measures a box's "
+                                     'reach towards the path: footprint (its extent towards '
+                                     'the path) or circle (its circumscribed radius, as '
+                                     'Table I ran).', choices=CLEARANCE_MEASURES)
 
     def __post_init__(self) -> None:
-        if self.samples < 2 or self.horizon < 1:
-            raise ValueError('MPPISettings: need at least 2 samples and 1 step')
-        if self.temperature <= 0:
-            raise ValueError(f'MPPISettings.temperature must be > 0, got {self.temperature}')
+        check_ranges(self)
         if any(lo > hi for lo, hi in zip(self.u_min, self.u_max)):
             raise ValueError('MPPISettings: u_min must not exceed u_max')
-        if self.physics_iterations < 1:
-            raise ValueError('MPPISettings.physics_iterations must be >= 1, got '
-                             f'{self.physics_iterations}')
-        if self.clearance_measure not in CLEARANCE_MEASURES:
-            raise ValueError('MPPISettings.clearance_measure must be one of '
-                             f'{", ".join(CLEARANCE_MEASURES)}, got {self.clearance_measure!r}')
 
 
 @dataclass(frozen=True, slots=True)

@@ -108,7 +108,7 @@ class ControllerNode(Node):
         with block_sigint():
             engine = make_engine(replace(self.settings.mppi, samples=capacity),
                                  self.world.robot, workers=int(self.values['workers']))
-        self.core = Controller(self.settings, engine)
+        self.core = Controller(self.settings, engine, float(self.values['mass_threshold']))
         self.create_timer(self.command_period, self._publish)
         self.create_timer(float(self.values['diagnostics_period']), self._diagnose)
         # MPPI runs on its own thread, started by a timer on the node's clock (so
@@ -138,7 +138,6 @@ class ControllerNode(Node):
         mppi = params.mppi_settings(values)
         return ControllerSettings(mppi=mppi, goal_tolerance=float(values['goal_tolerance']),
                                   policy=Movability(values['movability']),
-                                  mass_threshold=float(values['mass_threshold']),
                                   nominal_mass=float(values['nominal_mass']),
                                   anytime=params.anytime_settings(values))
 
@@ -248,6 +247,7 @@ class ControllerNode(Node):
             pending, self.pending = self.pending, None
         if pending is not None:
             self.core.configure(pending)
+            self.core.mass_threshold = float(self.values['mass_threshold'])
         marked, _, _ = self.beliefs.snapshot()
         observed = self.poses.observe(marked, now, float(self.values['non_movable_mass']))
         observed = replace(observed, world=self.beliefs.clone_view(observed.world))

@@ -412,9 +412,9 @@ class GlobalPlanner(Node):
         if name not in self.priors:
             settings = EstimationSettings(
                 prior_sigma=float(self.values['estimation_prior_sigma']),
-                prior_outlier=float(self.values['estimation_prior_outlier']),
-                mass_threshold=float(self.values['mass_threshold']))
-            self.priors[name] = MassBelief(name, mass, settings)
+                prior_outlier=float(self.values['estimation_prior_outlier']))
+            self.priors[name] = MassBelief(name, mass, settings,
+                                           float(self.values['mass_threshold']))
         return self.priors[name]
 
     def _publish_obstacles(self) -> None:

@@ -69,7 +69,8 @@ class MovabilityMonitorNode(Node):
         params.declare(self, params.MONITOR)
         self.world: World = load_world_parameter(self)
         self.values = params.read(self, params.MONITOR)
-        self.core = MovabilityMonitor(params.monitor_settings(self.values))
+        self.core = MovabilityMonitor(params.monitor_settings(self.values),
+                                      float(self.values['mass_threshold']))
         self.poses = PoseInput(self, self.world)
         # The planner's beliefs and the mark requests it has not answered yet; the
         # estimates are this node's own.
@@ -88,7 +89,8 @@ class MovabilityMonitorNode(Node):
         self.events: list[MonitorEvent] = []
         self.estimator: MassEstimator | None = None
         if self.values['mass_estimation']:
-            self.estimator = MassEstimator(self.world, params.estimation_settings(self.values))
+            self.estimator = MassEstimator(self.world, params.estimation_settings(self.values),
+                                           mass_threshold=float(self.values['mass_threshold']))
         self.command_since: np.ndarray = np.zeros(3)      # in force since the last cycle
         self.add_on_set_parameters_callback(self._check_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
@@ -119,6 +121,7 @@ class MovabilityMonitorNode(Node):
     def _apply_parameters(self, changes) -> None:
         self.values = params.read(self, params.MONITOR)
         self.core.settings = params.monitor_settings(self.values)
+        self.core.mass_threshold = float(self.values['mass_threshold'])
         self.beliefs.configure(float(self.values['non_movable_mass']),
                                float(self.values['mass_threshold']))
 

@@ -11,7 +11,14 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""Every node parameter, declared from one table with a description, unit and range."""
+"""
+Every node parameter, declared from one table with a description, unit and range.
+
+A parameter that is a setting of the core (a field of a settings dataclass) is built
+from that field (:meth:`Param.of`): its default, range and description are the field's,
+written once (svg_mppi_ros/settings.py). The others belong to the nodes alone (rates,
+timeouts, topics) and are written here.
+"""
 
 from __future__ import annotations
 
@@ -24,14 +31,16 @@ from rclpy.node import Node
 
 from svg_mppi_ros.monitoring.estimation import EstimationSettings
 from svg_mppi_ros.monitoring.monitor import MonitorSettings
+from svg_mppi_ros.monitoring.replanning import ReplanSettings
 from svg_mppi_ros.mppi.anytime import AnytimeSettings
 from svg_mppi_ros.mppi.controller import ControllerSettings
 from svg_mppi_ros.mppi.critics import CRITICS
 from svg_mppi_ros.mppi.critics.base import key_of
-from svg_mppi_ros.mppi.optimizer import CLEARANCE_MEASURES, CostWeights, MPPISettings
-from svg_mppi_ros.mppi.sampling import SAMPLERS
-from svg_mppi_ros.planning import FALLBACK_MARGIN, PLANNER_NAMES, PlannerSettings
+from svg_mppi_ros.mppi.optimizer import CostWeights, MPPISettings
+from svg_mppi_ros.planning import PLANNER_NAMES, PlannerSettings
 from svg_mppi_ros.poses import STAMP_SOURCES
+from svg_mppi_ros.settings import default_of, GOAL_TOLERANCE_SPEC, NON_MOVABLE_MASS, \
+    NON_MOVABLE_MASS_SPEC, spec_of
 
 __all__ = [
     'COMMAND_TYPES', 'CONTROLLER', 'MOCK_VICON', 'MONITOR', 'PLANNER', 'Param', 'cost_weights',
@@ -62,6 +71,28 @@ class Param:
     high: float | None = None
     choices: tuple[str, ...] = ()
     read_only: bool = False
+    above: bool = False               # ``low`` itself is refused (a positive number)
+
+    @classmethod
+    def of(cls, settings: type, field: str, name: str | None = None, *,
+           read_only: bool = False, note: str = '') -> Param:
+        """
+        Return the parameter of setting ``field`` of the dataclass ``settings``.
+
+        ``name`` defaults to the field's; ``note`` is added to its description (what
+        it means on the node).
+        """
+        spec = spec_of(settings, field)
+        default = default_of(settings, field)
+        if default is None:
+            default = 0.0 if spec.low is not None else ''    # ROS has no None: 0 = off
+        low, high = spec.low, spec.high
+        if isinstance(default, (int, float)) and not isinstance(default, bool):
+            high = high if high is not None else (2 ** 31 - 1 if isinstance(default, int)
+                                                  else 1e9)
+        text = spec.text() + (f' {note}' if note else '')
+        return cls(name or field, default, text, low, high, spec.choices, read_only,
+                   spec.above)
 
     def descriptor(self) -> ParameterDescriptor:
         """Return the ROS descriptor: description, range, read-only flag."""
@@ -87,6 +118,8 @@ class Param:
         if isinstance(value, (int, float)) and not isinstance(value, bool):
             if self.low is not None and value < self.low:
                 return f'{self.name}: {value!r} is below {self.low}'
+            if self.above and value == self.low:
+                return f'{self.name}: {value!r} must be above {self.low}'
             if self.high is not None and value > self.high:
                 return f'{self.name}: {value!r} is above {self.high}'
         return None
@@ -107,66 +140,47 @@ POSE_RATE = Param('pose_rate', 50.0, 'How often the latest pose of every tracked
                   'taken in, whatever rate motion capture publishes at [Hz].', 1.0, 500.0,
                   read_only=True)
 POSES = (POSE_TIMEOUT, OBSTACLE_POSE_TIMEOUT, STAMP_SOURCE, POSE_RATE)
-NON_MOVABLE_MASS = Param('non_movable_mass', 1000.0, 'Believed mass given to an obstacle '
-                         'the monitor names non-movable [kg].', 30.0, 1e6)
-MASS_THRESHOLD = Param('mass_threshold', PlannerSettings().mass_threshold, 'Max pushable '
-                       'mass: at or above it an '
-                       'obstacle is immovable [kg].', 0.1, 1000.0)
-GOAL_TOLERANCE = Param('goal_tolerance', ControllerSettings().goal_tolerance, 'Distance to '
-                       'the goal that counts as arrived [m].', 0.01, 2.0)
+NON_MOVABLE = Param('non_movable_mass', NON_MOVABLE_MASS, NON_MOVABLE_MASS_SPEC.text(),
+                    NON_MOVABLE_MASS_SPEC.low, NON_MOVABLE_MASS_SPEC.high)
+MASS_THRESHOLD = Param.of(PlannerSettings, 'mass_threshold', note='The monitor, the '
+                          "estimator and the clones' binary policy take the planner's.")
+GOAL_TOLERANCE = Param('goal_tolerance', default_of(ControllerSettings, 'goal_tolerance'),
+                       GOAL_TOLERANCE_SPEC.text(), GOAL_TOLERANCE_SPEC.low,
+                       GOAL_TOLERANCE_SPEC.high)
 
-_E = EstimationSettings()
 # The mass estimator's prior: the monitor's (mass_estimation), and the planner's for
 # exploring (explore_probability) a box never pushed; give both nodes the same values.
 PRIOR = (
-    Param('estimation_prior_sigma', _E.prior_sigma, "Spread of the world file's mass: "
-          'standard deviation of log mass.', 0.01, 10.0, read_only=True),
-    Param('estimation_prior_outlier', _E.prior_outlier, 'Chance that the world file is '
-          'wrong about a box altogether (a log-uniform share of the prior).', 0.0, 1.0,
-          read_only=True),
+    Param.of(EstimationSettings, 'prior_sigma', 'estimation_prior_sigma', read_only=True),
+    Param.of(EstimationSettings, 'prior_outlier', 'estimation_prior_outlier', read_only=True),
 )
 
 _P = PlannerSettings()
 PLANNER: tuple[Param, ...] = (
-    WORLD_FILE, *POSES, NON_MOVABLE_MASS, MASS_THRESHOLD,
+    WORLD_FILE, *POSES, NON_MOVABLE, MASS_THRESHOLD,
     Param('plan_on_start', False, "Plan to the world file's goal once every pose has "
           'arrived (true in simulation); false: wait for a goal on goal_pose.',
           read_only=True),
     Param('planner', 'svg', 'Global planner (Sec. III-A; baselines Sec. IV-B).',
           choices=PLANNER_NAMES),
-    Param('safety_margin', _P.safety_margin, 'Obstacle inflation r [m].', 0.01, 2.0),
-    Param('fallback_margin', FALLBACK_MARGIN, 'Smaller r tried when r finds no path; 0 = '
-          'never [m].', 0.0, 2.0),
-    Param('waypoint_spacing', _P.waypoint_spacing, 'Waypoint interval of the path [m].',
-          0.05, 5.0),
-    Param('count_backing', _P.count_backing, 'SVG: a pushed box weighs with what lies in '
-          'the way it must move (beyond the paper; false: Eq. 2 as published).'),
-    Param('node_cost_scale', _P.node_cost_scale, 'SVG: metres of path one kg of Eq. 2 '
-          'node cost is worth in A* (1: the paper).', 0.0, 1000.0),
-    Param('midpoint_fallback', _P.midpoint_fallback, 'SVG: with no path through Eq. 1 '
-          'nodes, plan again with passage nodes at the gap midpoints (beyond the paper).'),
-    Param('edge_cost', _P.edge_cost, 'SVG: an edge pays Eq. 2 for every box it passes '
-          'deeper into the margin of than its ends lie (beyond the paper).'),
+    *(Param.of(PlannerSettings, f) for f in (
+        'safety_margin', 'fallback_margin', 'waypoint_spacing', 'count_backing',
+        'node_cost_scale', 'midpoint_fallback', 'edge_cost')),
     Param('rrt_seed', 0, 'Seed of the B-RRT sampler.', 0, 2**31 - 1),
     Param('markers_period', 1.0, 'Obstacle markers are republished this often [s].',
           0.05, 60.0),
-    Param('replan_hysteresis', 0.25, 'Beyond the paper: plan again when the mass '
-          'estimates on svg_mppi/mass_beliefs change the Eq. 2 cost of the rest of the '
-          'route by this share of its cost (length plus Eq. 2).', 0.0, 100.0),
-    Param('explore_probability', 0.2, "Beyond the paper, with the monitor's "
-          'mass_estimation: when no path is found, offer as movable (just under '
-          'mass_threshold) the boxes the world file believes immovable whose probability '
-          'of weighing less is at least this (the estimates, or the prior for a box never '
-          'pushed; 0.2: a box believed up to about 48 kg), and tell the controller and the '
-          'monitor on svg_mppi/explored; 0 = never.', 0.0, 1.0),
+    Param.of(ReplanSettings, 'hysteresis', 'replan_hysteresis',
+             note='The estimates come on svg_mppi/mass_beliefs.'),
+    Param.of(ReplanSettings, 'explore_probability',
+             note='The boxes offered are in the records on svg_mppi/beliefs and on '
+             'svg_mppi/explored.'),
     *PRIOR,
 )
 
 _M = MPPISettings()
-_A = AnytimeSettings()
 _W = CostWeights()
 CONTROLLER: tuple[Param, ...] = (
-    WORLD_FILE, *POSES, NON_MOVABLE_MASS, MASS_THRESHOLD, GOAL_TOLERANCE,
+    WORLD_FILE, *POSES, NON_MOVABLE, MASS_THRESHOLD, GOAL_TOLERANCE,
     Param('control_rate', 12.5, 'Rate of the MPPI updates; its period is the MPPI step dt '
           '[Hz].', 1.0, 100.0, read_only=True),
     Param('command_rate', 12.5, 'Rate of cmd_vel, at least control_rate: each tick sends '
@@ -177,20 +191,17 @@ CONTROLLER: tuple[Param, ...] = (
           'TwistStamped).', choices=COMMAND_TYPES, read_only=True),
     Param('base_frame', 'base_link', 'header.frame_id of a TwistStamped command.',
           read_only=True),
-    Param('samples', _M.samples, 'MPPI rollouts K per update (up to max_samples): fixed K '
-          'with adapt_samples off, the K it starts from with it on.', 2, 4096),
+    Param.of(MPPISettings, 'samples', note='Up to max_samples: fixed K with adapt_samples '
+             'off, the K it starts from with it on.'),
     Param('adapt_samples', True, 'Anytime MPPI: K follows the measured update times, '
           'between min_samples and max_samples, so an update fits update_budget whatever '
           'the scene.'),
-    Param('update_budget', _A.update_budget, 'Wall time an MPPI update may take with '
-          'adapt_samples [s] (0.8 x the 80 ms period; scale it with control_rate).',
-          0.001, 10.0),
-    Param('min_samples', _A.min_samples, 'Least K with adapt_samples.', 2, 4096),
-    Param('max_samples', _A.max_samples, 'Clones built at start: the most K can reach '
-          '(adapt_samples) or be raised to while running.', 2, 4096, read_only=True),
-    Param('horizon', _M.horizon, 'MPPI steps T per rollout.', 1, 200, read_only=True),
-    Param('temperature', _M.temperature, 'Softmax temperature lambda of the MPPI '
-          'weights.', 1e-6, 100.0),
+    Param.of(AnytimeSettings, 'update_budget'),
+    Param.of(AnytimeSettings, 'min_samples'),
+    Param.of(AnytimeSettings, 'max_samples', read_only=True,
+             note='The clones built at start: K can be raised to it while running.'),
+    Param.of(MPPISettings, 'horizon', read_only=True),
+    Param.of(MPPISettings, 'temperature'),
     Param('vx_min', _M.u_min[0], 'Lowest forward velocity MPPI may command [m/s] '
           '(negative: backwards).', -2.0, 0.0),
     Param('vx_max', _M.u_max[0], 'Highest forward velocity MPPI may command [m/s] (0.2 '
@@ -202,29 +213,19 @@ CONTROLLER: tuple[Param, ...] = (
     Param('noise_sigma_vx', _M.noise_sigma[0], 'Sampling std of vx [m/s].', 0.0, 2.0),
     Param('noise_sigma_vy', _M.noise_sigma[1], 'Sampling std of vy [m/s].', 0.0, 2.0),
     Param('noise_sigma_wz', _M.noise_sigma[2], 'Sampling std of wz [rad/s].', 0.0, 4.0),
-    Param('sampler', _M.sampler, 'How control noise is drawn: smooth splines through '
-          'scrambled, moment-matched Halton points; the same through one shifted Halton '
-          'sequence (kept to reproduce stored figures); or white Gaussian noise.',
-          choices=SAMPLERS),
-    Param('physics_margin', _M.physics_margin, 'Rollouts whose contact-free cost is within '
-          'this of the best are simulated in pybullet.', 0.0, 1e9),
-    Param('physics_max', _M.physics_max, 'At most this fraction of the batch is simulated.',
-          0.0, 1.0),
-    Param('physics_iterations', _M.physics_iterations, 'Solver iterations of the clones '
-          '(20: box chains right to a few mm; 10: 16 % faster, centimetres off).', 1, 200,
-          read_only=True),
+    Param.of(MPPISettings, 'sampler'),
+    Param.of(MPPISettings, 'physics_margin'),
+    Param.of(MPPISettings, 'physics_max'),
+    Param.of(MPPISettings, 'physics_iterations', read_only=True),
     *(Param(CostWeights.parameter(key_of(critic)), getattr(_W, key_of(critic)),
             f'Weight of {critic.SUMMARY}.', 0.0, 1e6) for critic in CRITICS),
     *(Param(CostWeights.parameter(f'{key_of(critic)}_{name}'),
             getattr(_W, f'{key_of(critic)}_{name}'), option.description, option.low,
             option.high) for critic in CRITICS for name, option in critic.OPTIONS.items()),
-    Param('path_clearance.measure', _M.clearance_measure, 'How the path-clearance cost '
-          "measures a box's reach towards the path: footprint (its extent towards the "
-          'path) or circle (its circumscribed radius).', choices=CLEARANCE_MEASURES),
+    Param.of(MPPISettings, 'clearance_measure', 'path_clearance.measure'),
     Param('movability', 'continuous', 'Masses in the clones: continuous (SVG-MPPI), binary '
           '(BVG/B-RRT-MPPI), none (NVG-MPPI).', choices=('continuous', 'binary', 'none')),
-    Param('nominal_mass', ControllerSettings().nominal_mass, 'Mass of every movable box '
-          'under the binary policy [kg].', 0.1, 1000.0),
+    Param.of(ControllerSettings, 'nominal_mass'),
     Param('workers', 2, 'Processes stepping the pybullet clones (1: in the node).', 1, 64,
           read_only=True),
     Param('rollouts_period', 0.5, '/svg_mppi/rollouts is published at most this often [s].',
@@ -232,35 +233,18 @@ CONTROLLER: tuple[Param, ...] = (
     Param('rollouts_shown', 16, 'Sampled rollouts drawn on /svg_mppi/rollouts.', 0, 4096),
     Param('diagnostics_period', 1.0, 'Loop-time figures on /diagnostics this often [s].',
           0.1, 60.0),
-    Param('seed', 0, 'Seed of the MPPI sampler.', 0, 2**31 - 1, read_only=True),
+    Param.of(MPPISettings, 'seed', read_only=True),
 )
 
-_S = MonitorSettings()
 MONITOR: tuple[Param, ...] = (
-    WORLD_FILE, *POSES, NON_MOVABLE_MASS, GOAL_TOLERANCE, MASS_THRESHOLD,
+    WORLD_FILE, *POSES, NON_MOVABLE, GOAL_TOLERANCE, MASS_THRESHOLD,
     Param('odom_timeout', 2.0, 'No odometry for this long: said once, and the conditions '
           'that need wheel velocities (stalled, slipping) are off until it returns [s].',
           0.1, 60.0),
     Param('diagnostics_period', 1.0, 'Status on /diagnostics this often [s].', 0.1, 60.0),
-    Param('epsilon', _S.epsilon, 'Stalled: wheel speed below epsilon while asked to move '
-          '[m/s] (Sec. III-C).', 1e-4, 10.0),
-    Param('deviation', _S.deviation, 'Deviating: |measured - desired| above lambda '
-          '|desired| (Sec. III-C).', 1e-3, 10.0),
-    Param('slip', _S.slip, 'Slipping: wheels faster than mu while the robot stands still '
-          '[m/s] (Sec. III-C).', 1e-4, 10.0),
-    Param('tau_replan', _S.tau_replan, 'A condition must hold this long before replanning '
-          '[s].', 0.01, 3600.0),
-    Param('contact_distance', _S.contact_distance, 'An obstacle this close to the robot '
-          'footprint is the one being pushed [m].', 0.0, 2.0),
-    Param('progress_window', _S.progress_window, 'Beyond the paper: replan when the robot, '
-          'away from the goal, stays within progress_radius for this long [s]; 0 = off.',
-          0.0, 3600.0),
-    Param('progress_radius', _S.progress_radius, 'See progress_window [m].', 0.01, 10.0),
-    Param('progress_name_distance', _S.progress_name_distance, 'A no-progress event names '
-          'the nearest movable obstacle this close to the robot footprint [m].', 0.01, 10.0),
-    Param('progress_needs_command', _S.progress_needs_command, 'No progress counts only '
-          'if the robot was asked to move on half the window (false: standing still in '
-          'front of a box counts too).'),
+    *(Param.of(MonitorSettings, f) for f in (
+        'epsilon', 'deviation', 'slip', 'tau_replan', 'contact_distance', 'progress_window',
+        'progress_radius', 'progress_name_distance', 'progress_needs_command')),
     Param('rate', 12.5, 'Rate at which the conditions are judged [Hz].', 0.5, 200.0,
           read_only=True),
     Param('retry_period', 1.0, 'An unanswered or absent /svg_mppi/replan is retried this '
@@ -271,21 +255,9 @@ MONITOR: tuple[Param, ...] = (
           'immovable as soon as it probably is; the conditions above stay as they are '
           "(false: the paper's monitor alone).", read_only=True),
     *PRIOR,
-    Param('estimation_position_noise', _E.position_noise, "One cycle's predicted against "
-          'measured position, standard deviation [m] (Vicon noise and model error).',
-          1e-5, 1.0, read_only=True),
-    Param('estimation_yaw_noise', _E.yaw_noise, 'The same for yaw [rad].', 1e-5, 3.0,
-          read_only=True),
-    Param('estimation_immovable_probability', _E.immovable_probability, 'A box whose '
-          'probability of weighing at least mass_threshold passes this is marked '
-          'immovable, once it is stalled too.', 0.5, 0.9999, read_only=True),
-    Param('estimation_stall_time', _E.stall_time, 'Only a stalled box is marked '
-          'immovable (one the robot moves is movable, whatever it weighs): the cycles '
-          'replayed in the last this many seconds favour the heaviest candidate mass over '
-          'the heaviest one below mass_threshold by estimation_stall_evidence [s].', 0.08,
-          60.0, read_only=True),
-    Param('estimation_stall_evidence', _E.stall_evidence, 'See estimation_stall_time: '
-          'their log likelihood ratio (3: 20 to 1).', 0.1, 100.0, read_only=True),
+    *(Param.of(EstimationSettings, f, f'estimation_{f}', read_only=True) for f in (
+        'position_noise', 'yaw_noise', 'immovable_probability', 'stall_time',
+        'stall_evidence')),
     Param('beliefs_period', 0.5, 'Mass beliefs go out on svg_mppi/mass_beliefs, '
           '/diagnostics and svg_mppi/mass_markers this often [s].', 0.05, 60.0),
 )
@@ -300,8 +272,7 @@ def estimation_settings(values: Mapping[str, Value]) -> EstimationSettings:
                               immovable_probability=float(
                                   values['estimation_immovable_probability']),
                               stall_time=float(values['estimation_stall_time']),
-                              stall_evidence=float(values['estimation_stall_evidence']),
-                              mass_threshold=float(values['mass_threshold']))
+                              stall_evidence=float(values['estimation_stall_evidence']))
 
 
 MOCK_VICON: tuple[Param, ...] = (
@@ -427,8 +398,7 @@ def monitor_settings(values: Mapping[str, Value]) -> MonitorSettings:
                            progress_window=float(values['progress_window']),
                            progress_radius=float(values['progress_radius']),
                            progress_name_distance=float(values['progress_name_distance']),
-                           progress_needs_command=bool(values['progress_needs_command']),
-                           mass_threshold=float(values['mass_threshold']))
+                           progress_needs_command=bool(values['progress_needs_command']))
 
 
 NODES: dict[str, tuple[Param, ...]] = {'global_planner': PLANNER, 'controller': CONTROLLER,
@@ -466,7 +436,7 @@ def markdown() -> str:
             if p.choices:
                 allowed = ', '.join(f'`{c}`' for c in p.choices)
             elif p.low is not None and p.high is not None:
-                allowed = f'{_cell(p.low)} to {_cell(p.high)}'
+                allowed = f'{"> " if p.above else ""}{_cell(p.low)} to {_cell(p.high)}'
             else:
                 allowed = ''
             meaning = p.description.replace('|', '\\|')

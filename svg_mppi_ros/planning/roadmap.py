@@ -25,12 +25,12 @@ from numpy.typing import NDArray
 
 from svg_mppi_ros.geometry import FloatArray
 from svg_mppi_ros.planning.waypoints import path_length
+from svg_mppi_ros.settings import check_ranges, setting
 from svg_mppi_ros.world import MASS_THRESHOLD
 
 __all__ = ['FALLBACK_MARGIN', 'NodeKind', 'PassageNode', 'Plan', 'PlannerSettings', 'RoadMap']
 
-# The smaller margin tried where r finds no path (the robot's half-width plus 1.5 mm) in
-# closed loop, on the nodes and in svg-mppi run; a bare planner does not fall back.
+# The smaller margin tried where r finds no path: the robot's half-width plus 1.5 mm.
 FALLBACK_MARGIN = 0.26
 
 
@@ -46,84 +46,60 @@ class NodeKind(enum.IntEnum):
 @dataclass(frozen=True, slots=True)
 class PlannerSettings:
     """
-    Numbers shared by every planner (defaults: paper Sec. IV-A).
+    Numbers shared by every planner (paper Sec. IV-A; beyond it, each says so).
 
-    :param safety_margin: obstacle inflation r [m].
-    :param mass_threshold: max pushable mass [kg]; at or above it an obstacle is fixed.
-    :param waypoint_spacing: linear interpolation interval of the path [m].
-    :param rrt_margin: B-RRT inflation of obstacles below the threshold [m].
-    :param rrt_step: B-RRT extension step [m].
-    :param rrt_goal_bias: probability of sampling the goal in B-RRT.
-    :param rrt_max_iterations: B-RRT sample budget before giving up.
-    :param rrt_connect: B-RRT grows two trees, from start and goal, joined by the
-        CONNECT heuristic (Kuffner and LaValle 2000), then shortcuts the path; false: the
-        single tree with goal bias of earlier versions.
-    :param rrt_time_budget: B-RRT (connect) wall-time budget [s]; the paper's B-RRT
-        took 1.12 +- 0.48 s. ``rrt_max_iterations`` still caps the samples, so a seeded
-        plan that ends within both is reproducible.
-    :param keep_off: SVG and BVG, beyond the paper: a passage node beside an immovable
-        obstacle keeps the robot's half-width + 1 cm from it and from every other
-        immovable obstacle, moving on into the movable box where the gap is narrower
-        (see :func:`svg_mppi_ros.planning.passage.passage_nodes`). Off by default until
-        Table I is measured with it: it finds no path through gaps the robot does not
-        fit, but also none where a push path must round an immovable corner closer
-        than r (docs/benchmarks.md, planner completeness).
-    :param fallback_margin: if set, a smaller r to plan with when r finds no path
-        (see :class:`svg_mppi_ros.planning.MarginFallback`) [m].
-    :param count_backing: SVG only, beyond the paper: a pushed box weighs in Eq. 1-2 with
-        whatever lies in the way it must move (see
-        :func:`svg_mppi_ros.planning.passage.backing_masses`).
-    :param node_cost_scale: SVG: what one kg of Eq. 2 node cost weighs against one metre
-        of path in A* (the paper adds them as they are: 1).
-    :param midpoint_fallback: SVG, beyond the paper: with no path through Eq. 1's nodes,
-        plan again with every passage node at its gap's midpoint (see
-        :class:`svg_mppi_ros.planning.MidpointFallback`).
-    :param eq1_shift: SVG: place passage nodes by Eq. 1 (the paper); false, for
-        ablations: every node at its boundary's midpoint (as BVG), still weighed by Eq. 2.
-    :param edge_cost: SVG, beyond the paper: an edge pays Eq. 2 for every box it passes
-        deeper into the margin of than its ends lie (see
-        :func:`svg_mppi_ros.planning.passage.edge_push_costs`).
+    ``mass_threshold`` is owned here: the monitor, the estimator and the controller's
+    binary policy take the planner's.
     """
 
-    safety_margin: float = 0.30
-    mass_threshold: float = MASS_THRESHOLD
-    waypoint_spacing: float = 0.50
-    rrt_margin: float = 0.01
-    rrt_step: float = 0.5
-    rrt_goal_bias: float = 0.05
-    rrt_max_iterations: int = 5000
-    rrt_connect: bool = True
-    rrt_time_budget: float = 1.0
-    fallback_margin: float | None = None
-    count_backing: bool = False
-    node_cost_scale: float = 1.0
-    midpoint_fallback: bool = True
-    edge_cost: bool = False
-    eq1_shift: bool = True
-    keep_off: bool = False
+    safety_margin: float = setting(0.30, 'Obstacle inflation r.', unit='m', low=0.0,
+                                   above=True, high=2.0)
+    mass_threshold: float = setting(MASS_THRESHOLD, 'Max pushable mass: at or above it an '
+                                    'obstacle is immovable.', unit='kg', low=0.0,
+                                    above=True, high=1000.0)
+    waypoint_spacing: float = setting(0.50, 'Waypoint interval of the path.', unit='m',
+                                      low=0.0, above=True, high=5.0)
+    rrt_margin: float = setting(0.01, 'B-RRT inflation of obstacles below the threshold.',
+                                unit='m', low=0.0)
+    rrt_step: float = setting(0.5, 'B-RRT extension step.', unit='m', low=0.0, above=True)
+    rrt_goal_bias: float = setting(0.05, 'B-RRT: probability of sampling the goal.',
+                                   low=0.0, high=1.0)
+    rrt_max_iterations: int = setting(5000, 'B-RRT samples before giving up.', low=1)
+    rrt_connect: bool = setting(True, 'B-RRT: two trees, from start and goal, joined by '
+                                'CONNECT (Kuffner and LaValle 2000), then shortcut; false: '
+                                'one tree with goal bias.')
+    rrt_time_budget: float = setting(1.0, "B-RRT (connect) wall-time budget (the paper's "
+                                     'B-RRT took 1.12 +- 0.48 s); rrt_max_iterations still '
+                                     'caps the samples, so a seeded plan is reproducible.',
+                                     unit='s', low=0.0, above=True)
+    fallback_margin: float | None = setting(
+        FALLBACK_MARGIN, "A smaller r planned with when r finds no path (the robot's "
+        'half-width plus 1.5 mm); None or 0: never.', unit='m', low=0.0, high=2.0)
+    count_backing: bool = setting(False, 'SVG, beyond the paper: a pushed box weighs in Eq. '
+                                  '1-2 with what lies in the way it must move.')
+    node_cost_scale: float = setting(1.0, 'SVG: metres of path one kg of Eq. 2 node cost is '
+                                     'worth in A* (1: the paper).', low=0.0, high=1000.0)
+    midpoint_fallback: bool = setting(True, 'SVG, beyond the paper: with no path through '
+                                      'Eq. 1 nodes, plan again with passage nodes at the '
+                                      'gap midpoints.')
+    edge_cost: bool = setting(False, 'SVG, beyond the paper: an edge pays Eq. 2 for every '
+                              'box it passes deeper into the margin of than its ends lie.')
+    eq1_shift: bool = setting(True, 'SVG: place passage nodes by Eq. 1 (the paper); false, '
+                              'an ablation: at the gap midpoints, weighed by Eq. 2.')
+    keep_off: bool = setting(False, 'SVG and BVG, beyond the paper: passage nodes keep the '
+                             "robot's half-width + 1 cm from immovable obstacles (no path "
+                             'through gaps it does not fit; not yet measured in Table I).')
 
     def __post_init__(self) -> None:
-        for name in ('safety_margin', 'mass_threshold', 'waypoint_spacing', 'rrt_step'):
-            value = getattr(self, name)
-            if not (np.isfinite(value) and value > 0.0):
-                raise ValueError(f'PlannerSettings.{name} must be a positive number, '
-                                 f'got {value!r}')
-        if not 0.0 <= self.rrt_margin < self.safety_margin:
+        if self.fallback_margin == 0.0:
+            object.__setattr__(self, 'fallback_margin', None)
+        check_ranges(self)
+        if not self.rrt_margin < self.safety_margin:
             raise ValueError('PlannerSettings.rrt_margin must be in [0, safety_margin), '
                              f'got {self.rrt_margin!r}')
-        if not 0.0 <= self.rrt_goal_bias <= 1.0:
-            raise ValueError(f'PlannerSettings.rrt_goal_bias must be in [0, 1], '
-                             f'got {self.rrt_goal_bias!r}')
-        if self.fallback_margin is not None and not (
-                np.isfinite(self.fallback_margin)
-                and 0.0 < self.fallback_margin < self.safety_margin):
+        if self.fallback_margin is not None and not self.fallback_margin < self.safety_margin:
             raise ValueError('PlannerSettings.fallback_margin must be in (0, safety_margin) '
                              f'or None, got {self.fallback_margin!r}')
-        if not (np.isfinite(self.node_cost_scale) and self.node_cost_scale >= 0.0):
-            raise ValueError('PlannerSettings.node_cost_scale must be a number >= 0, '
-                             f'got {self.node_cost_scale!r}')
-        if self.rrt_max_iterations < 1:
-            raise ValueError('PlannerSettings.rrt_max_iterations must be at least 1')
 
 
 @dataclass(frozen=True, slots=True)

@@ -146,8 +146,8 @@ class _ClosedLoop:
         self.estimator: MassEstimator | None = None
         if settings.mass_estimation:
             self.estimator = MassEstimator(
-                world, replace(settings.estimation, mass_threshold=self.threshold),
-                RobotModel(mass=world.robot.mass, size=world.robot.size))
+                world, settings.estimation,
+                RobotModel(mass=world.robot.mass, size=world.robot.size), self.threshold)
         self.beliefs = BeliefState(world, settings.non_movable_mass, self.threshold,
                                    settings.estimation.immovable_probability)
         p = settings.planner
@@ -216,10 +216,9 @@ class _ClosedLoop:
         self.controller = Controller(ControllerSettings(mppi=s.mppi, policy=self.policy,
                                                         goal_tolerance=s.goal_tolerance,
                                                         nominal_mass=self.nominal_mass),
-                                     engine)
+                                     engine, self.threshold)
         # The monitor never names what the planner already believes immovable.
-        self.monitor = MovabilityMonitor(replace(s.monitor,
-                                                 mass_threshold=s.planner.mass_threshold))
+        self.monitor = MovabilityMonitor(s.monitor, s.planner.mass_threshold)
         if self.estimator is not None:
             self._observe(np.zeros(3))
 

@@ -21,13 +21,16 @@ import math
 from svg_mppi_ros.geometry import FloatArray
 from svg_mppi_ros.monitoring.estimation import EstimationSettings
 from svg_mppi_ros.monitoring.monitor import MonitorEvent, MonitorSettings
+from svg_mppi_ros.monitoring.replanning import ReplanSettings
 from svg_mppi_ros.mppi.optimizer import MPPISettings
-from svg_mppi_ros.planning import FALLBACK_MARGIN, PlannerSettings
+from svg_mppi_ros.planning import PlannerSettings
+from svg_mppi_ros.settings import check_ranges, default_of, GOAL_TOLERANCE_SPEC, \
+    NON_MOVABLE_MASS, NON_MOVABLE_MASS_SPEC, setting, spec_of
 from svg_mppi_ros.simulation.simulator import SimSettings
 from svg_mppi_ros.world import GOAL_TOLERANCE, Movability
 
-__all__ = ['METHODS', 'PAPER_BINARY_MASS', 'PAPER_METHODS', 'PROTOCOLS', 'RunResult',
-           'RunSettings', 'with_tau']
+__all__ = ['METHODS', 'PAPER_BINARY_MASS', 'PAPER_METHODS', 'preset', 'PRESETS', 'PROTOCOLS',
+           'RunResult', 'RunSettings', 'with_tau']
 
 PROTOCOLS = ('physical', 'paper')
 
@@ -52,85 +55,54 @@ METHODS = {
 @dataclass(frozen=True, slots=True)
 class RunSettings:
     """
-    One closed-loop run.
+    One closed-loop run: the method, its parts' settings, the protocol and the room's beliefs.
 
-    :param replan: act on the movability monitor (mark the obstacle, plan again).
-    :param timeout_s: simulated time limit [s].
-    :param stuck_s: end early when the distance to the goal has not shrunk by 0.1 m for
-        this long [s] (the run counts as failed, labelled ``stuck``).
-    :param non_movable_mass: believed mass given to an obstacle the monitor names [kg].
-    :param planner: the global planner's numbers (r, threshold, and the fallback margin
-        tried where r finds no path, ``FALLBACK_MARGIN`` (0.26 m) by default).
-    :param clones: how the controller's clones see masses, a :class:`Movability` value,
-        for ablations (a method's planner with another method's controller); ``''``: the
-        method's own.
-    :param protocol: ``physical`` (the default): every method replans, and the force is
-        the contact force on the robot, never reset. ``paper``: the released benchmark's
-        rules (tests/setup_1 of tud-amr/SVG-MPPI): BVG-MPPI plans with the fewest hops on
-        SVG's graph (:class:`svg_mppi_ros.planning.FewestHops`) and its clones see every
-        box's mass; B-RRT-MPPI's clones see movable boxes at 1 kg; only SVG-MPPI
-        replans; the force is ``force_paper_kN``. Both forces are recorded either way.
-    :param mass_estimation: beyond the paper: learn every movable box's mass from the
-        pushes (:class:`svg_mppi_ros.monitoring.estimator.MassEstimator`); the clones and the
-        planner use the estimates, a box probably at or above the threshold is marked
-        immovable at once, and the planner replans when the estimates change the route's
-        push cost by ``replan_hysteresis`` of its cost. The monitor stays as it is.
-    :param estimation: the estimator's numbers (its ``mass_threshold`` is the planner's).
-    :param vicon_noise: standard deviation of the position [m] and yaw [rad] noise on the
-        poses the estimator sees (the simulator's poses are exact; a Vicon's are not).
-    :param replan_hysteresis: see ``mass_estimation``: the share of the route's cost
-        (length plus Eq. 2 over the route) the push cost must change by.
-    :param belief_noise: the rooms' beliefs wrong: each movable box believed at its true
-        mass times lognormal(0, S) (:func:`svg_mppi_ros.simulation.scenario.with_wrong_beliefs`).
-    :param immovable_fraction: and this fraction of the boxes believed movable truly
-        weigh 400 kg.
-    :param explore_probability: beyond the paper, with ``mass_estimation``: when no path
-        is found (at the start, or after a mark), offer the planner the boxes the world
-        file believes immovable whose posterior probability of weighing less than the
-        threshold is at least this, priced just under the threshold, and plan again (0:
-        off). A box offered so that the estimator then finds stalling is marked like any
-        other.
-    :param believe_truth: after the beliefs are made wrong, tell the planner and the
-        clones the true masses: the ceiling a perfect estimator could reach (an oracle for
-        benchmarks; the monitor still runs, for boxes that jam).
+    The defaults are the robot's (the nodes' parameters, config/svg_mppi.yaml): mass
+    estimation and exploring on. :func:`preset` gives the paper's method, the monitor
+    alone, as Table I ran it. ``protocol`` ``paper`` applies the authors' released
+    benchmark's rules (tests/setup_1 of tud-amr/SVG-MPPI): BVG-MPPI plans with the fewest
+    hops on SVG's graph and its clones see every box's mass, B-RRT-MPPI's clones push
+    1 kg boxes, only SVG-MPPI replans, and the force reported is ``force_paper_kN``.
     """
 
-    method: str = 'svg-mppi'
-    replan: bool = True
+    method: str = setting('svg-mppi', 'The method of Table I: ' + ', '.join(METHODS) + '.')
+    replan: bool = setting(True, 'Act on the movability monitor: mark the obstacle, plan '
+                           'again.')
     monitor: MonitorSettings = field(default_factory=MonitorSettings)
-    timeout_s: float = 300.0
-    stuck_s: float = 90.0
-    seed: int = 0
+    timeout_s: float = setting(300.0, 'Simulated time limit.', unit='s', low=0.0, above=True)
+    stuck_s: float = setting(90.0, 'End early, failed and labelled stuck, when the distance '
+                             'to the goal has not shrunk by 0.1 m for this long.', unit='s',
+                             low=0.0, above=True)
+    seed: int = setting(0, 'Seed of the run (its MPPI seed is set apart).', low=0)
     mppi: MPPISettings = field(default_factory=MPPISettings)
     sim: SimSettings = field(default_factory=SimSettings)
-    non_movable_mass: float = 1000.0
-    goal_tolerance: float = GOAL_TOLERANCE
-    planner: PlannerSettings = field(
-        default_factory=lambda: PlannerSettings(fallback_margin=FALLBACK_MARGIN))
-    clones: str = ''
-    protocol: str = 'physical'
-    mass_estimation: bool = False
+    non_movable_mass: float = setting(NON_MOVABLE_MASS, spec=NON_MOVABLE_MASS_SPEC)
+    goal_tolerance: float = setting(GOAL_TOLERANCE, spec=GOAL_TOLERANCE_SPEC)
+    planner: PlannerSettings = field(default_factory=PlannerSettings)
+    clones: str = setting('', "Ablation: the clones' movability whatever the method "
+                          "(continuous, binary, none); '': the method's own.")
+    protocol: str = setting('physical', 'physical: every method replans, the force on the '
+                            "robot, never reset; paper: the released benchmark's rules.")
+    mass_estimation: bool = setting(True, "Beyond the paper: learn every movable box's mass "
+                                    'from the pushes, use the estimates in the clones and '
+                                    'the planner, mark a box immovable when it probably '
+                                    'is.')
     estimation: EstimationSettings = field(default_factory=EstimationSettings)
-    vicon_noise: tuple[float, float] = (0.001, 0.004)
-    replan_hysteresis: float = 0.25
-    belief_noise: float = 0.0
-    immovable_fraction: float = 0.0
-    believe_truth: bool = False
-    explore_probability: float = 0.0
+    vicon_noise: tuple[float, float] = (0.001, 0.004)     # on the estimator's poses [m, rad]
+    replan_hysteresis: float = setting(default_of(ReplanSettings, 'hysteresis'),
+                                       spec=spec_of(ReplanSettings, 'hysteresis'))
+    belief_noise: float = setting(0.0, 'Wrong beliefs: each movable box believed at its '
+                                  'true mass times lognormal(0, S).', low=0.0, high=10.0)
+    immovable_fraction: float = setting(0.0, 'Wrong beliefs: this fraction of the boxes '
+                                        'believed movable truly weigh 400 kg.', low=0.0,
+                                        high=1.0)
+    believe_truth: bool = setting(False, 'An oracle: the planner and the clones are told the '
+                                  'true masses (the ceiling of a perfect estimator).')
+    explore_probability: float = setting(default_of(ReplanSettings, 'explore_probability'),
+                                         spec=spec_of(ReplanSettings, 'explore_probability'))
 
     def __post_init__(self) -> None:
-        if not (0.0 <= self.explore_probability <= 1.0):
-            raise ValueError('RunSettings.explore_probability must be in [0, 1], got '
-                             f'{self.explore_probability!r}')
-        if not (math.isfinite(self.replan_hysteresis) and self.replan_hysteresis >= 0):
-            raise ValueError('RunSettings.replan_hysteresis must be a number >= 0, got '
-                             f'{self.replan_hysteresis!r}')
-        if not (math.isfinite(self.belief_noise) and self.belief_noise >= 0):
-            raise ValueError(f'RunSettings.belief_noise must be a number >= 0, got '
-                             f'{self.belief_noise!r}')
-        if not (0.0 <= self.immovable_fraction <= 1.0):
-            raise ValueError('RunSettings.immovable_fraction must be in [0, 1], got '
-                             f'{self.immovable_fraction!r}')
+        check_ranges(self)
         if self.protocol not in PROTOCOLS:
             raise ValueError(f'unknown protocol {self.protocol!r}; expected one of '
                              f'{", ".join(PROTOCOLS)}')
@@ -211,6 +183,21 @@ class RunResult:
                 'pushes': self.pushes, 'reason': self.reason,
                 'events': [{'t': e.t, 'condition': e.condition, 'held_s': e.held_s,
                             'obstacle': e.obstacle} for e in self.events]}
+
+
+# The named presets: the robot's defaults, and the paper's method (the monitor alone,
+# no mass estimation and no exploring) that the Table I commands use.
+PRESETS: dict[str, dict[str, object]] = {
+    'robot': {},
+    'paper': {'mass_estimation': False, 'explore_probability': 0.0},
+}
+
+
+def preset(name: str = 'robot', **changes: object) -> RunSettings:
+    """Return the run settings of preset ``name``, with ``changes`` on top."""
+    if name not in PRESETS:
+        raise ValueError(f'unknown preset {name!r}; expected one of {", ".join(PRESETS)}')
+    return RunSettings(**{**PRESETS[name], **changes})
 
 
 def with_tau(settings: RunSettings, tau_replan: float) -> RunSettings:

@@ -239,18 +239,21 @@ def test_estimation_summary_counts_marks_and_calibration_by_hand():
 def test_folders_stored_before_the_estimator_still_resume_and_refuse_it(tmp_path):
     from dataclasses import asdict, replace
     from svg_mppi_ros.bench.closed_loop import _check_settings
-    from svg_mppi_ros.simulation.runner import RunSettings
+    from svg_mppi_ros.simulation.runs import preset
     from svg_mppi_ros.text import finite_json
-    old = finite_json(asdict(RunSettings()))
+    paper = preset('paper')                            # what ran before the estimator
+    old = finite_json(asdict(paper))
     for key in ('mass_estimation', 'estimation', 'vicon_noise', 'replan_hysteresis',
-                'belief_noise', 'immovable_fraction'):
+                'belief_noise', 'immovable_fraction', 'explore_probability'):
         del old[key]                                   # as settings.json was written then
+    old['monitor']['mass_threshold'] = 30.0            # a field then, the planner's now
     path = tmp_path / 'settings.json'
     path.write_text(json.dumps(old), encoding='utf-8')
-    _check_settings(path, RunSettings())               # resumes
-    _check_settings(path, RunSettings(estimation=replace(RunSettings().estimation,
-                                                         points=8)))   # idle without it
-    for other in (RunSettings(mass_estimation=True), RunSettings(belief_noise=0.5)):
+    _check_settings(path, paper)                       # resumes
+    _check_settings(path, replace(paper, estimation=replace(paper.estimation,
+                                                            points=8)))   # idle without it
+    for other in (replace(paper, mass_estimation=True), replace(paper, belief_noise=0.5),
+                  preset('robot')):
         with pytest.raises(ValueError, match='other settings'):
             _check_settings(path, other)
 
