@@ -201,3 +201,16 @@ def test_an_offer_that_led_to_a_mark_is_not_made_again():
     assert b.status('upper_box') is Status.AS_FILE
     assert b.planner_view().obstacle('upper_box').mass == 35.0
     assert r.offer_for(b.marked_world()) == {}
+
+
+def test_a_record_that_is_not_the_owners_is_refused_whole():
+    owner, _, records = owner_history()
+    follower = state()
+    bad = [dict(r) for r in records[-1][0]]
+    bad[-1]['order'] = 'x'
+    with pytest.raises(ValueError, match='not an integer'):
+        follower.follow(bad, 'epoch', 9)
+    bad[-1].update(order='0', status='GONE')
+    with pytest.raises(ValueError, match='status'):
+        follower.follow(bad, 'epoch', 9)
+    assert follower.version == 0 and follower.marks() == []          # nothing taken

@@ -112,7 +112,7 @@ def test_readme_names_the_two_commands():
 def test_readme_table_command_resumes_the_stored_table(tmp_path):
     # The README's Table I command must find its stored settings equal to what it would
     # run now: a setting added later has to be recorded there at the value it had. Table I
-    # ran the paper's monitor alone: with the default (estimation on) it is refused.
+    # ran the paper's monitor alone (--preset paper): the robot's default is refused.
     from svg_mppi_ros.bench.closed_loop import _check_settings
     from svg_mppi_ros.cli import build_parser
     from svg_mppi_ros.options import run_settings
@@ -120,7 +120,7 @@ def test_readme_table_command_resumes_the_stored_table(tmp_path):
     shutil.copy(stored, tmp_path / 'settings.json')
     args = build_parser().parse_args(['bench', 'closed-loop', '--random', '50', '--seed', '0',
                                       '--workers', '2', '--no-rrt-connect',
-                                      '--mass-estimation', 'off', '--out', str(tmp_path)])
+                                      '--preset', 'paper', '--out', str(tmp_path)])
     _check_settings(tmp_path / 'settings.json', run_settings(args, 0))
     changed = build_parser().parse_args(['bench', 'closed-loop', '--random', '50',
                                          '--weights', 'contact_force.eps=1000',

@@ -123,3 +123,43 @@ def test_nodes_holds_only_what_needs_rclpy():
     # signals before rclpy loads, then imports the node by name), and the topic names.
     interface = {'svg_mppi_ros.nodes.process', 'svg_mppi_ros.nodes.topics'}
     assert set(layer) - needs == interface
+
+
+def test_settings_say_what_and_why_in_their_fields_not_a_long_docstring():
+    # Each setting's meaning, unit and range is on its field (svg_mppi_ros/settings.py);
+    # the class docstring says what the whole is for, in at most 12 lines.
+    from dataclasses import fields
+    from svg_mppi_ros.monitoring.estimation import EstimationSettings
+    from svg_mppi_ros.monitoring.monitor import MonitorSettings
+    from svg_mppi_ros.monitoring.replanning import ReplanSettings
+    from svg_mppi_ros.mppi.anytime import AnytimeSettings
+    from svg_mppi_ros.mppi.controller import ControllerSettings
+    from svg_mppi_ros.mppi.optimizer import MPPISettings
+    from svg_mppi_ros.planning import PlannerSettings
+    from svg_mppi_ros.settings import specs_of
+    from svg_mppi_ros.simulation.runs import RunSettings
+    for cls in (EstimationSettings, MonitorSettings, AnytimeSettings, MPPISettings,
+                PlannerSettings, RunSettings, ControllerSettings, ReplanSettings):
+        assert len((cls.__doc__ or '').strip().splitlines()) <= 12, cls.__name__
+        described = specs_of(cls)
+        scalar = [f.name for f in fields(cls) if f.type in ('float', 'int', 'bool', 'str')
+                  or f.type in ('float | None', 'int | None')]
+        # A number or a switch without a description is a setting nobody can look up;
+        # the two of ReplanSettings are the planner's, described there.
+        missing = [n for n in scalar if n not in described
+                   and (cls, n) not in {(ReplanSettings, 'safety_margin'),
+                                        (ReplanSettings, 'node_cost_scale')}]
+        assert missing == [], (cls.__name__, missing)
+
+
+def test_code_carries_no_dates_or_rooms_of_its_history():
+    # History (when a default changed, which room showed it) belongs in
+    # docs/decisions.md and CHANGELOG.md, not in the code.
+    import re
+    pattern = re.compile(r'20\d\d-\d\d-\d\d|random_\d+|random rooms? \d+|before 20\d\d')
+    found = []
+    for path in PACKAGE.rglob('*.py'):
+        for k, line in enumerate(path.read_text(encoding='utf-8').splitlines(), 1):
+            if pattern.search(line) and 'Copyright' not in line:
+                found.append(f'{path.relative_to(REPO)}:{k}: {line.strip()}')
+    assert found == []

@@ -30,8 +30,8 @@ CSV_FIELDS = ('world', 'method', 'path_found', 'planner_time_s', 'reached', 'exe
               'update_ms_p95', 'estimation_ms_p95')
 
 
-# Rows written before the all-bodies forces were recorded (2026-12-17) end at 'pushes';
-# rows before the mass estimator (2026-12-17) at 'box_displacement_m'.
+# Rows of older results: without the all-bodies forces they end at 'pushes'; without
+# the mass estimator, at 'box_displacement_m' (both still read).
 OLD_FIELDS = CSV_FIELDS[:10]
 
 

@@ -178,7 +178,8 @@ def world_topics(world) -> dict[str, tuple[str, bool]]:
     topics.update({o.topic: ('geometry_msgs/msg/PoseStamped', False) for o in world.obstacles})
     topics.update({'/odom': ('nav_msgs/msg/Odometry', False),
                    '/svg_mppi/path': ('nav_msgs/msg/Path', True),
-                   '/svg_mppi/non_movable': ('std_msgs/msg/String', True)})
+                   '/svg_mppi/non_movable': ('std_msgs/msg/String', True),
+                   '/svg_mppi/beliefs': ('diagnostic_msgs/msg/DiagnosticArray', True)})
     return topics
 
 

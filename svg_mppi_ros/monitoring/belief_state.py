@@ -90,9 +90,14 @@ def mark_request(name: str, reason: str) -> str:
 
 
 def parse_mark_request(text: str) -> tuple[str, str]:
-    """Return (name, reason) of a mark request (a bare name: a mark by hand)."""
+    """
+    Return (name, reason) of a mark request (a bare name: a mark by hand).
+
+    The reason is kept to one printable line of at most 200 characters.
+    """
     name, _, reason = text.partition('\n')
-    return name, reason.strip() or 'named by hand'
+    reason = ''.join(c if c.isprintable() else ' ' for c in reason).strip()[:200]
+    return name, reason or 'named by hand'
 
 
 class BeliefState:
@@ -271,20 +276,34 @@ class BeliefState:
 
         Records older than the ones held (a lower ``version`` of the same ``epoch``, the
         owner's start) are ignored; a record of a box of another world is skipped.
+
+        :raises ValueError: a record whose status, order or count is not what the owner
+            writes (nothing is taken then).
         """
         if epoch == self.epoch and version < self.version:
             return False
+        taken = {}
         for r in records:
             name = r.get('box', '')
             if name not in self.boxes:
                 continue
+            status = r.get('status', '')
+            if status not in Status.__members__:
+                raise ValueError(f'{name}: status {status[:40]!r} is none of '
+                                 f'{", ".join(Status.__members__)}')
+            try:
+                order, answered = int(r.get('order', '0')), int(r.get('answered', '0'))
+            except ValueError:
+                raise ValueError(f'{name}: order or answered is not an integer') from None
             mark = None
-            if r.get('status') in (Status.MARKED.name, Status.ESTIMATED.name):
-                mark = Mark(r.get('reason', ''), int(r.get('order', '0')))
-            self.boxes[name] = BoxBelief(name, mark, r.get('offered') == 'true',
-                                         r.get('released') == 'true',
-                                         r.get('marked_before') == 'true')
-            self.answered[name] = int(r.get('answered', '0'))
+            if status in (Status.MARKED.name, Status.ESTIMATED.name):
+                mark = Mark(r.get('reason', ''), order)
+            taken[name] = (BoxBelief(name, mark, r.get('offered') == 'true',
+                                     r.get('released') == 'true',
+                                     r.get('marked_before') == 'true'), max(answered, 0))
+        for name, (box, answered) in taken.items():
+            self.boxes[name] = box
+            self.answered[name] = answered
         self.epoch, self.version = epoch, version
         return True
 

@@ -403,10 +403,15 @@ class BeliefInput:
         if parsed is None:
             return
         records, epoch, version, answer = parsed
-        with self.lock:
-            waiting = set(self.state.pending())
-            taken = self.state.follow(records, epoch, version)
-            answered = waiting - set(self.state.pending())
+        try:
+            with self.lock:
+                waiting = set(self.state.pending())
+                taken = self.state.follow(records, epoch, version)
+                answered = waiting - set(self.state.pending())
+        except ValueError as problem:
+            self.node.get_logger().warning(f'{topics.BELIEFS}: {short(str(problem), 200)}; '
+                                           'ignored', throttle_duration_sec=5.0)
+            return
         if taken and answered and self.on_answer is not None:
             self.on_answer(answer)
 

@@ -45,7 +45,7 @@ class BinaryRRTPlanner:
     until it is reached or blocked; the joined path is then shortcut greedily (each
     vertex to the farthest later one it sees). It stops at ``rrt_time_budget`` seconds
     or ``rrt_max_iterations`` samples. Otherwise one tree grows with goal bias and the
-    goal is tried after each extension, as earlier versions did.
+    goal is tried after each extension.
     """
 
     def __init__(self, settings: PlannerSettings = PlannerSettings(), seed: int = 0,

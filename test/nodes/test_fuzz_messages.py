@@ -101,11 +101,29 @@ def odom(rng, now):
     return msg
 
 
+def beliefs(rng):
+    """A DiagnosticArray for svg_mppi/beliefs: the planner's names and keys, any values."""
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+    msg = DiagnosticArray()
+    for _ in range(rng.randrange(0, 5)):
+        name = rng.choice(['svg_mppi: beliefs', 'svg_mppi: belief of movable3',
+                           'svg_mppi: belief of ' + text(rng), text(rng)])
+        keys = ['epoch', 'version', 'status', 'order', 'answered', 'reason', 'offered',
+                'released', 'marked_before', text(rng)]
+        values = [KeyValue(key=rng.choice(keys),
+                           value=rng.choice([text(rng), str(rng.randrange(-5, 10 ** 6)),
+                                             'MARKED', 'ESTIMATED', 'true']))
+                  for _ in range(rng.randrange(0, 8))]
+        msg.status.append(DiagnosticStatus(name=name, message=text(rng), values=values))
+    return msg
+
+
 def speed(msg):
     return float(np.hypot(msg.linear.x, msg.linear.y) + abs(msg.angular.z))
 
 
 def test_a_thousand_bad_messages_per_subscription_crash_nothing(graph, probe):
+    from diagnostic_msgs.msg import DiagnosticArray
     from svg_mppi_ros.nodes import qos
     from svg_mppi_ros.nodes.conversions import pose_message
     rng = random.Random(SEED)
@@ -127,6 +145,7 @@ def test_a_thousand_bad_messages_per_subscription_crash_nothing(graph, probe):
             ('/svg_mppi/path', PathMsg, qos.LATCHED_PATH, lambda: path(rng, now())),
             ('/svg_mppi/non_movable', String, qos.LATCHED_NAMES,
              lambda: String(data=text(rng))),
+            ('/svg_mppi/beliefs', DiagnosticArray, qos.latched(1), lambda: beliefs(rng)),
             ('/cmd_vel', Twist, qos.COMMAND, lambda: twist(rng)),
             ('/odom', Odometry, 10, lambda: odom(rng, now())),
         ]
