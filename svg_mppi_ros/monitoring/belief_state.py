@@ -63,9 +63,10 @@ class Mark:
 @dataclass(frozen=True, slots=True)
 class BoxBelief:
     """
-    One box's record: its mark, exploring's offer, a mark given back, and whether it was
-    ever marked (an offer that led to a mark is not made again, even once a fallback
-    has undone the mark).
+    One box's record: its mark, exploring's offer, a mark given back, a mark before.
+
+    An offer that led to a mark is not made again, even once a fallback has undone the
+    mark.
     """
 
     name: str
@@ -146,7 +147,7 @@ class BeliefState:
                 if b.status in (Status.ESTIMATED, Status.RELEASED)}
 
     def offered(self) -> set[str]:
-        """Return the boxes exploring has offered (a mark may have ended the offer since)."""
+        """Return the boxes exploring has offered; a mark may have ended the offer since."""
         return {n for n, b in self._records().items() if b.offered}
 
     def offer_ended(self) -> set[str]:

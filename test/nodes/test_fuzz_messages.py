@@ -102,7 +102,7 @@ def odom(rng, now):
 
 
 def beliefs(rng):
-    """A DiagnosticArray for svg_mppi/beliefs: the planner's names and keys, any values."""
+    """Return a DiagnosticArray for svg_mppi/beliefs: the planner's names and keys, any values."""
     from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
     msg = DiagnosticArray()
     for _ in range(rng.randrange(0, 5)):
