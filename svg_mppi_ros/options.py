@@ -102,7 +102,8 @@ def run_settings(args: argparse.Namespace, seed: int):
         raise SystemExit('--immovable-fraction: expected a fraction in [0, 1], got '
                          f'{args.immovable_fraction}')
     settings = replace(with_tau(settings, args.tau_replan), clones=args.clones or '',
-                       protocol=args.protocol, belief_noise=args.belief_noise,
+                       protocol=args.protocol, reality=args.reality,
+                       belief_noise=args.belief_noise,
                        immovable_fraction=args.immovable_fraction,
                        believe_truth=args.believe_truth)
     return replace(settings, monitor=replace(
@@ -145,6 +146,8 @@ def add_run_settings(parser: argparse.ArgumentParser) -> None:
     flag(parser, MPPISettings, 'sampler')
     flag(parser, MPPISettings, 'clearance_measure')
     flag(parser, RunSettings, 'timeout_s', 'timeout')
+    flag(parser, RunSettings, 'reality', note='(lab and harsh run on the pybullet world '
+         'until the MuJoCo world is in)')
     parser.add_argument('--protocol', choices=PROTOCOLS, default=PROTOCOLS[0],
                         help='physical: every method replans, force on the robot, never '
                         "reset; paper: the authors' released benchmark (BVG by fewest "

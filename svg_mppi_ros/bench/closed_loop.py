@@ -194,10 +194,12 @@ def _benchmark(jobs: Sequence[Job], settings: RunSettings, out: Path, workers: i
 
 # RunSettings fields added after results were stored, with the value all those had.
 _ADDED_FIELDS = {'mass_estimation': False, 'belief_noise': 0.0, 'immovable_fraction': 0.0,
-                 'believe_truth': False, 'explore_probability': 0.0}
+                 'believe_truth': False, 'explore_probability': 0.0, 'reality': 'twin'}
 # Fields removed since, with where they are now: the threshold is the planner's alone.
 _REMOVED_FIELDS = {('monitor', 'mass_threshold'): 'planner.mass_threshold',
                    ('estimation', 'mass_threshold'): 'planner.mass_threshold'}
+# Fields added inside a part since, with the value all stored results had.
+_ADDED_NESTED = {('sim', 'platform'): None}
 # Fields that change nothing without the mass estimator.
 _ESTIMATOR_ONLY = ('estimation', 'vicon_noise', 'replan_hysteresis', 'explore_probability')
 
@@ -205,6 +207,9 @@ _ESTIMATOR_ONLY = ('estimation', 'vicon_noise', 'replan_hysteresis', 'explore_pr
 def _comparable(record: dict[str, object]) -> dict[str, object]:
     """Return settings as compared on resuming: fields added since filled, idle dropped."""
     out = {**_ADDED_FIELDS, **record}
+    for (part, name), value in _ADDED_NESTED.items():
+        if isinstance(out.get(part), dict):
+            out[part] = {name: value, **out[part]}
     for (part, name) in _REMOVED_FIELDS:
         if isinstance(out.get(part), dict) and name in out[part]:
             out[part] = {k: v for k, v in out[part].items() if k != name}

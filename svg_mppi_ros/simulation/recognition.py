@@ -17,6 +17,7 @@ from __future__ import annotations
 
 from typing import Sequence
 
+import numpy as np
 from shapely.geometry import Polygon
 
 from svg_mppi_ros.geometry import box_corners
@@ -54,6 +55,14 @@ class Recognition:
                 shape = Polygon(box_corners(*state.obstacles[j], o.size[0], o.size[1]))
                 if footprint.distance(shape) <= self.contact_distance:
                     self.first_touch[o.name] = state.t
+
+    def touching(self, state, robot_size: Sequence[float]):
+        """Return, per obstacle, whether the robot's footprint is within reach of it."""
+        footprint = Polygon(box_corners(state.robot[0], state.robot[1], state.robot[2],
+                                        robot_size[0], robot_size[1]))
+        return np.array([not o.static and footprint.distance(Polygon(box_corners(
+            *state.obstacles[j], o.size[0], o.size[1]))) <= self.contact_distance
+            for j, o in enumerate(self.world.obstacles)], dtype=bool)
 
     def marked(self, name: str, t: float) -> None:
         """Note that ``name`` was first marked at ``t`` [s]."""

@@ -15,7 +15,7 @@
 
 from __future__ import annotations
 
-from dataclasses import replace
+from dataclasses import dataclass, replace
 import logging
 import math
 import time
@@ -37,11 +37,13 @@ from svg_mppi_ros.physics.planar import RobotModel
 from svg_mppi_ros.planning import make_planner, Plan, PlannerSettings
 from svg_mppi_ros.planning.retreat import plan_with_retreat
 from svg_mppi_ros.planning.waypoints import path_length
+from svg_mppi_ros.simulation.reality import perturbed_world, reality, room_seed
 from svg_mppi_ros.simulation.recognition import Recognition
 from svg_mppi_ros.simulation.runs import METHODS, PAPER_BINARY_MASS, PAPER_METHODS, PROTOCOLS, \
     RunResult, RunSettings, with_tau
 from svg_mppi_ros.simulation.scenario import with_wrong_beliefs
 from svg_mppi_ros.simulation.simulator import Simulator
+from svg_mppi_ros.simulation.vicon import ViconModel
 from svg_mppi_ros.world import Movability, Pose2D, World
 
 __all__ = ['METHODS', 'PROTOCOLS', 'RunResult', 'RunSettings', 'believed_world', 'with_tau',
@@ -113,6 +115,15 @@ def run_closed_loop(world: World, settings: RunSettings = RunSettings(),
     return loop.result()
 
 
+@dataclass(frozen=True, slots=True)
+class _Seen:
+    """What the nodes would see of the world: robot pose, obstacle poses, robot velocity."""
+
+    robot: FloatArray
+    obstacles: FloatArray
+    velocity: FloatArray
+
+
 class _ClosedLoop:
     """The steps of :func:`run_closed_loop`: plan, start, step (and replan), result."""
 
@@ -124,8 +135,17 @@ class _ClosedLoop:
         # The released benchmark replans SVG-MPPI only; its B-RRT clones push 1 kg boxes.
         self.replans = settings.replan and (not paper or settings.method == 'svg-mppi')
         self.nominal_mass = PAPER_BINARY_MASS if paper else NOMINAL_MASS
-        self.sim = Simulator(world, settings.sim)
+        # The world that is not the model (simulation.reality): the simulator steps the
+        # perturbed world behind the platform model; everything else sees the motion
+        # capture's poses of it and believes the world file.
+        preset = reality(settings.reality)
+        self.truth = perturbed_world(world, preset, settings.seed)
+        sim = settings.sim if preset.platform is None else \
+            replace(settings.sim, platform=preset.platform)
+        self.sim = Simulator(self.truth, sim)
         self.state = self.sim.state
+        self.vicon = ViconModel(preset.vicon, len(world.obstacles),
+                                room_seed(world, settings.seed, 'vicon'))
         self.start_obstacles = self.state.obstacles.copy()
         self.names = [o.name for o in world.obstacles]
         self.planner_time = 0.0
@@ -160,8 +180,9 @@ class _ClosedLoop:
         self.rng = np.random.default_rng(settings.seed + 1)
         self.estimation_ms: list[float] = []
         self.belief_history: list[tuple[float, str, float, float, float]] = []
-        self.recognition = Recognition(world, self.threshold,
+        self.recognition = Recognition(self.truth, self.threshold,
                                        settings.monitor.contact_distance)
+        self.seen = self._see(self.state, None)
 
     @property
     def plan(self) -> Plan | None:
@@ -223,7 +244,7 @@ class _ClosedLoop:
             self._observe(np.zeros(3))
 
     def _poses(self) -> dict[str, Pose2D]:
-        return {n: Pose2D(*self.state.obstacles[j]) for j, n in enumerate(self.names)}
+        return {n: Pose2D(*self.seen.obstacles[j]) for j, n in enumerate(self.names)}
 
     def _at_poses(self, belief: World) -> World:
         return belief.with_obstacle_poses(self._poses())
@@ -231,14 +252,15 @@ class _ClosedLoop:
     def step(self) -> bool:
         """Take one control step: command, simulate, judge, replan; tell whether to go on."""
         obstacles = self._at_poses(self.beliefs.clone_view()).obstacles
-        state = self.state
-        command = self.controller.update(RobotState(state.robot, state.velocity), obstacles,
+        seen = self.seen
+        command = self.controller.update(RobotState(seen.robot, seen.velocity), obstacles,
                                          self.plan.waypoints)
         self.update_ms.append(1000.0 * self.controller.last.seconds)
         if self.controller.last.reason == 'goal reached':
             self.reached, self.reason = True, 'goal reached'
             return False
         self.state = state = self.sim.step(command)
+        self.seen = seen = self._see(state, seen)
         self.trajectory.append(state.robot.copy())
         self.obstacle_trajectory.append(state.obstacles.copy())
         self.forces.append(state.contact_force_norm)
@@ -252,7 +274,7 @@ class _ClosedLoop:
             return False
         self.recognition.touch(state, self.world.robot.size)
         changed = self._observe(command) if self.estimator is not None else []
-        event = self.monitor.update(state.t, command, state.wheel_velocity, state.robot,
+        event = self.monitor.update(state.t, command, state.wheel_velocity, seen.robot,
                                     obstacles, self.world.robot.size[:2])
         if not self.replans:
             return True
@@ -266,17 +288,35 @@ class _ClosedLoop:
             log.info('t=%.1f s: %s', state.t, mark[1])
             return self.replan(mark[0], f'{ESTIMATED}: {mark[1]}')
         if self.replanner.cost_change(self._at_poses(self.beliefs.marked_world()),
-                                      self.state.robot[:2]) is not None:
+                                      self.seen.robot[:2]) is not None:
             return self._replan_for_cost()
         return True
 
+    def _see(self, state, before: _Seen | None) -> _Seen:
+        """Return what the motion capture shows of ``state`` (the poses, the velocity)."""
+        if self.vicon.settings.exact:
+            return _Seen(state.robot, state.obstacles, state.velocity)
+        touching = None
+        if self.vicon.settings.occlusion_s > 0.0:
+            touching = self.recognition.touching(state, self.world.robot.size)
+        robot, obstacles = self.vicon.observe(state.t, state.robot, state.obstacles, touching)
+        velocity = np.zeros(3)
+        if before is not None:
+            velocity = (robot - before.robot) / self.settings.mppi.dt
+            velocity[2] = ((robot[2] - before.robot[2] + math.pi) % (2 * math.pi) - math.pi) \
+                / self.settings.mppi.dt
+        return _Seen(robot, obstacles, velocity)
+
     def _observe(self, command: FloatArray) -> list[str]:
-        """Feed the estimator this cycle's poses, with a Vicon's noise on them."""
-        sp, sy = self.settings.vicon_noise
-        scale = np.array([sp, sp, sy])
-        robot = self.state.robot + scale * self.rng.standard_normal(3)
-        poses = self.state.obstacles + scale * self.rng.standard_normal(
-            self.state.obstacles.shape)
+        """Feed the estimator this cycle's poses: the motion capture's, or with noise added."""
+        if not self.vicon.settings.exact:
+            robot, poses = self.seen.robot, self.seen.obstacles
+        else:
+            sp, sy = self.settings.vicon_noise
+            scale = np.array([sp, sp, sy])
+            robot = self.state.robot + scale * self.rng.standard_normal(3)
+            poses = self.state.obstacles + scale * self.rng.standard_normal(
+                self.state.obstacles.shape)
         t0 = time.perf_counter()
         changed = self.estimator.observe(self.state.t, robot, poses, command)
         if changed:

@@ -26,6 +26,7 @@ from svg_mppi_ros.mppi.optimizer import MPPISettings
 from svg_mppi_ros.planning import PlannerSettings
 from svg_mppi_ros.settings import check_ranges, default_of, GOAL_TOLERANCE_SPEC, \
     NON_MOVABLE_MASS, NON_MOVABLE_MASS_SPEC, setting, spec_of
+from svg_mppi_ros.simulation.reality import REALITIES
 from svg_mppi_ros.simulation.simulator import SimSettings
 from svg_mppi_ros.world import GOAL_TOLERANCE, Movability
 
@@ -81,6 +82,9 @@ class RunSettings:
     planner: PlannerSettings = field(default_factory=PlannerSettings)
     clones: str = setting('', "Ablation: the clones' movability whatever the method "
                           "(continuous, binary, none); '': the method's own.")
+    reality: str = setting('twin', "How far the simulated world is from the controller's "
+                           'model: twin (its own model), lab, harsh (simulation.reality).',
+                           choices=tuple(REALITIES))
     protocol: str = setting('physical', 'physical: every method replans, the force on the '
                             "robot, never reset; paper: the released benchmark's rules.")
     mass_estimation: bool = setting(True, "Beyond the paper: learn every movable box's mass "

@@ -22,6 +22,7 @@ import numpy as np
 
 from svg_mppi_ros.geometry import FloatArray
 from svg_mppi_ros.physics.planar import BodySpec, CloneWorld, RobotModel, SOLVER_ITERATIONS
+from svg_mppi_ros.simulation.base_controller import PlatformController, PlatformSettings
 from svg_mppi_ros.world import World
 
 __all__ = ['SimSettings', 'SimState', 'Simulator']
@@ -37,6 +38,9 @@ class SimSettings:
     :param friction_noise: relative std of a per-box friction perturbation.
     :param mass_noise: relative std of a per-box mass perturbation.
     :param seed: seed of those perturbations.
+    :param platform: the platform controller model the command passes through (the
+        base tracks the velocity it holds, averaged over each step); ``None``: the
+        command drives the base at once, as in the clones.
     """
 
     dt: float = 0.08
@@ -44,6 +48,7 @@ class SimSettings:
     friction_noise: float = 0.0
     mass_noise: float = 0.0
     seed: int = 0
+    platform: PlatformSettings | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -114,6 +119,8 @@ class Simulator:
         start = world.robot.start
         self._world.reset_robots([0], np.array([[start.x, start.y, start.yaw]]), np.zeros((1, 3)))
         self.t = 0.0
+        self.platform = None if settings.platform is None else \
+            PlatformController(settings.platform)
         self._masses = {sp.name: sp.mass for sp in specs if not sp.fixed}
         self._box_velocity = self._world.body_velocities(0)
         self._state = self._observe(np.array([start.x, start.y, start.yaw]), np.zeros(3),
@@ -133,6 +140,9 @@ class Simulator:
         cmd = np.asarray(command, dtype=float).reshape(3)
         if not np.all(np.isfinite(cmd)):
             cmd = np.zeros(3)
+        if self.platform is not None:
+            self.platform.command(self.t, cmd)
+            cmd = self.platform.mean_velocity(self.t + self.settings.dt)
         poses, vel, force, motor = self._world.step(cmd[None])
         self.t += self.settings.dt
         self._state = self._observe(poses[0], vel[0], force[0], motor[0], cmd)
