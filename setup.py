@@ -31,6 +31,8 @@ setup(
     ],
     install_requires=['setuptools', 'numpy', 'shapely>=2.0', 'networkx', 'pyyaml',
                       'matplotlib', 'pybullet', 'rosbags>=0.10'],
+    # The MuJoCo world engine, for simulation and benchmarks only (not on the robot).
+    extras_require={'sim': ['mujoco']},
     zip_safe=True,
     maintainer='svg_mppi_ros maintainers',
     maintainer_email='svg-mppi@example.org',

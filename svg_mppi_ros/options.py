@@ -102,6 +102,7 @@ def run_settings(args: argparse.Namespace, seed: int):
         raise SystemExit('--immovable-fraction: expected a fraction in [0, 1], got '
                          f'{args.immovable_fraction}')
     settings = replace(with_tau(settings, args.tau_replan), clones=args.clones or '',
+                       world_engine=args.world_engine,
                        protocol=args.protocol, reality=args.reality,
                        belief_noise=args.belief_noise,
                        immovable_fraction=args.immovable_fraction,
@@ -139,6 +140,7 @@ def add_run_settings(parser: argparse.ArgumentParser) -> None:
     from svg_mppi_ros.monitoring.monitor import MonitorSettings
     from svg_mppi_ros.mppi.optimizer import MPPISettings
     from svg_mppi_ros.simulation.runs import PRESETS, RunSettings
+    from svg_mppi_ros.simulation.simulator import WORLD_ENGINES
     add_settings(parser)
     flag(parser, PlannerSettings, 'fallback_margin')
     flag(parser, MPPISettings, 'samples', note="(the controller's)")
@@ -146,8 +148,12 @@ def add_run_settings(parser: argparse.ArgumentParser) -> None:
     flag(parser, MPPISettings, 'sampler')
     flag(parser, MPPISettings, 'clearance_measure')
     flag(parser, RunSettings, 'timeout_s', 'timeout')
-    flag(parser, RunSettings, 'reality', note='(lab and harsh run on the pybullet world '
-         'until the MuJoCo world is in)')
+    flag(parser, RunSettings, 'reality')
+    parser.add_argument('--world-engine', choices=('', *WORLD_ENGINES), default='',
+                        help="the simulated world: pybullet (the clones' own planar model) "
+                        'or mujoco (free boxes on a floor with Coulomb friction, 2 ms '
+                        "steps; needs the 'sim' extra) (default: the --reality preset's: "
+                        'pybullet for twin, mujoco for lab and harsh)')
     parser.add_argument('--protocol', choices=PROTOCOLS, default=PROTOCOLS[0],
                         help='physical: every method replans, force on the robot, never '
                         "reset; paper: the authors' released benchmark (BVG by fewest "

@@ -163,3 +163,12 @@ def test_code_carries_no_dates_or_rooms_of_its_history():
             if pattern.search(line) and 'Copyright' not in line:
                 found.append(f'{path.relative_to(REPO)}:{k}: {line.strip()}')
     assert found == []
+
+
+def test_the_robots_nodes_never_load_the_mujoco_world():
+    # MuJoCo is the 'sim' extra: the planner, the controller and the monitor run without it
+    # (mock_vicon loads it only when asked for: world_engine mujoco).
+    graph = import_graph()
+    for node in ('global_planner', 'controller', 'movability_monitor'):
+        reached = nx.descendants(graph, f'svg_mppi_ros.nodes.{node}')
+        assert 'svg_mppi_ros.simulation.mujoco_world' not in reached, node

@@ -116,7 +116,8 @@ def test_python3_pybullet_without_pip_is_not_a_rosdep_key():
 
 def test_every_third_party_module_the_nodes_import_is_declared():
     # What the executables import at run time (the bag commands' rosbags is optional and
-    # has no rosdep key: docs/robot.md says how to install it).
+    # has no rosdep key: docs/robot.md says how to install it; so is mujoco, the 'sim'
+    # extra for the simulated world, which the robot's nodes never load).
     import ast
     modules = set()
     for path in (REPO / 'svg_mppi_ros').rglob('*.py'):
@@ -130,7 +131,7 @@ def test_every_third_party_module_the_nodes_import_is_declared():
               'matplotlib': 'python3-matplotlib', 'mpl_toolkits': 'python3-matplotlib',
               'pybullet': 'python3-pybullet-pip'}
     _, keys = package_keys()
-    stdlib = set(sys.stdlib_module_names) | {'svg_mppi_ros', 'rosbags'}
+    stdlib = set(sys.stdlib_module_names) | {'svg_mppi_ros', 'rosbags', 'mujoco'}
     for module in sorted(modules - stdlib):
         key = key_of.get(module, module)
         assert key in keys, f'{module} is imported but package.xml does not declare {key}'

@@ -194,12 +194,13 @@ def _benchmark(jobs: Sequence[Job], settings: RunSettings, out: Path, workers: i
 
 # RunSettings fields added after results were stored, with the value all those had.
 _ADDED_FIELDS = {'mass_estimation': False, 'belief_noise': 0.0, 'immovable_fraction': 0.0,
-                 'believe_truth': False, 'explore_probability': 0.0, 'reality': 'twin'}
+                 'believe_truth': False, 'explore_probability': 0.0, 'reality': 'twin',
+                 'world_engine': ''}
 # Fields removed since, with where they are now: the threshold is the planner's alone.
 _REMOVED_FIELDS = {('monitor', 'mass_threshold'): 'planner.mass_threshold',
                    ('estimation', 'mass_threshold'): 'planner.mass_threshold'}
 # Fields added inside a part since, with the value all stored results had.
-_ADDED_NESTED = {('sim', 'platform'): None}
+_ADDED_NESTED = {('sim', 'platform'): None, ('sim', 'engine'): 'pybullet'}
 # Fields that change nothing without the mass estimator.
 _ESTIMATOR_ONLY = ('estimation', 'vicon_noise', 'replan_hysteresis', 'explore_probability')
 

@@ -15,14 +15,15 @@
 How far the simulated world is from the controller's model: three named presets.
 
 ``twin`` is the controller's own model (the world the figures before it were measured
-in). ``lab`` is a Dingo-O in a Vicon room: Clearpath's platform controller with 30 ms of
-command latency, a Vicon at 100 Hz with 5 ms of latency and 0.5 mm / 0.1 deg of noise
-(a calibrated Vicon's figures), and every box's floor friction off by a factor
-lognormal(0, 0.2) (the world file's friction is a guess). ``harsh`` is what a bad day
-brings: 100 ms of latency, 3 mm / 1 deg of noise, 10 % of the frames lost, a pushed box
-hidden for up to 0.5 s, friction off by lognormal(0, 0.4) and every true mass by
-lognormal(0, 0.3). The perturbations are drawn from the room's name and the run's seed,
-so a room under a preset is the same room for every method.
+in). ``lab`` is a Dingo-O in a Vicon room: the MuJoCo world, Clearpath's platform
+controller with 30 ms of command latency, a Vicon at 100 Hz with 5 ms of latency and
+0.5 mm / 0.1 deg of noise (a calibrated Vicon's figures), and every box's floor
+friction off by a factor lognormal(0, 0.2) (the world file's friction is a guess).
+``harsh`` is what a bad day brings: the MuJoCo world, 100 ms of latency, 3 mm / 1 deg
+of noise, 10 % of the frames lost, a pushed box hidden for up to 0.5 s, friction off
+by lognormal(0, 0.4) and every true mass by lognormal(0, 0.3). The perturbations are
+drawn from the room's name and the run's seed, so a room under a preset is the same
+room for every method.
 """
 
 from __future__ import annotations
@@ -45,6 +46,7 @@ class Reality:
     """
     One preset: the platform model, the motion capture, the world's perturbations.
 
+    :param engine: the world engine (``pybullet``: the clones' own planar model).
     :param platform: the platform controller model (``None``: the command acts at once).
     :param vicon: what the nodes see of the poses.
     :param friction_sigma: each box's friction times lognormal(0, this).
@@ -52,6 +54,7 @@ class Reality:
     """
 
     name: str
+    engine: str = 'pybullet'
     platform: PlatformSettings | None = None
     vicon: ViconSettings = ViconSettings()
     friction_sigma: float = 0.0
@@ -60,10 +63,10 @@ class Reality:
 
 REALITIES: dict[str, Reality] = {
     'twin': Reality('twin'),
-    'lab': Reality('lab', PlatformSettings(latency=0.03),
+    'lab': Reality('lab', 'mujoco', PlatformSettings(latency=0.03),
                    ViconSettings(latency=0.005, position_noise=0.0005,
                                  yaw_noise=math.radians(0.1)), friction_sigma=0.2),
-    'harsh': Reality('harsh', PlatformSettings(latency=0.1),
+    'harsh': Reality('harsh', 'mujoco', PlatformSettings(latency=0.1),
                      ViconSettings(latency=0.005, position_noise=0.003,
                                    yaw_noise=math.radians(1.0), frame_loss=0.1,
                                    occlusion_s=0.5), friction_sigma=0.4, mass_sigma=0.3),

@@ -42,8 +42,8 @@ from svg_mppi_ros.simulation.recognition import Recognition
 from svg_mppi_ros.simulation.runs import METHODS, PAPER_BINARY_MASS, PAPER_METHODS, PROTOCOLS, \
     RunResult, RunSettings, with_tau
 from svg_mppi_ros.simulation.scenario import with_wrong_beliefs
-from svg_mppi_ros.simulation.simulator import Simulator
 from svg_mppi_ros.simulation.vicon import ViconModel
+from svg_mppi_ros.simulation.worlds import make_simulator
 from svg_mppi_ros.world import Movability, Pose2D, World
 
 __all__ = ['METHODS', 'PROTOCOLS', 'RunResult', 'RunSettings', 'believed_world', 'with_tau',
@@ -140,9 +140,9 @@ class _ClosedLoop:
         # capture's poses of it and believes the world file.
         preset = reality(settings.reality)
         self.truth = perturbed_world(world, preset, settings.seed)
-        sim = settings.sim if preset.platform is None else \
-            replace(settings.sim, platform=preset.platform)
-        self.sim = Simulator(self.truth, sim)
+        sim = replace(settings.sim, engine=settings.world_engine or preset.engine,
+                      platform=preset.platform or settings.sim.platform)
+        self.sim = make_simulator(self.truth, sim)
         self.state = self.sim.state
         self.vicon = ViconModel(preset.vicon, len(world.obstacles),
                                 room_seed(world, settings.seed, 'vicon'))

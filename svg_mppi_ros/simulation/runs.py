@@ -82,6 +82,9 @@ class RunSettings:
     planner: PlannerSettings = field(default_factory=PlannerSettings)
     clones: str = setting('', "Ablation: the clones' movability whatever the method "
                           "(continuous, binary, none); '': the method's own.")
+    world_engine: str = setting('', "The simulated world's engine: pybullet, mujoco; '': "
+                                "the reality preset's (twin: pybullet, lab and harsh: "
+                                'mujoco).', choices=('', 'pybullet', 'mujoco'))
     reality: str = setting('twin', "How far the simulated world is from the controller's "
                            'model: twin (its own model), lab, harsh (simulation.reality).',
                            choices=tuple(REALITIES))

@@ -25,7 +25,9 @@ from svg_mppi_ros.physics.planar import BodySpec, CloneWorld, RobotModel, SOLVER
 from svg_mppi_ros.simulation.base_controller import PlatformController, PlatformSettings
 from svg_mppi_ros.world import World
 
-__all__ = ['SimSettings', 'SimState', 'Simulator']
+__all__ = ['SimSettings', 'SimState', 'Simulator', 'WORLD_ENGINES']
+
+WORLD_ENGINES = ('pybullet', 'mujoco')
 
 
 @dataclass(frozen=True, slots=True)
@@ -41,6 +43,8 @@ class SimSettings:
     :param platform: the platform controller model the command passes through (the
         base tracks the velocity it holds, averaged over each step); ``None``: the
         command drives the base at once, as in the clones.
+    :param engine: ``pybullet`` (the clones' planar model) or ``mujoco`` (free boxes on a
+        floor, simulation.mujoco_world; an optional dependency).
     """
 
     dt: float = 0.08
@@ -49,6 +53,7 @@ class SimSettings:
     mass_noise: float = 0.0
     seed: int = 0
     platform: PlatformSettings | None = None
+    engine: str = 'pybullet'
 
 
 @dataclass(frozen=True, slots=True)
