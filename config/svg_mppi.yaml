@@ -119,5 +119,7 @@
     iterations: 20
     cmd_timeout: 0.5  # s
     publish_clock: false
+    reality: twin  # or lab, harsh: a world that is not the model (mujoco for lab, harsh)
+    world_engine: ''  # '' = the reality's; pybullet or mujoco
     odom_frame: odom
     base_frame: base_link

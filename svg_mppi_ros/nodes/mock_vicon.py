@@ -26,9 +26,12 @@ from shapely.geometry import Polygon
 from svg_mppi_ros.geometry import box_corners
 from svg_mppi_ros.nodes import params, qos, topics
 from svg_mppi_ros.nodes.commands import CommandSubscriber
-from svg_mppi_ros.nodes.common import load_world_parameter, now_seconds, run_node
+from svg_mppi_ros.nodes.common import load_world_parameter, NodeStartError, now_seconds, \
+    run_node
 from svg_mppi_ros.nodes.conversions import odometry, pose_message, time_message
-from svg_mppi_ros.simulation.simulator import SimSettings, Simulator
+from svg_mppi_ros.simulation.reality import perturbed_world, reality, room_seed
+from svg_mppi_ros.simulation.simulator import SimSettings
+from svg_mppi_ros.simulation.worlds import make_simulator
 from svg_mppi_ros.world import World
 
 __all__ = ['MockVicon', 'main']
@@ -46,7 +49,11 @@ class MockVicon(Node):
     ``/clock`` (simulated time from 0) for nodes run with ``use_sim_time``, and runs its
     own timers on the steady clock. Faults to test with: ``occluded`` bodies and, with
     ``occlude_in_contact``, the box a robot pushes publish nothing, or (``occluded_as``
-    ``origin``) a pose at the origin with a zero quaternion, as Vicon bridges do.
+    ``origin``) a pose at the origin with a zero quaternion, as Vicon bridges do. With
+    ``reality`` ``lab`` or ``harsh`` the world is not the controller's model: MuJoCo
+    (``world_engine``), the platform controller model, the preset's friction and mass
+    perturbations, and its Vicon noise and lost frames (its Vicon latency is left to
+    DDS's own).
     """
 
     def __init__(self) -> None:
@@ -55,8 +62,19 @@ class MockVicon(Node):
         self.world: World = load_world_parameter(self)
         self.values = params.read(self, params.MOCK_VICON)
         self.add_post_set_parameters_callback(self._apply_parameters)
-        self.sim = Simulator(self.world, SimSettings(dt=float(self.values['sim_dt']),
-                                                     iterations=int(self.values['iterations'])))
+        # The world that is not the model (simulation.reality): the perturbed world
+        # behind the platform model, seen through the preset's motion capture.
+        preset = reality(str(self.values['reality']))
+        truth = perturbed_world(self.world, preset, 0)
+        engine = str(self.values['world_engine']) or preset.engine
+        try:
+            self.sim = make_simulator(truth, SimSettings(
+                dt=float(self.values['sim_dt']), iterations=int(self.values['iterations']),
+                platform=preset.platform, engine=engine))
+        except RuntimeError as missing:             # mujoco not installed
+            raise NodeStartError(str(missing)) from None
+        self.vicon = preset.vicon
+        self.rng = np.random.default_rng(room_seed(self.world, 0, 'vicon'))
         self.publish_clock = bool(self.values['publish_clock'])
         self.command = np.zeros(3)
         self.command_time: float | None = None
@@ -131,7 +149,16 @@ class MockVicon(Node):
         frame = self.world.frame_id
         poses = [state.robot] + list(state.obstacles)
         hidden = self.occluded()
+        v = self.vicon
         for (name, _, size), pub, pose in zip(self.bodies, self.pose_pubs, poses):
+            if not v.exact:
+                # The preset's noise; a lost frame is not published (the nodes hold the
+                # last pose, as they do for a Vicon).
+                if self.rng.random() < v.frame_loss:
+                    continue
+                pose = np.asarray(pose, float) + np.array(
+                    [v.position_noise, v.position_noise, v.yaw_noise]) * \
+                    self.rng.standard_normal(3)
             if name not in hidden:
                 pub.publish(pose_message(pose, frame, self.state_stamp, z=size[2] / 2))
             elif self.values['occluded_as'] == 'origin':

@@ -294,6 +294,14 @@ MOCK_VICON: tuple[Param, ...] = (
           '[s].', 0.01, 10.0),
     Param('publish_clock', False, 'Publish /clock with the simulated time (for '
           'use_sim_time).', read_only=True),
+    Param('reality', 'twin', "How far the simulated world is from the controller's model "
+          '(simulation.reality): twin (its own model), lab (MuJoCo, the platform model '
+          'with 30 ms latency, 0.5 mm Vicon noise, friction off by lognormal(0, 0.2)), '
+          'harsh (100 ms, 3 mm, 10 % of frames lost, friction and true masses off).',
+          choices=('twin', 'lab', 'harsh'), read_only=True),
+    Param('world_engine', '', "The simulated world's engine; '': the reality preset's "
+          '(mujoco needs the sim extra).', choices=('', 'pybullet', 'mujoco'),
+          read_only=True),
     Param('odom_frame', 'odom', 'frame_id of /odom.', read_only=True),
     Param('base_frame', 'base_link', 'child_frame_id of /odom.', read_only=True),
 )

@@ -14,6 +14,7 @@
 """The whole graph in separate processes over DDS: mock_vicon, planner, controller, monitor."""
 
 from pathlib import Path
+import time
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
@@ -81,6 +82,26 @@ def test_hallway_goal_reached_by_pushing_the_light_box(graph, probe):
     # seeds, in test_controller.py and by the planner tests).
     assert moved_c > 0.2, (moved_c, moved_b)
     graph.wait_log('controller', '/cmd_vel: goal reached', 10)
+
+
+def test_hallway_goal_reached_in_a_world_that_is_not_the_model(graph, probe):
+    """
+    mock_vicon under the lab preset: the MuJoCo world, the platform model, a noisy Vicon.
+
+    The clones stay pybullet's planar model: the robot must still arrive (its time is
+    printed; the gap it measures is a benchmark's, docs/experiments/reality_gap.md).
+    """
+    from svg_mppi_ros.nodes import qos
+    probe.subscribe(PoseStamped, '/vicon/dingo', qos.POSES)
+    world = WORLDS / 'hallway.yaml'
+    graph.start('mock_vicon', f'world_file:={world}', 'reality:=lab')
+    graph.start('global_planner', f'world_file:={world}', 'plan_on_start:=true')
+    graph.start('controller', f'world_file:={world}')
+    graph.start('movability_monitor', f'world_file:={world}')
+    start = time.monotonic()
+    probe.wait_for(distance_to((4.5, 2.0), probe, '/vicon/dingo'), 150, 'the goal')
+    print(f'hallway under lab over DDS: goal after {time.monotonic() - start:.1f} s')
+    assert 'Traceback' not in graph.log('mock_vicon')
 
 
 def test_replan_world_monitor_names_the_box_and_the_robot_arrives(graph, probe):
