@@ -202,7 +202,15 @@ def _cmd_bag_plot(args: argparse.Namespace) -> int:
 
 def _cmd_bringup(args: argparse.Namespace) -> int:
     from svg_mppi_ros.graph.bringup import run_bringup
-    return run_bringup(args.sim, args.world, args.params_file, args.set, args.record,
+    extra = list(args.set)
+    if args.reality or args.world_engine:
+        if not args.sim:
+            raise SystemExit("svg-mppi bringup: --reality and --world-engine are mock_vicon's: "
+                             'they need --sim')
+        extra = [f'mock_vicon:reality:={args.reality or "twin"}', *extra]
+        if args.world_engine:
+            extra.insert(1, f'mock_vicon:world_engine:={args.world_engine}')
+    return run_bringup(args.sim, args.world, args.params_file, extra, args.record,
                        args.until_goal, args.timeout, args.png)
 
 
@@ -397,6 +405,11 @@ def build_parser() -> argparse.ArgumentParser:
     bringup.add_argument('--timeout', type=float, default=170.0,
                          help='with --until-goal: give up after this many seconds')
     bringup.add_argument('--png', help='with --record: picture of the executed trajectory')
+    bringup.add_argument('--reality', choices=('twin', 'lab', 'harsh'), default='',
+                         help="with --sim: mock_vicon's world (simulation.reality; default "
+                         'twin)')
+    bringup.add_argument('--world-engine', choices=('', 'pybullet', 'mujoco'), default='',
+                         help="with --sim: mock_vicon's engine (default: the reality's)")
     bringup.set_defaults(func=_cmd_bringup)
     _with_help_formatter(parser)
     return parser
