@@ -52,3 +52,28 @@ def test_a_worker_started_under_block_sigint_begins_with_sigint_blocked(tmp_path
     assert done.returncode == 0, done.stderr
     mask = int(done.stdout.split()[-1], 16)
     assert mask & (1 << 1), f'SIGINT not blocked in the worker: {done.stdout!r}'
+
+
+def test_a_second_signal_inside_the_first_handler_does_not_deadlock():
+    # SIGTERM twice (the launch's and the kernel's when its parent dies): the second
+    # handler ran while the first held Event.set's lock, and waited for it for ever.
+    import signal
+    import threading
+    from svg_mppi_ros.nodes.process import StopRequest
+    stop = StopRequest()
+    original, inner = stop._event.set, []
+
+    def set_and_signal_again():
+        with stop._event._cond:                 # as Event.set holds its lock ...
+            if not inner:
+                inner.append(True)
+                stop._handle(signal.SIGTERM, None)   # ... when the second signal lands
+        original()
+
+    stop._event.set = set_and_signal_again
+    first = threading.Thread(target=stop._handle, args=(signal.SIGTERM, None), daemon=True)
+    first.start()
+    first.join(5.0)
+    assert not first.is_alive(), "the second handler waited for the first one's lock"
+    assert inner and stop.requested and stop.signal == signal.SIGTERM
+    assert stop.wait(0.0)

@@ -56,16 +56,26 @@ class StopRequest:
 
     def __init__(self) -> None:
         self._event = threading.Event()
+        self._requested = False
         self.signal: int | None = None
         self.installed = False
 
     @property
     def requested(self) -> bool:
         """Whether a stop has been asked for."""
-        return self._event.is_set()
+        return self._requested or self._event.is_set()
 
     def request(self, signum: int | None = None) -> None:
-        """Ask for a stop (what the signal handler does); later requests change nothing."""
+        """
+        Ask for a stop (what the signal handler does); later requests change nothing.
+
+        The plain flag is set before the event: a second signal that lands while the first
+        handler is inside ``Event.set`` (holding its lock) returns here at once instead of
+        waiting for that lock in the same thread for ever (a monitor hung so on SIGTERM).
+        """
+        if self._requested:
+            return
+        self._requested = True
         if self.signal is None and signum is not None:
             self.signal = signum
         self._event.set()
